@@ -4,8 +4,12 @@ use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::edmd::bench::{BenchResult, elastic_gas, vibrated};
+use shaken::edmd::pattern::{Dominant, HeightSpectrum};
 use shaken::edmd::scene::{EdmdScene, SCENE_FILE};
+use shaken::output::Provenance;
+use shaken::output::plot::{Figure, Marker, Series};
 use shaken::scene::SceneFile;
+use shaken::shallow::analysis::law_lambda_over_h;
 use std::path::{Path, PathBuf};
 
 /// EDMD subcommands.
@@ -25,6 +29,20 @@ pub enum Cmd {
         #[arg(long)]
         resume: Option<PathBuf>,
     },
+    /// The pattern of a finished run: radial spectrum of the top-surface height
+    /// field and its dominant wavelength. Reads DIR/height_field.npz (the scene
+    /// must record `observe.height_field`), writes DIR/height_spectrum.csv and .png.
+    Pattern {
+        /// Output directory of `shaken edmd run`.
+        dir: PathBuf,
+        /// Average the fields from this cycle on (default: the second half of
+        /// the cycles recorded, once the pattern has grown).
+        #[arg(long)]
+        from_cycle: Option<f64>,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Collisions per second on the standard cases.
     Bench {
         /// One JSON object per line.
@@ -33,7 +51,19 @@ pub enum Cmd {
         /// Smaller cases (seconds instead of minutes).
         #[arg(long)]
         quick: bool,
+        /// Run only this case (default: both).
+        #[arg(long, value_enum)]
+        case: Option<BenchCase>,
     },
+}
+
+/// The standard benchmark cases.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchCase {
+    /// Elastic smooth spheres, N = 32,000 (4,000 with --quick), φ = 0.30, no gravity.
+    Gas,
+    /// Bizon et al. Figure 1 case b, 60,000 grains (a 30σ box with --quick), settled.
+    Bizon,
 }
 
 fn load(path: &Path) -> Result<EdmdScene> {
@@ -79,7 +109,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             super::print_report(&report);
             Ok(())
         }
-        Cmd::Bench { json, quick } => {
+        Cmd::Pattern {
+            dir,
+            from_cycle,
+            json,
+        } => pattern(&dir, from_cycle, json, g),
+        Cmd::Bench { json, quick, case } => {
             let print = |r: &BenchResult| -> Result<()> {
                 if json {
                     println!("{}", serde_json::to_string(r)?);
@@ -106,7 +141,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             } else {
                 (32_000, 20_000_000)
             };
-            print(&elastic_gas(n, 0.30, 20 * n as u64, timed, 1)?)?;
+            if case != Some(BenchCase::Bizon) {
+                print(&elastic_gas(n, 0.30, 20 * n as u64, timed, 1)?)?;
+            }
+            if case == Some(BenchCase::Gas) {
+                return Ok(());
+            }
             let text = if quick {
                 BIZON_B
                     .replace("box = [100.0, 100.0]", "box = [30.0, 30.0]")
@@ -125,6 +165,83 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result<()> {
+    let sc = load(&dir.join(SCENE_FILE))?;
+    let npz = dir.join("height_field.npz");
+    let (sp, from) = HeightSpectrum::from_npz(&npz, from_cycle).map_err(|e| anyhow::anyhow!(e))?;
+    let d = sp
+        .dominant()
+        .context("the spectrum has no shell at k > 0 (box too small?)")?;
+    let prov = Provenance::new(
+        "EDMD radial height-field spectrum",
+        dir.display().to_string(),
+    )
+    .with("from_cycle", from);
+    let csv = dir.join("height_spectrum.csv");
+    sp.write(&csv, prov)?;
+    let png = dir.join("height_spectrum.png");
+    spectrum_figure(&sp, &d).save(&png)?;
+    let (gamma, f_star) = sc.drive();
+    let h = sc.depth;
+    let law = law_lambda_over_h(f_star);
+    if json {
+        let v = serde_json::json!({
+            "gamma": gamma,
+            "f_star": f_star,
+            "depth": h,
+            "samples": sp.samples,
+            "from_cycle": from,
+            "k": d.k,
+            "lambda": d.lambda,
+            "lambda_range": d.lambda_range,
+            "lambda_over_h": d.lambda / h,
+            "law_lambda_over_h": law,
+            "contrast": d.contrast,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "Γ = {gamma}, f* = {f_star}, h = {h:.3} σ: {} fields from cycle {from}",
+            sp.samples
+        );
+        println!(
+            "dominant k* = {:.4}/σ, λ = {:.2} σ (box resolution {:.2}..{:.2}), λ/h = {:.3}; \
+             law 1 + 1.1 f*^-1.32 gives {law:.3}",
+            d.k,
+            d.lambda,
+            d.lambda_range[0],
+            d.lambda_range[1],
+            d.lambda / h
+        );
+        println!(
+            "peak over mean spectrum {:.1} (near 1: no pattern)",
+            d.contrast
+        );
+    }
+    if !g.quiet {
+        eprintln!("wrote {}\nwrote {}", csv.display(), png.display());
+    }
+    Ok(())
+}
+
+/// `S(k)` with the dominant wavenumber marked.
+fn spectrum_figure(sp: &HeightSpectrum, d: &Dominant) -> Figure {
+    let mut fig = Figure::new(
+        format!("height-field spectrum ({} fields)", sp.samples),
+        "k (1/σ)",
+        "S(k) (σ⁴)",
+    );
+    let pts = sp.k.iter().zip(&sp.s).map(|(&k, &s)| (k, s)).collect();
+    fig.push(Series::line("S(k)", pts, 0).with_dots(2));
+    fig.markers.push(Marker {
+        x: d.k,
+        label: format!("λ = {:.1} σ", d.lambda),
+        color: 1,
+        height: 1.0,
+    });
+    fig
 }
 
 /// Bizon et al. 1998 Figure 1 case b, as the bench runs it.

@@ -46,6 +46,7 @@ pub mod cells;
 pub mod checkpoint;
 pub mod engine;
 pub mod init;
+pub mod pattern;
 pub mod plate;
 pub mod rules;
 pub mod scene;

@@ -65,6 +65,7 @@ use super::{Config, EdmdError, Engine, EventKind, ParticleInit, Sides, Vertical}
 use crate::drive::{Drive, layer_depth, particles_for_depth, phase_of_angle};
 use crate::error::{ParamError, require};
 use crate::output::npy::{NpyArray, NpyData, write_npz};
+use crate::output::plot::{ColorMap, Heatmap};
 use crate::output::{Csv, Progress, Provenance, write_atomic};
 use crate::scene::{Job, ModelEntry, RunContext, RunReport, SceneError, SceneFile};
 use serde::Deserialize;
@@ -512,6 +513,11 @@ impl EdmdScene {
     /// Cycles the scene asks for.
     pub fn cycles(&self) -> u64 {
         self.spec.run.cycles
+    }
+
+    /// The drive `(Γ, f*)`.
+    pub fn drive(&self) -> (f64, f64) {
+        (self.spec.drive.gamma, self.spec.drive.f_star)
     }
 
     /// The seed.
@@ -1284,8 +1290,41 @@ impl Observers {
                 ],
             )?;
             files.push(path);
+            for &phase in &f.phases {
+                if let Some(path) = f.picture(out, suffix, phase)? {
+                    files.push(path);
+                }
+            }
         }
         Ok(())
+    }
+}
+
+impl FieldObs {
+    /// The last recorded field at `phase` as a PNG map of the height relative to
+    /// its mean (`None` if the run recorded none at that phase).
+    fn picture(&self, out: &Path, suffix: &str, phase: f64) -> Result<Option<PathBuf>, BoxError> {
+        let cells = self.nx * self.ny;
+        let Some(last) = self.at_phase.iter().rposition(|&q| q == phase) else {
+            return Ok(None);
+        };
+        let field = &self.data[last * cells..(last + 1) * cells];
+        let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
+        let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+        let path = out.join(format!("height_field{suffix}-phase{phase:.2}.png"));
+        Heatmap {
+            title: format!(
+                "top surface - mean ({mean:.2} σ), cycle {}, phase {phase:.2}",
+                self.cycles[last]
+            ),
+            values: field.iter().map(|h| h - mean).collect(),
+            nx: self.nx,
+            ny: self.ny,
+            colormap: ColorMap::Diverging,
+            scale: (600 / self.nx.max(self.ny)).clamp(1, 16) as u32,
+        }
+        .save(&path)?;
+        Ok(Some(path))
     }
 }
 

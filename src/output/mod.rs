@@ -257,6 +257,16 @@ impl Table {
     pub fn column(&self, name: &str) -> Option<usize> {
         self.columns.iter().position(|c| c == name)
     }
+
+    /// The value of a `# key: value` provenance line in `text` (as
+    /// [`Provenance::header`] writes them).
+    pub fn meta<'a>(text: &'a str, key: &str) -> Option<&'a str> {
+        text.lines()
+            .take_while(|l| l.trim().is_empty() || l.trim_start().starts_with('#'))
+            .filter_map(|l| l.trim_start().strip_prefix('#')?.trim().split_once(':'))
+            .find(|(k, _)| k.trim() == key)
+            .map(|(_, v)| v.trim())
+    }
 }
 
 #[cfg(test)]

@@ -184,9 +184,182 @@ pub fn write_npz(path: &Path, arrays: &[NpyArray<'_>]) -> io::Result<()> {
     write_atomic(path, &npz_bytes(arrays)?)
 }
 
+/// One `float64` array read back from an NPZ archive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct F64Array {
+    /// Member name without the `.npy` suffix.
+    pub name: String,
+    /// Shape in C order.
+    pub shape: Vec<usize>,
+    /// Elements in C order.
+    pub data: Vec<f64>,
+}
+
+fn le_u16(b: &[u8], at: usize) -> Option<u16> {
+    Some(u16::from_le_bytes(b.get(at..at + 2)?.try_into().ok()?))
+}
+
+fn le_u32(b: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_le_bytes(b.get(at..at + 4)?.try_into().ok()?))
+}
+
+/// Parses one NPY member holding little-endian `float64` in C order.
+fn parse_npy_f64(name: &str, b: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String> {
+    if b.get(..6) != Some(b"\x93NUMPY".as_slice()) {
+        return Err(format!("member `{name}` is not an NPY array"));
+    }
+    let (major, header_at) = (b.get(6).copied(), 10);
+    let header_len = match major {
+        Some(1) => le_u16(b, 8).map(usize::from),
+        _ => None,
+    }
+    .ok_or_else(|| format!("member `{name}`: only NPY version 1.0 is read"))?;
+    let header = b
+        .get(header_at..header_at + header_len)
+        .and_then(|h| std::str::from_utf8(h).ok())
+        .ok_or_else(|| format!("member `{name}`: truncated NPY header"))?;
+    if !header.contains("'descr': '<f8'") || !header.contains("'fortran_order': False") {
+        return Err(format!(
+            "member `{name}`: only little-endian float64 in C order is read (header {})",
+            header.trim()
+        ));
+    }
+    let dims = header
+        .split("'shape': (")
+        .nth(1)
+        .and_then(|s| s.split(')').next())
+        .ok_or_else(|| format!("member `{name}`: no shape in the NPY header"))?;
+    let shape = dims
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse::<usize>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| format!("member `{name}`: bad shape ({dims})"))?;
+    let count: usize = shape.iter().product();
+    let body = &b[header_at + header_len..];
+    if body.len() != 8 * count {
+        return Err(format!(
+            "member `{name}`: shape {shape:?} needs {} data bytes, found {} (truncated file?)",
+            8 * count,
+            body.len()
+        ));
+    }
+    let data = body
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
+        .collect();
+    Ok((shape, data))
+}
+
+/// Reads the `float64` members of an NPZ archive with stored (not deflated)
+/// members, as [`write_npz`] writes them; each member's CRC-32 is checked.
+/// Errors say what is wrong (truncated, compressed, another dtype).
+pub fn read_npz_f64(path: &Path) -> io::Result<Vec<F64Array>> {
+    let bytes = std::fs::read(path)?;
+    let bad = |m: String| invalid(format!("{}: {m}", path.display()));
+    let mut out = Vec::new();
+    let mut at = 0;
+    while le_u32(&bytes, at) == Some(0x0403_4b50) {
+        let field = |off: usize| le_u16(&bytes, at + off);
+        let (Some(method), Some(name_len), Some(extra_len)) = (field(8), field(26), field(28))
+        else {
+            return Err(bad("truncated ZIP header".into()));
+        };
+        let (Some(crc), Some(size)) = (le_u32(&bytes, at + 14), le_u32(&bytes, at + 18)) else {
+            return Err(bad("truncated ZIP header".into()));
+        };
+        if method != 0 {
+            return Err(bad(format!(
+                "member {} is compressed (method {method}); only stored members are read",
+                out.len()
+            )));
+        }
+        let name_at = at + 30;
+        let data_at = name_at + usize::from(name_len) + usize::from(extra_len);
+        let name = bytes
+            .get(name_at..name_at + usize::from(name_len))
+            .map(|n| {
+                String::from_utf8_lossy(n)
+                    .trim_end_matches(".npy")
+                    .to_string()
+            })
+            .ok_or_else(|| bad("truncated member name".into()))?;
+        let body = bytes
+            .get(data_at..data_at + size as usize)
+            .ok_or_else(|| bad(format!("member `{name}` is truncated")))?;
+        if crc32(body) != crc {
+            return Err(bad(format!("member `{name}` fails its CRC-32 check")));
+        }
+        let (shape, data) = parse_npy_f64(&name, body).map_err(bad)?;
+        out.push(F64Array { name, shape, data });
+        at = data_at + size as usize;
+    }
+    // The end record closes the archive and counts its members.
+    let end = bytes.len().saturating_sub(22);
+    let complete = le_u32(&bytes, at) == Some(0x0201_4b50)
+        && le_u32(&bytes, end) == Some(0x0605_4b50)
+        && le_u16(&bytes, end + 10).map(usize::from) == Some(out.len());
+    if !complete || out.is_empty() {
+        return Err(bad("not a complete NPZ archive (truncated file?)".into()));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn npz_reads_back_and_rejects_damage() {
+        let dir = std::env::temp_dir().join(format!("shaken-npz-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("a.npz");
+        let field = [1.5, -2.0, 3.25, f64::NAN, 0.0, 7.0];
+        write_npz(
+            &path,
+            &[
+                NpyArray {
+                    name: "field",
+                    shape: &[2, 3],
+                    data: NpyData::F64(&field),
+                },
+                NpyArray {
+                    name: "t",
+                    shape: &[],
+                    data: NpyData::F64(&[4.0]),
+                },
+            ],
+        )
+        .unwrap();
+        let back = read_npz_f64(&path).unwrap();
+        assert_eq!(back[0].name, "field");
+        assert_eq!(back[0].shape, vec![2, 3]);
+        assert_eq!(back[0].data[2], 3.25);
+        assert!(back[0].data[3].is_nan());
+        assert_eq!((back[1].shape.len(), back[1].data[0]), (0, 4.0));
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 40]).unwrap();
+        let e = read_npz_f64(&path).unwrap_err().to_string();
+        assert!(e.contains("truncated"), "{e}");
+        let mut flipped = bytes.clone();
+        flipped[200] ^= 1;
+        std::fs::write(&path, &flipped).unwrap();
+        let e = read_npz_f64(&path).unwrap_err().to_string();
+        assert!(e.contains("CRC"), "{e}");
+        write_npz(
+            &path,
+            &[NpyArray {
+                name: "n",
+                shape: &[1],
+                data: NpyData::I64(&[3]),
+            }],
+        )
+        .unwrap();
+        let e = read_npz_f64(&path).unwrap_err().to_string();
+        assert!(e.contains("float64"), "{e}");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 
     #[test]
     fn crc32_check_value() {

@@ -1,0 +1,298 @@
+//! The pattern of an EDMD run: the radially averaged spectrum of the layer's
+//! top-surface height field and its dominant wavelength.
+//!
+//! Each recorded field `h(x, y)` (one per chosen phase and cycle, see the
+//! `height_field` observable) has its mean removed; a column with no particle
+//! (no height) takes the mean. Its spectrum `S(k) = |ĥ(k)|²/A` (convention of
+//! [`crate::analysis::spectrum`]) is averaged over shells of width `Δk = 2π/L`,
+//! `L` the longer box side, and then over the samples; `S_err` is the standard
+//! error over samples treated as independent. A standing wave flips sign every
+//! pattern period, which `S` does not see, so samples at all phases are pooled.
+//!
+//! The dominant wavenumber `k*` is the `S`-weighted mean `|k|` of the modes in
+//! the contiguous shells around the highest shell (`k > 0`) where `S ≥ S_max/2`, and
+//! `λ = 2π/k*`. A periodic box only holds wavenumbers `2π n/L`, so `k*` is known to
+//! about `Δk/2` at best: the box quantises the wavelength.
+
+use crate::analysis::spectrum::{PowerSpectrum2d, radial_average};
+use crate::output::npy::read_npz_f64;
+use crate::output::{Csv, Provenance, Table};
+use std::f64::consts::TAU;
+use std::path::Path;
+
+type BoxError = Box<dyn std::error::Error + Send + Sync>;
+
+/// A sample-averaged radial height spectrum.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeightSpectrum {
+    /// Shell wavenumbers (mean `|k|` of the modes in each shell), 1/σ.
+    pub k: Vec<f64>,
+    /// Mean spectrum over the samples, σ⁴.
+    pub s: Vec<f64>,
+    /// Standard error of `s` over the samples.
+    pub s_err: Vec<f64>,
+    /// Number of fields averaged.
+    pub samples: usize,
+    /// Shell width `2π/L`.
+    pub dk: f64,
+    /// Per shell, the `S`-weighted mean `|k|` of its modes (pooled over samples).
+    pub k_weighted: Vec<f64>,
+    /// Per shell, the summed `S` of its modes (pooled over samples).
+    pub s_total: Vec<f64>,
+}
+
+/// The dominant wavelength read off a spectrum.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Dominant {
+    /// `k*`, 1/σ.
+    pub k: f64,
+    /// `λ = 2π/k*`, σ.
+    pub lambda: f64,
+    /// Wavelengths one half shell either side, `2π/(k* ± Δk/2)`: the box's
+    /// resolution.
+    pub lambda_range: [f64; 2],
+    /// Peak height over the mean of the spectrum at `k > 0` (near 1: no pattern).
+    pub contrast: f64,
+}
+
+impl HeightSpectrum {
+    /// Spectrum of the fields recorded at cycles `≥ from_cycle` in a
+    /// `height_field.npz` written by `shaken edmd run`; by default from the middle
+    /// of the recorded cycles on. Returns the cycle it started from.
+    pub fn from_npz(path: &Path, from_cycle: Option<f64>) -> Result<(Self, f64), BoxError> {
+        let arrays = read_npz_f64(path)?;
+        let get = |name: &str| {
+            arrays
+                .iter()
+                .find(|a| a.name == name)
+                .ok_or_else(|| format!("{}: no `{name}` array", path.display()))
+        };
+        let (height, cycle, cell) = (get("height")?, get("cycle")?, get("cell")?);
+        let [samples, ny, nx] = height.shape[..] else {
+            return Err(format!("{}: `height` is not 3-dimensional", path.display()).into());
+        };
+        if cycle.data.len() != samples || cell.data.len() != 2 || nx < 2 || ny < 2 {
+            return Err(format!("{}: inconsistent height-field arrays", path.display()).into());
+        }
+        let (first, last) = match (cycle.data.first(), cycle.data.last()) {
+            (Some(&a), Some(&b)) => (a, b),
+            _ => return Err(format!("{}: no field recorded", path.display()).into()),
+        };
+        let from_cycle = from_cycle.unwrap_or(((first + last) / 2.0).ceil());
+        let fields: Vec<&[f64]> = (0..samples)
+            .filter(|&s| cycle.data[s] >= from_cycle)
+            .map(|s| &height.data[s * nx * ny..(s + 1) * nx * ny])
+            .collect();
+        if fields.is_empty() {
+            return Err(format!(
+                "{}: no field recorded at cycle >= {from_cycle} (the last is at cycle {last})",
+                path.display()
+            )
+            .into());
+        }
+        let l = [nx as f64 * cell.data[0], ny as f64 * cell.data[1]];
+        Ok((Self::of_fields(&fields, nx, ny, l), from_cycle))
+    }
+
+    /// Spectrum averaged over `fields` (row-major `ny × nx`) on an `l[0] × l[1]` box.
+    pub fn of_fields(fields: &[&[f64]], nx: usize, ny: usize, l: [f64; 2]) -> Self {
+        let dk = TAU / l[0].max(l[1]);
+        let mut sum: Vec<f64> = Vec::new();
+        let mut sum2: Vec<f64> = Vec::new();
+        let mut k = Vec::new();
+        let mut sk: Vec<f64> = Vec::new();
+        let mut st: Vec<f64> = Vec::new();
+        for field in fields {
+            let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
+            let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+            let centred: Vec<f64> = field
+                .iter()
+                .map(|&h| if h.is_finite() { h - mean } else { 0.0 })
+                .collect();
+            let ps = PowerSpectrum2d::of_field(&centred, nx, ny, l[0], l[1]);
+            let radial = ps.radial(dk);
+            let moment = radial_average(
+                ps.modes()
+                    .map(|(kx, ky, s)| (kx.hypot(ky), s * kx.hypot(ky), 1.0)),
+                dk,
+            );
+            if sum.is_empty() {
+                sum = vec![0.0; radial.value.len()];
+                sum2 = vec![0.0; radial.value.len()];
+                sk = vec![0.0; radial.value.len()];
+                st = vec![0.0; radial.value.len()];
+                k = radial.k.clone();
+            }
+            for (b, v) in radial.value.iter().enumerate() {
+                sum[b] += v;
+                sum2[b] += v * v;
+                sk[b] += moment.value[b] * radial.weight[b];
+                st[b] += v * radial.weight[b];
+            }
+        }
+        let n = fields.len() as f64;
+        let s: Vec<f64> = sum.iter().map(|x| x / n).collect();
+        let s_err = sum2
+            .iter()
+            .zip(&s)
+            .map(|(x2, m)| {
+                if n > 1.0 {
+                    ((x2 / n - m * m).max(0.0) * n / (n - 1.0) / n).sqrt()
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        let k_weighted = sk
+            .iter()
+            .zip(&st)
+            .zip(&k)
+            .map(|((a, t), k)| if *t > 0.0 { a / t } else { *k })
+            .collect();
+        HeightSpectrum {
+            k,
+            s,
+            s_err,
+            samples: fields.len(),
+            dk,
+            k_weighted,
+            s_total: st,
+        }
+    }
+
+    /// Parses a spectrum CSV as [`HeightSpectrum::table`] writes it;
+    /// `samples` and `dk` come from its provenance lines; `name` is for errors.
+    pub fn parse(text: &str, name: &str) -> Result<Self, BoxError> {
+        let t = Table::parse(text, name)?;
+        let col = |name: &str| t.column(name).ok_or(format!("no `{name}` column"));
+        let (ck, cs, ce) = (col("k")?, col("S")?, col("S_err")?);
+        let (cw, ct) = (col("k_weighted")?, col("S_total")?);
+        let meta = |key: &str| -> Result<f64, BoxError> {
+            Table::meta(text, key)
+                .ok_or(format!("{name}: no `# {key}:` line"))?
+                .parse::<f64>()
+                .map_err(|_| format!("{name}: `{key}` is not a number").into())
+        };
+        let out = HeightSpectrum {
+            k: t.rows.iter().map(|r| r[ck]).collect(),
+            s: t.rows.iter().map(|r| r[cs]).collect(),
+            s_err: t.rows.iter().map(|r| r[ce]).collect(),
+            samples: meta("samples")? as usize,
+            dk: meta("dk")?,
+            k_weighted: t.rows.iter().map(|r| r[cw]).collect(),
+            s_total: t.rows.iter().map(|r| r[ct]).collect(),
+        };
+        let shells = meta("shells")?;
+        if shells != out.k.len() as f64 {
+            return Err(format!(
+                "{name}: {} shells, its header says {shells} (truncated file?)",
+                out.k.len()
+            )
+            .into());
+        }
+        let ok = out.k.len() >= 3
+            && out.dk > 0.0
+            && out.k.windows(2).all(|w| w[1] > w[0])
+            && out.s.iter().all(|s| s.is_finite() && *s >= 0.0);
+        if !ok {
+            return Err(format!(
+                "{name}: a spectrum needs 3 or more shells, ascending k, finite S >= 0"
+            )
+            .into());
+        }
+        Ok(out)
+    }
+
+    /// Writes the spectrum as CSV (atomically), with `samples`, `dk` and
+    /// `shells` added to the provenance so that [`HeightSpectrum::parse`] can
+    /// read it back and tell a truncated file.
+    pub fn write(&self, path: &Path, prov: Provenance) -> std::io::Result<()> {
+        let prov = prov
+            .with("samples", self.samples)
+            .with("dk", self.dk)
+            .with("shells", self.k.len());
+        self.table().write(path, &prov)
+    }
+
+    /// The spectrum as CSV columns `k,S,S_err,k_weighted,S_total`.
+    fn table(&self) -> Csv {
+        let mut csv = Csv::new(&["k", "S", "S_err", "k_weighted", "S_total"]);
+        for b in 0..self.k.len() {
+            csv.push(&[
+                self.k[b],
+                self.s[b],
+                self.s_err[b],
+                self.k_weighted[b],
+                self.s_total[b],
+            ]);
+        }
+        csv
+    }
+
+    /// The dominant wavelength (`None` if there is no shell at `k > 0`).
+    pub fn dominant(&self) -> Option<Dominant> {
+        let first = self.k.iter().position(|&k| k > 0.5 * self.dk)?;
+        let s = &self.s[first..];
+        let top = (0..s.len()).max_by(|&a, &b| s[a].total_cmp(&s[b]))?;
+        let half = 0.5 * s[top];
+        let lo = (0..=top).rev().take_while(|&b| s[b] >= half).last()?;
+        let hi = (top..s.len()).take_while(|&b| s[b] >= half).last()?;
+        let (kw, st) = (&self.k_weighted[first..], &self.s_total[first..]);
+        let (sk, sw) = (lo..=hi).fold((0.0, 0.0), |(a, w), b| (a + kw[b] * st[b], w + st[b]));
+        let k_star = sk / sw;
+        let mean = s.iter().sum::<f64>() / s.len() as f64;
+        Some(Dominant {
+            k: k_star,
+            lambda: TAU / k_star,
+            lambda_range: [
+                TAU / (k_star + 0.5 * self.dk),
+                TAU / (k_star - 0.5 * self.dk),
+            ],
+            contrast: s[top] / mean,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_standing_square_pattern_has_its_wavelength() {
+        // Squares of wavelength L/4 on a 64 × 64 grid of a 100σ box, flipping
+        // sign between samples, plus a little of another mode.
+        let (n, l) = (64, 100.0);
+        let kk = TAU * 4.0 / l;
+        let fields: Vec<Vec<f64>> = (0..4)
+            .map(|s| {
+                let sign = if s % 2 == 0 { 1.0 } else { -1.0 };
+                (0..n * n)
+                    .map(|i| {
+                        let (x, y) = ((i % n) as f64 * l / n as f64, (i / n) as f64 * l / n as f64);
+                        3.0 + sign * ((kk * x).cos() + (kk * y).cos())
+                            + 0.1 * (TAU * 9.0 * x / l).sin()
+                    })
+                    .collect()
+            })
+            .collect();
+        let refs: Vec<&[f64]> = fields.iter().map(|f| f.as_slice()).collect();
+        let sp = HeightSpectrum::of_fields(&refs, n, n, [l, l]);
+        let d = sp.dominant().unwrap();
+        assert!((d.lambda - 25.0).abs() < 1e-9, "λ = {}", d.lambda);
+        assert!(d.lambda_range[0] < 25.0 && d.lambda_range[1] > 25.0);
+        assert!(d.contrast > 10.0);
+        assert_eq!(sp.samples, 4);
+        // The CSV keeps everything the dominant wavelength needs.
+        let path = std::env::temp_dir().join(format!("shaken-spectrum-{}.csv", std::process::id()));
+        sp.write(&path, Provenance::new("test", "test")).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        let back = HeightSpectrum::parse(&text, "test").unwrap();
+        assert_eq!(back.dominant(), Some(d));
+        let cut = &text[..text.len() / 2];
+        let cut = &cut[..cut.rfind('\n').unwrap()];
+        let e = HeightSpectrum::parse(cut, "test").unwrap_err().to_string();
+        assert!(e.contains("truncated"), "{e}");
+        assert!(HeightSpectrum::parse(&text.replace("# dk:", "# dx:"), "test").is_err());
+    }
+}
