@@ -181,3 +181,57 @@ fn a_flight_open_at_a_resume_is_completed_by_the_resumed_run() {
     );
     let _ = std::fs::remove_dir_all(&base);
 }
+
+#[test]
+fn pattern_reads_a_run_and_refuses_a_truncated_field() {
+    // A 5σ box for 4 cycles recording the height field twice a cycle: the
+    // command writes the spectrum and its figure and reports a wavelength that
+    // fits in the box; a truncated height_field.npz is an error naming the file.
+    let dir = std::env::temp_dir().join(format!("shaken-pattern-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let text = SMALL.replace(
+        "flight = { bins = 100 }",
+        "height_field = { phases = [0.0, 0.5], cell = 1.0 }",
+    );
+    scene(&text)
+        .expect("scene")
+        .run_cycles(4, &dir, None, true)
+        .expect("run");
+    assert!(dir.join("height_field-phase0.50.png").exists());
+    let bin = env!("CARGO_BIN_EXE_shaken");
+    let out = std::process::Command::new(bin)
+        .args(["-q", "edmd", "pattern", "--json", "--from-cycle", "1"])
+        .arg(&dir)
+        .output()
+        .expect("shaken");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["samples"], 6);
+    let lambda = v["lambda"].as_f64().expect("lambda");
+    assert!(
+        lambda > 1.0 && lambda <= 5.0 * 2.0f64.sqrt() + 1e-9,
+        "λ = {lambda}"
+    );
+    let csv = std::fs::read_to_string(dir.join("height_spectrum.csv")).expect("csv");
+    shaken::edmd::pattern::HeightSpectrum::parse(&csv, "csv").expect("spectrum reads back");
+    assert!(dir.join("height_spectrum.png").exists());
+    let npz = dir.join("height_field.npz");
+    let bytes = std::fs::read(&npz).expect("npz");
+    std::fs::write(&npz, &bytes[..bytes.len() / 2]).expect("truncate");
+    let out = std::process::Command::new(bin)
+        .args(["-q", "edmd", "pattern"])
+        .arg(&dir)
+        .output()
+        .expect("shaken");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("height_field.npz"),
+        "{err}"
+    );
+    assert!(err.contains("truncated"), "{err}");
+    std::fs::remove_dir_all(&dir).expect("clean up");
+}

@@ -199,6 +199,8 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
             "lambda_over_h": d.lambda / h,
             "law_lambda_over_h": law,
             "contrast": d.contrast,
+            "corr_one_cycle": sp.corr[0],
+            "corr_two_cycles": sp.corr[1],
         });
         println!("{v}");
     } else {
@@ -218,6 +220,11 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
         println!(
             "peak over mean spectrum {:.1} (near 1: no pattern)",
             d.contrast
+        );
+        println!(
+            "same-phase correlation one cycle apart {:+.2}, two cycles apart {:+.2} \
+             (f/2 wave: -1, +1)",
+            sp.corr[0], sp.corr[1]
         );
     }
     if !g.quiet {

@@ -3,7 +3,7 @@
 use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
-use shaken::validate::ball;
+use shaken::validate::{ball, shallow};
 use std::path::PathBuf;
 
 /// Validation subcommands.
@@ -22,11 +22,61 @@ pub enum Cmd {
         #[arg(long)]
         regenerate: bool,
     },
+    /// The pattern of a full-size EDMD layer (Bizon et al. case b: wavelength and
+    /// period) against the shallow-layer model and the dispersion law.
+    Shallow {
+        /// Print the comparison as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Reference directory holding scene.toml and height_spectrum.csv, as
+        /// `shaken edmd run` then `shaken edmd pattern` leave them (default: the
+        /// reference compiled into the binary, a copy of models/reference/edmd-bizon-b).
+        #[arg(long)]
+        reference: Option<PathBuf>,
+    },
 }
 
 /// Runs a validation subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
+        Cmd::Shallow { json, reference } => {
+            let c = shallow::compare(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&c)?);
+                return Ok(());
+            }
+            let period = |p: Option<u64>| p.map_or("none".to_string(), |p| format!("{p} cycles"));
+            println!(
+                "Γ = {}, f* = {}, h = {:.2} σ; EDMD: {} height fields",
+                c.gamma, c.f_star, c.depth, c.samples
+            );
+            println!(
+                "{:<16} {:>7} {:>15} {:>11}",
+                "", "λ/h", "box resolution", "period"
+            );
+            println!(
+                "{:<16} {:>7.3} {:>7.3}..{:<7.3} {:>11}",
+                "EDMD layer",
+                c.edmd_lambda_over_h,
+                c.edmd_lambda_over_h_range[0],
+                c.edmd_lambda_over_h_range[1],
+                period(c.edmd_pattern_period)
+            );
+            println!(
+                "{:<16} {:>7.3} {:>15} {:>11}",
+                "shallow model",
+                c.shallow_lambda_over_h,
+                "",
+                period(c.shallow_pattern_period)
+            );
+            println!("{:<16} {:>7.3}", "dispersion law", c.law_lambda_over_h);
+            println!(
+                "EDMD spectral peak / mean {:.1}; same-phase correlation one cycle apart {:+.2}, \
+                 two apart {:+.2}; shallow-model onset Γc = {:.2}",
+                c.edmd_contrast, c.edmd_corr[0], c.edmd_corr[1], c.shallow_gamma_c
+            );
+            Ok(())
+        }
         Cmd::Ball {
             json,
             reference,

@@ -13,6 +13,11 @@
 //! the contiguous shells around the highest shell (`k > 0`) where `S ≥ S_max/2`, and
 //! `λ = 2π/k*`. A periodic box only holds wavenumbers `2π n/L`, so `k*` is known to
 //! about `Δk/2` at best: the box quantises the wavelength.
+//!
+//! The pattern's period in drive cycles shows in the correlation of fields
+//! recorded at the same phase one and two cycles apart (`corr`): a standing wave
+//! at f/2 has `corr ≈ (−1, +1)`, one at f `(+1, +1)`, f/4 `(≈0, −1)`, and an
+//! unpatterned layer `(≈0, ≈0)`.
 
 use crate::analysis::spectrum::{PowerSpectrum2d, radial_average};
 use crate::output::npy::read_npz_f64;
@@ -39,6 +44,30 @@ pub struct HeightSpectrum {
     pub k_weighted: Vec<f64>,
     /// Per shell, the summed `S` of its modes (pooled over samples).
     pub s_total: Vec<f64>,
+    /// Mean correlation of fields at the same phase one and two cycles apart
+    /// (NaN where no such pairs were recorded).
+    pub corr: [f64; 2],
+}
+
+/// Pearson correlation of two fields (non-finite cells skipped).
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let pairs: Vec<(f64, f64)> = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(&x, &y)| (x, y))
+        .collect();
+    let n = pairs.len() as f64;
+    let (ma, mb) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(p, q), (x, y)| (p + x / n, q + y / n));
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in &pairs {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    sab / (saa * sbb).sqrt()
 }
 
 /// The dominant wavelength read off a spectrum.
@@ -91,7 +120,24 @@ impl HeightSpectrum {
             .into());
         }
         let l = [nx as f64 * cell.data[0], ny as f64 * cell.data[1]];
-        Ok((Self::of_fields(&fields, nx, ny, l), from_cycle))
+        let mut out = Self::of_fields(&fields, nx, ny, l);
+        let phase = get("phase")?;
+        let field = |s: usize| &height.data[s * nx * ny..(s + 1) * nx * ny];
+        for (lag, corr) in out.corr.iter_mut().enumerate() {
+            let lag = (lag + 1) as f64;
+            let c: Vec<f64> = (0..samples)
+                .filter(|&s| cycle.data[s] >= from_cycle)
+                .filter_map(|s| {
+                    let t = (0..samples).find(|&t| {
+                        cycle.data[t] == cycle.data[s] + lag && phase.data[t] == phase.data[s]
+                    })?;
+                    Some(correlation(field(s), field(t)))
+                })
+                .filter(|c| c.is_finite())
+                .collect();
+            *corr = c.iter().sum::<f64>() / c.len() as f64;
+        }
+        Ok((out, from_cycle))
     }
 
     /// Spectrum averaged over `fields` (row-major `ny × nx`) on an `l[0] × l[1]` box.
@@ -157,6 +203,7 @@ impl HeightSpectrum {
             dk,
             k_weighted,
             s_total: st,
+            corr: [f64::NAN; 2],
         }
     }
 
@@ -181,6 +228,7 @@ impl HeightSpectrum {
             dk: meta("dk")?,
             k_weighted: t.rows.iter().map(|r| r[cw]).collect(),
             s_total: t.rows.iter().map(|r| r[ct]).collect(),
+            corr: [meta("corr_1")?, meta("corr_2")?],
         };
         let shells = meta("shells")?;
         if shells != out.k.len() as f64 {
@@ -210,7 +258,9 @@ impl HeightSpectrum {
         let prov = prov
             .with("samples", self.samples)
             .with("dk", self.dk)
-            .with("shells", self.k.len());
+            .with("shells", self.k.len())
+            .with("corr_1", self.corr[0])
+            .with("corr_2", self.corr[1]);
         self.table().write(path, &prov)
     }
 
@@ -256,6 +306,65 @@ impl HeightSpectrum {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::npy::{NpyArray, NpyData, write_npz};
+
+    #[test]
+    fn an_f_over_2_wave_anticorrelates_one_cycle_apart() {
+        // Stripes flipping sign every cycle, sampled at phases 0 and 0.5 of
+        // cycles 0..6; the default average starts at cycle 3.
+        let (nx, ny, cycles) = (16, 8, 6);
+        let mut height = Vec::new();
+        let (mut cycle, mut phase) = (Vec::new(), Vec::new());
+        for c in 0..cycles {
+            for p in [0.0, 0.5] {
+                let sign = if c % 2 == 0 { 1.0 } else { -1.0 };
+                for i in 0..nx * ny {
+                    let x = (i % nx) as f64;
+                    height.push(4.0 + sign * (TAU * 2.0 * x / nx as f64).cos() + 0.01 * p);
+                }
+                cycle.push(c as f64);
+                phase.push(p);
+            }
+        }
+        let dir = std::env::temp_dir().join(format!("shaken-pattern-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("height_field.npz");
+        write_npz(
+            &path,
+            &[
+                NpyArray {
+                    name: "height",
+                    shape: &[2 * cycles, ny, nx],
+                    data: NpyData::F64(&height),
+                },
+                NpyArray {
+                    name: "cycle",
+                    shape: &[2 * cycles],
+                    data: NpyData::F64(&cycle),
+                },
+                NpyArray {
+                    name: "phase",
+                    shape: &[2 * cycles],
+                    data: NpyData::F64(&phase),
+                },
+                NpyArray {
+                    name: "cell",
+                    shape: &[2],
+                    data: NpyData::F64(&[1.0, 1.0]),
+                },
+            ],
+        )
+        .unwrap();
+        let (sp, from) = HeightSpectrum::from_npz(&path, None).unwrap();
+        assert_eq!((from, sp.samples), (3.0, 6));
+        assert!((sp.corr[0] + 1.0).abs() < 1e-9 && (sp.corr[1] - 1.0).abs() < 1e-9);
+        assert!((sp.dominant().unwrap().lambda - 8.0).abs() < 1e-9);
+        let e = HeightSpectrum::from_npz(&path, Some(7.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no field recorded at cycle >= 7"), "{e}");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 
     #[test]
     fn a_standing_square_pattern_has_its_wavelength() {
