@@ -4,7 +4,7 @@ use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::edmd::bench::{BenchResult, elastic_gas, vibrated};
-use shaken::edmd::pattern::{Dominant, HeightSpectrum};
+use shaken::edmd::pattern::{Dominant, HeightSpectrum, last_field_maps};
 use shaken::edmd::scene::{EdmdScene, SCENE_FILE};
 use shaken::output::Provenance;
 use shaken::output::plot::{Figure, Marker, Series};
@@ -178,11 +178,19 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
         "EDMD radial height-field spectrum",
         dir.display().to_string(),
     )
+    .seed(sc.seed())
     .with("from_cycle", from);
     let csv = dir.join("height_spectrum.csv");
     sp.write(&csv, prov)?;
     let png = dir.join("height_spectrum.png");
     spectrum_figure(&sp, &d).save(&png)?;
+    let [raw, part] = last_field_maps(&npz, d.band).map_err(|e| anyhow::anyhow!(e))?;
+    let (raw_png, part_png) = (
+        dir.join("height_field-last.png"),
+        dir.join("pattern-last.png"),
+    );
+    raw.save(&raw_png)?;
+    part.save(&part_png)?;
     let (gamma, f_star) = sc.drive();
     let h = sc.depth;
     let law = law_lambda_over_h(f_star);
@@ -228,7 +236,9 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
         );
     }
     if !g.quiet {
-        eprintln!("wrote {}\nwrote {}", csv.display(), png.display());
+        for f in [&csv, &png, &raw_png, &part_png] {
+            eprintln!("wrote {}", f.display());
+        }
     }
     Ok(())
 }
@@ -242,6 +252,8 @@ fn spectrum_figure(sp: &HeightSpectrum, d: &Dominant) -> Figure {
     );
     let pts = sp.k.iter().zip(&sp.s).map(|(&k, &s)| (k, s)).collect();
     fig.push(Series::line("S(k)", pts, 0).with_dots(2));
+    let k_max = sp.k.last().copied().unwrap_or(1.0);
+    fig.x_range = Some((0.0, (5.0 * d.k).min(k_max)));
     fig.markers.push(Marker {
         x: d.k,
         label: format!("λ = {:.1} σ", d.lambda),

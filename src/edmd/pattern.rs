@@ -15,13 +15,17 @@
 //! about `Δk/2` at best: the box quantises the wavelength.
 //!
 //! The pattern's period in drive cycles shows in the correlation of fields
-//! recorded at the same phase one and two cycles apart (`corr`): a standing wave
+//! recorded at the same phase one and two cycles apart (`corr`), taken over the
+//! Fourier modes of the dominant band only (the shells from which `k*` is read),
+//! so that grain-scale roughness of the surface does not dilute it: a standing wave
 //! at f/2 has `corr ≈ (−1, +1)`, one at f `(+1, +1)`, f/4 `(≈0, −1)`, and an
 //! unpatterned layer `(≈0, ≈0)`.
 
-use crate::analysis::spectrum::{PowerSpectrum2d, radial_average};
+use crate::analysis::spectrum::{Fft2, PowerSpectrum2d, radial_average};
 use crate::output::npy::read_npz_f64;
+use crate::output::plot::{ColorMap, Heatmap};
 use crate::output::{Csv, Provenance, Table};
+use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
 use std::path::Path;
 
@@ -49,27 +53,6 @@ pub struct HeightSpectrum {
     pub corr: [f64; 2],
 }
 
-/// Pearson correlation of two fields (non-finite cells skipped).
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let pairs: Vec<(f64, f64)> = a
-        .iter()
-        .zip(b)
-        .filter(|(x, y)| x.is_finite() && y.is_finite())
-        .map(|(&x, &y)| (x, y))
-        .collect();
-    let n = pairs.len() as f64;
-    let (ma, mb) = pairs
-        .iter()
-        .fold((0.0, 0.0), |(p, q), (x, y)| (p + x / n, q + y / n));
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in &pairs {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma) * (x - ma);
-        sbb += (y - mb) * (y - mb);
-    }
-    sab / (saa * sbb).sqrt()
-}
-
 /// The dominant wavelength read off a spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Dominant {
@@ -82,6 +65,121 @@ pub struct Dominant {
     pub lambda_range: [f64; 2],
     /// Peak height over the mean of the spectrum at `k > 0` (near 1: no pattern).
     pub contrast: f64,
+    /// The dominant band: the outer edges of the shells `k*` is read from.
+    pub band: [f64; 2],
+}
+
+/// Fourier modes (FFT order, unnormalised) of a field with its mean removed
+/// (non-finite cells at the mean), on an `l[0] × l[1]` box, with every mode
+/// outside `band[0] ≤ |k| < band[1]` set to zero.
+fn band_modes(field: &[f64], nx: usize, ny: usize, l: [f64; 2], band: [f64; 2]) -> Vec<Complex64> {
+    let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
+    let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    let mut modes: Vec<Complex64> = field
+        .iter()
+        .map(|&h| Complex64::new(if h.is_finite() { h - mean } else { 0.0 }, 0.0))
+        .collect();
+    Fft2::new(nx, ny).forward(&mut modes);
+    let wave = |i: usize, n: usize, l: f64| {
+        let m = if i <= n / 2 {
+            i as f64
+        } else {
+            i as f64 - n as f64
+        };
+        TAU * m / l
+    };
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let k = wave(ix, nx, l[0]).hypot(wave(iy, ny, l[1]));
+            if !(band[0] <= k && k < band[1]) {
+                modes[iy * nx + ix] = Complex64::new(0.0, 0.0);
+            }
+        }
+    }
+    modes
+}
+
+/// Correlation of two band-limited fields from their modes (Parseval).
+fn mode_correlation(a: &[Complex64], b: &[Complex64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| (x * y.conj()).re).sum();
+    let aa: f64 = a.iter().map(|x| x.norm_sqr()).sum();
+    let bb: f64 = b.iter().map(|x| x.norm_sqr()).sum();
+    ab / (aa * bb).sqrt()
+}
+
+/// The pattern component of a field: its modes in `band` only, back in space.
+pub fn pattern_component(
+    field: &[f64],
+    nx: usize,
+    ny: usize,
+    l: [f64; 2],
+    band: [f64; 2],
+) -> Vec<f64> {
+    // The inverse transform as the conjugate of the forward transform of the
+    // conjugate.
+    let mut modes: Vec<Complex64> = band_modes(field, nx, ny, l, band)
+        .iter()
+        .map(|m| m.conj())
+        .collect();
+    Fft2::new(nx, ny).forward(&mut modes);
+    let n = (nx * ny) as f64;
+    modes.iter().map(|m| m.re / n).collect()
+}
+
+/// Maps of the last field recorded in a `height_field.npz`: as recorded, and its
+/// pattern component in the dominant `band`.
+pub fn last_field_maps(path: &Path, band: [f64; 2]) -> Result<[Heatmap; 2], BoxError> {
+    let arrays = read_npz_f64(path)?;
+    let get = |name: &str| {
+        arrays
+            .iter()
+            .find(|a| a.name == name)
+            .ok_or_else(|| format!("{}: no `{name}` array", path.display()))
+    };
+    let (height, cycle, phase, cell) = (get("height")?, get("cycle")?, get("phase")?, get("cell")?);
+    let [samples, ny, nx] = height.shape[..] else {
+        return Err(format!("{}: `height` is not 3-dimensional", path.display()).into());
+    };
+    let (Some(last), Some(at)) = (cycle.data.last(), phase.data.last()) else {
+        return Err(format!("{}: no field recorded", path.display()).into());
+    };
+    if samples == 0 || height.data.len() != samples * nx * ny || cell.data.len() != 2 {
+        return Err(format!("{}: inconsistent height-field arrays", path.display()).into());
+    }
+    let field = &height.data[(samples - 1) * nx * ny..samples * nx * ny];
+    let l = [nx as f64 * cell.data[0], ny as f64 * cell.data[1]];
+    let part = pattern_component(field, nx, ny, l, band);
+    Ok([
+        height_map(
+            field,
+            nx,
+            ny,
+            format!("top surface - its mean, cycle {last}, phase {at:.2}"),
+        ),
+        height_map(
+            &part,
+            nx,
+            ny,
+            format!(
+                "pattern component ({:.3} <= |k| < {:.3}), cycle {last}, phase {at:.2}",
+                band[0], band[1]
+            ),
+        ),
+    ])
+}
+
+/// A map of a height field relative to its mean, for a PNG.
+pub fn height_map(field: &[f64], nx: usize, ny: usize, title: String) -> Heatmap {
+    let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
+    let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    Heatmap {
+        title,
+        values: field.iter().map(|h| h - mean).collect(),
+        nx,
+        ny,
+        colormap: ColorMap::Diverging,
+        scale: (600 / nx.max(ny)).clamp(1, 16) as u32,
+    }
 }
 
 impl HeightSpectrum {
@@ -121,8 +219,21 @@ impl HeightSpectrum {
         }
         let l = [nx as f64 * cell.data[0], ny as f64 * cell.data[1]];
         let mut out = Self::of_fields(&fields, nx, ny, l);
+        let Some(band) = out.dominant().map(|d| d.band) else {
+            return Ok((out, from_cycle));
+        };
         let phase = get("phase")?;
-        let field = |s: usize| &height.data[s * nx * ny..(s + 1) * nx * ny];
+        let modes: Vec<Vec<Complex64>> = (0..samples)
+            .map(|s| {
+                band_modes(
+                    &height.data[s * nx * ny..(s + 1) * nx * ny],
+                    nx,
+                    ny,
+                    l,
+                    band,
+                )
+            })
+            .collect();
         for (lag, corr) in out.corr.iter_mut().enumerate() {
             let lag = (lag + 1) as f64;
             let c: Vec<f64> = (0..samples)
@@ -131,7 +242,7 @@ impl HeightSpectrum {
                     let t = (0..samples).find(|&t| {
                         cycle.data[t] == cycle.data[s] + lag && phase.data[t] == phase.data[s]
                     })?;
-                    Some(correlation(field(s), field(t)))
+                    Some(mode_correlation(&modes[s], &modes[t]))
                 })
                 .filter(|c| c.is_finite())
                 .collect();
@@ -283,6 +394,7 @@ impl HeightSpectrum {
     pub fn dominant(&self) -> Option<Dominant> {
         let first = self.k.iter().position(|&k| k > 0.5 * self.dk)?;
         let s = &self.s[first..];
+        let k = &self.k[first..];
         let top = (0..s.len()).max_by(|&a, &b| s[a].total_cmp(&s[b]))?;
         let half = 0.5 * s[top];
         let lo = (0..=top).rev().take_while(|&b| s[b] >= half).last()?;
@@ -299,6 +411,10 @@ impl HeightSpectrum {
                 TAU / (k_star - 0.5 * self.dk),
             ],
             contrast: s[top] / mean,
+            band: [
+                ((k[lo] / self.dk).round() - 0.5) * self.dk,
+                ((k[hi] / self.dk).round() + 0.5) * self.dk,
+            ],
         })
     }
 }

@@ -60,12 +60,12 @@
 //!   slab) in slabs of height `dz` above the plate, averaged over cycles.
 
 use super::init::layer;
+use super::pattern::height_map;
 use super::rules::{Friction, Omega, Restitution, Spin};
 use super::{Config, EdmdError, Engine, EventKind, ParticleInit, Sides, Vertical};
 use crate::drive::{Drive, layer_depth, particles_for_depth, phase_of_angle};
 use crate::error::{ParamError, require};
 use crate::output::npy::{NpyArray, NpyData, write_npz};
-use crate::output::plot::{ColorMap, Heatmap};
 use crate::output::{Csv, Progress, Provenance, write_atomic};
 use crate::scene::{Job, ModelEntry, RunContext, RunReport, SceneError, SceneFile};
 use serde::Deserialize;
@@ -1309,21 +1309,12 @@ impl FieldObs {
             return Ok(None);
         };
         let field = &self.data[last * cells..(last + 1) * cells];
-        let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
-        let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
         let path = out.join(format!("height_field{suffix}-phase{phase:.2}.png"));
-        Heatmap {
-            title: format!(
-                "top surface - mean ({mean:.2} σ), cycle {}, phase {phase:.2}",
-                self.cycles[last]
-            ),
-            values: field.iter().map(|h| h - mean).collect(),
-            nx: self.nx,
-            ny: self.ny,
-            colormap: ColorMap::Diverging,
-            scale: (600 / self.nx.max(self.ny)).clamp(1, 16) as u32,
-        }
-        .save(&path)?;
+        let title = format!(
+            "top surface - its mean, cycle {}, phase {phase:.2}",
+            self.cycles[last]
+        );
+        height_map(field, self.nx, self.ny, title).save(&path)?;
         Ok(Some(path))
     }
 }
