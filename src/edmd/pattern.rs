@@ -126,29 +126,74 @@ pub fn pattern_component(
     modes.iter().map(|m| m.re / n).collect()
 }
 
+/// The arrays of a `height_field.npz`, checked against each other.
+struct Recorded {
+    nx: usize,
+    ny: usize,
+    /// Box sides.
+    l: [f64; 2],
+    height: Vec<f64>,
+    cycle: Vec<f64>,
+    phase: Vec<f64>,
+}
+
+impl Recorded {
+    fn read(path: &Path) -> Result<Self, BoxError> {
+        let mut arrays = read_npz_f64(path)?;
+        let mut take = |name: &str| {
+            let at = arrays
+                .iter()
+                .position(|a| a.name == name)
+                .ok_or_else(|| format!("{}: no `{name}` array", path.display()))?;
+            Ok::<_, BoxError>(arrays.swap_remove(at))
+        };
+        let (height, cycle, phase, cell) = (
+            take("height")?,
+            take("cycle")?,
+            take("phase")?,
+            take("cell")?,
+        );
+        let [samples, ny, nx] = height.shape[..] else {
+            return Err(format!("{}: `height` is not 3-dimensional", path.display()).into());
+        };
+        let ok = samples > 0
+            && nx >= 2
+            && ny >= 2
+            && cycle.data.len() == samples
+            && phase.data.len() == samples
+            && cell.data.len() == 2
+            && cell.data.iter().all(|c| *c > 0.0);
+        if !ok {
+            return Err(format!(
+                "{}: inconsistent height-field arrays (or no field recorded)",
+                path.display()
+            )
+            .into());
+        }
+        Ok(Recorded {
+            nx,
+            ny,
+            l: [nx as f64 * cell.data[0], ny as f64 * cell.data[1]],
+            height: height.data,
+            cycle: cycle.data,
+            phase: phase.data,
+        })
+    }
+
+    fn field(&self, s: usize) -> &[f64] {
+        let n = self.nx * self.ny;
+        &self.height[s * n..(s + 1) * n]
+    }
+}
+
 /// Maps of the last field recorded in a `height_field.npz`: as recorded, and its
 /// pattern component in the dominant `band`.
 pub fn last_field_maps(path: &Path, band: [f64; 2]) -> Result<[Heatmap; 2], BoxError> {
-    let arrays = read_npz_f64(path)?;
-    let get = |name: &str| {
-        arrays
-            .iter()
-            .find(|a| a.name == name)
-            .ok_or_else(|| format!("{}: no `{name}` array", path.display()))
-    };
-    let (height, cycle, phase, cell) = (get("height")?, get("cycle")?, get("phase")?, get("cell")?);
-    let [samples, ny, nx] = height.shape[..] else {
-        return Err(format!("{}: `height` is not 3-dimensional", path.display()).into());
-    };
-    let (Some(last), Some(at)) = (cycle.data.last(), phase.data.last()) else {
-        return Err(format!("{}: no field recorded", path.display()).into());
-    };
-    if samples == 0 || height.data.len() != samples * nx * ny || cell.data.len() != 2 {
-        return Err(format!("{}: inconsistent height-field arrays", path.display()).into());
-    }
-    let field = &height.data[(samples - 1) * nx * ny..samples * nx * ny];
-    let l = [nx as f64 * cell.data[0], ny as f64 * cell.data[1]];
-    let part = pattern_component(field, nx, ny, l, band);
+    let r = Recorded::read(path)?;
+    let (nx, ny, samples) = (r.nx, r.ny, r.cycle.len());
+    let (last, at) = (r.cycle[samples - 1], r.phase[samples - 1]);
+    let field = r.field(samples - 1);
+    let part = pattern_component(field, nx, ny, r.l, band);
     Ok([
         height_map(
             field,
@@ -187,29 +232,12 @@ impl HeightSpectrum {
     /// `height_field.npz` written by `shaken edmd run`; by default from the middle
     /// of the recorded cycles on. Returns the cycle it started from.
     pub fn from_npz(path: &Path, from_cycle: Option<f64>) -> Result<(Self, f64), BoxError> {
-        let arrays = read_npz_f64(path)?;
-        let get = |name: &str| {
-            arrays
-                .iter()
-                .find(|a| a.name == name)
-                .ok_or_else(|| format!("{}: no `{name}` array", path.display()))
-        };
-        let (height, cycle, cell) = (get("height")?, get("cycle")?, get("cell")?);
-        let [samples, ny, nx] = height.shape[..] else {
-            return Err(format!("{}: `height` is not 3-dimensional", path.display()).into());
-        };
-        if cycle.data.len() != samples || cell.data.len() != 2 || nx < 2 || ny < 2 {
-            return Err(format!("{}: inconsistent height-field arrays", path.display()).into());
-        }
-        let (first, last) = match (cycle.data.first(), cycle.data.last()) {
-            (Some(&a), Some(&b)) => (a, b),
-            _ => return Err(format!("{}: no field recorded", path.display()).into()),
-        };
+        let r = Recorded::read(path)?;
+        let (nx, ny, samples) = (r.nx, r.ny, r.cycle.len());
+        let (first, last) = (r.cycle[0], r.cycle[samples - 1]);
         let from_cycle = from_cycle.unwrap_or(((first + last) / 2.0).ceil());
-        let fields: Vec<&[f64]> = (0..samples)
-            .filter(|&s| cycle.data[s] >= from_cycle)
-            .map(|s| &height.data[s * nx * ny..(s + 1) * nx * ny])
-            .collect();
+        let chosen: Vec<usize> = (0..samples).filter(|&s| r.cycle[s] >= from_cycle).collect();
+        let fields: Vec<&[f64]> = chosen.iter().map(|&s| r.field(s)).collect();
         if fields.is_empty() {
             return Err(format!(
                 "{}: no field recorded at cycle >= {from_cycle} (the last is at cycle {last})",
@@ -217,31 +245,20 @@ impl HeightSpectrum {
             )
             .into());
         }
-        let l = [nx as f64 * cell.data[0], ny as f64 * cell.data[1]];
-        let mut out = Self::of_fields(&fields, nx, ny, l);
+        let mut out = Self::of_fields(&fields, nx, ny, r.l);
         let Some(band) = out.dominant().map(|d| d.band) else {
             return Ok((out, from_cycle));
         };
-        let phase = get("phase")?;
         let modes: Vec<Vec<Complex64>> = (0..samples)
-            .map(|s| {
-                band_modes(
-                    &height.data[s * nx * ny..(s + 1) * nx * ny],
-                    nx,
-                    ny,
-                    l,
-                    band,
-                )
-            })
+            .map(|s| band_modes(r.field(s), nx, ny, r.l, band))
             .collect();
         for (lag, corr) in out.corr.iter_mut().enumerate() {
             let lag = (lag + 1) as f64;
-            let c: Vec<f64> = (0..samples)
-                .filter(|&s| cycle.data[s] >= from_cycle)
-                .filter_map(|s| {
-                    let t = (0..samples).find(|&t| {
-                        cycle.data[t] == cycle.data[s] + lag && phase.data[t] == phase.data[s]
-                    })?;
+            let c: Vec<f64> = chosen
+                .iter()
+                .filter_map(|&s| {
+                    let t = (0..samples)
+                        .find(|&t| r.cycle[t] == r.cycle[s] + lag && r.phase[t] == r.phase[s])?;
                     Some(mode_correlation(&modes[s], &modes[t]))
                 })
                 .filter(|c| c.is_finite())
