@@ -31,7 +31,9 @@ pub enum Cmd {
     },
     /// The pattern of a finished run: radial spectrum of the top-surface height
     /// field and its dominant wavelength. Reads DIR/height_field.npz (the scene
-    /// must record `observe.height_field`), writes DIR/height_spectrum.csv and .png.
+    /// must record `observe.height_field`); writes DIR/height_spectrum.csv and .png,
+    /// and maps of the last field and of its pattern component (the modes of the
+    /// dominant band) as DIR/height_field-last.png and DIR/pattern-last.png.
     Pattern {
         /// Output directory of `shaken edmd run`.
         dir: PathBuf,
