@@ -400,6 +400,77 @@ fn elastic_particle_on_a_still_plate_bounces_at_constant_height() {
     assert!((en1 - en0).abs() / en0 < 1e-12);
 }
 
+#[test]
+fn a_sphere_settling_on_a_still_plate_collapses_without_tc_and_bounces_at_tc_with_it() {
+    // Bizon's law alone: e = 1 - B v^{3/4} makes the bounce speeds fall as
+    // v_{k+1} - v_k = -B v_k^{7/4}, i.e. v_k ~ k^{-4/3}, whose flight times 2v_k/g
+    // have a finite sum: infinitely many bounces before a finite time. Shown: 10^6
+    // events do not take the sphere to t = 40 (with TC, 60 time units take a few
+    // thousand).
+    // With the TC model a bounce is dissipative only if the one before was at
+    // least t_c earlier (2v/g ≥ t_c). After the last dissipative bounce the flight
+    // time P = 2e(v)v/g is below t_c, so every later bounce is elastic with the
+    // same P, and P ≥ e(v) t_c ≥ e(g t_c) t_c since v < g t_c/(2e) < g t_c. The
+    // bounce rate 1/P thus settles in (1/t_c, 1/(e(g t_c) t_c)]: asserted exactly
+    // for the bounces from t = 40 to 60 (more than 1000), whose flight times agree
+    // to 1e-12 and over which kinetic plus potential energy is constant to 1e-12.
+    let law = Restitution::Bizon { e0: 0.7, v0: 1.0 };
+    let tc = 1e-2;
+    let init = [ParticleInit {
+        r: [1.5, 1.5, 1.5],
+        v: [0.0; 3],
+        w: [0.0; 3],
+        diameter: 1.0,
+    }];
+    let mut cfg = plate_config(0.0, 0.0, law, law);
+    let mut bare = Engine::<()>::new(cfg, &init, 0.0).expect("engine");
+    assert!(
+        !run_capped(&mut bare, 40.0, 1_000_000),
+        "no collapse without TC"
+    );
+    println!("without TC: 10^6 events reach t = {:.4}", bare.time());
+    cfg.contact_time = tc;
+    let mut e = Engine::<()>::new(cfg, &init, 0.0).expect("engine");
+    let mut bounces = Vec::new();
+    let mut last_e = 0.0;
+    e.run_until(40.0, |_, ev| {
+        if let (EventKind::Plate, Some(o)) = (ev.kind, ev.outcome) {
+            bounces.push(ev.t);
+            if o.e < 1.0 {
+                last_e = o.e;
+            }
+        }
+    });
+    let energy = |e: &Engine<()>| e.kinetic_energy() + e.potential_energy();
+    let en0 = energy(&e);
+    let start = bounces.len();
+    e.run_until(60.0, |_, ev| {
+        if ev.kind == EventKind::Plate {
+            bounces.push(ev.t);
+        }
+    });
+    assert!(
+        bounces.len() - start > 1000,
+        "{} bounces",
+        bounces.len() - start
+    );
+    let flights: Vec<f64> = bounces[start..].windows(2).map(|w| w[1] - w[0]).collect();
+    let (lo, hi) = flights
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &p| (a.min(p), b.max(p)));
+    let floor = law.e(tc) * tc;
+    println!(
+        "TC: bounce period {lo:.9}..{hi:.9} (t_c = {tc}, e(g t_c) t_c = {floor:.9}, last e = {last_e:.6})"
+    );
+    assert!(hi - lo < 1e-12, "flight times vary: {lo}..{hi}");
+    assert!(
+        lo >= floor && hi < tc,
+        "period {lo}..{hi} outside [{floor}, {tc})"
+    );
+    assert!(lo >= last_e * tc);
+    assert!((energy(&e) - en0).abs() < 1e-12, "energy not conserved");
+}
+
 fn layer_engine(
     n: usize,
     l: f64,
@@ -448,51 +519,179 @@ fn run_capped<S: shaken::edmd::Spin>(e: &mut Engine<S>, t_end: f64, cap: u64) ->
     true
 }
 
+/// What a layer did over one window of time.
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    /// Collisions (pair and plate) per particle per unit time.
+    rate: f64,
+    /// Fraction of the collisions that were elastic and smooth (within t_c).
+    elastic: f64,
+    /// Plate impulse over the window / (layer weight × duration).
+    load: f64,
+    /// Pair virial `Σ J n_z² σ` over the window / (weight × (z̄ − R) × duration),
+    /// `z̄` the mean centre height at the window's end.
+    moment: f64,
+}
+
+/// Runs the layer `e` (unit spheres) from its clock to `t_end`, at most `cap`
+/// events, and checks the TC rule on every collision: a dissipative one comes at
+/// least `t_c` after each participant's previous collision (`last`, by original
+/// index). `None` if the cap was hit.
+fn tc_window(e: &mut Engine<Omega>, last: &mut [f64], t_end: f64, cap: u64) -> Option<Window> {
+    let (t0, n, tc) = (e.time(), e.len() as f64, e.config().contact_time);
+    let (mut coll, mut elastic, mut load, mut vir) = (0u64, 0u64, 0.0, 0.0);
+    let mut events = 0u64;
+    while e.next_time() <= t_end {
+        events += 1;
+        if events > cap {
+            return None;
+        }
+        let Some(ev) = e.step() else { continue };
+        let Some(o) = ev.outcome else { continue };
+        let who: &[usize] = if ev.kind == EventKind::Pair {
+            &[ev.i, ev.j]
+        } else {
+            &[ev.i]
+        };
+        let within = o.e == 1.0 && o.beta == -1.0;
+        for &k in who {
+            let id = e.id(k);
+            assert!(
+                within || ev.t - last[id] >= tc,
+                "dissipative collision of particle {id} at {} only {} after its last",
+                ev.t,
+                ev.t - last[id]
+            );
+            last[id] = ev.t;
+        }
+        coll += 1;
+        elastic += u64::from(within);
+        match ev.kind {
+            EventKind::Plate => load += o.jn,
+            EventKind::Pair => {
+                let dz = e.state_at(ev.j, ev.t).0[2] - e.state_at(ev.i, ev.t).0[2];
+                vir += o.jn * dz * dz;
+            }
+            _ => {}
+        }
+    }
+    e.run_until(t_end, |_, _| {});
+    let dt = t_end - t0;
+    let zbar = (0..e.len()).map(|i| e.state_at(i, t_end).0[2]).sum::<f64>() / n;
+    Some(Window {
+        rate: coll as f64 / (n * dt),
+        elastic: elastic as f64 / coll.max(1) as f64,
+        load: load / (n * dt),
+        moment: vir / (n * (zbar - 0.5) * dt),
+    })
+}
+
+/// Collisions per particle per unit time of a resting layer whose impact speeds
+/// are `g t_c/6`, mean centre height `zbar` above the plate: see the two tests below.
+fn resting_rate_bound(zbar: f64, tc: f64) -> f64 {
+    3.0 * (6.0 * (zbar - 0.5) + 1.0) / tc
+}
+
 #[test]
 fn settling_layer_on_a_still_plate_has_no_inelastic_collapse() {
-    // Criterion: with the TC model (t_c = 0.01) the layer loses ≥ 99.9% of its
-    // kinetic energy by t = 50 while every window of ten time units stays under
-    // 1000 events per particle per time unit: a collapse needs infinitely many.
-    let (n, l) = (200, 6.0);
-    let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, 5, 1e-2);
+    // A layer of 200 rough spheres (h ≈ 5σ, t_c = 0.01) released onto a still
+    // plate, in windows of 10 up to t = 60. Asserted, each able to fail:
+    // - the TC rule on every collision (see `tc_window`): a particle's dissipative
+    //   collisions are at least t_c apart, at most 1 + t/t_c of them by time t,
+    //   so no inelastic collapse;
+    // - at rest over the last window: K/K0 < 1e-3, at least 99% of the
+    //   collisions elastic (measured 99.8%), and a static momentum balance within
+    //   1% — the plate's impulse carries the weight and the pair virial Σ J n_z² σ
+    //   its moment N m g (z̄ − R) (measured 1.000 and 1.000);
+    // - a bounded rate in every window. By those balances the rates are fixed by
+    //   the impulses: ν_plate = g/⟨J/m⟩ and ν_pair = g(z̄ − R)/(σ⟨(J/m) n_z²⟩)
+    //   per particle, with J/m = 2|v_n| at the plate and |v_n| between equal
+    //   spheres when elastic. Resting grains keep impact speeds near g t_c/2 (a
+    //   grain that bounces under gravity alone stops dissipating once its flights
+    //   2v/g are shorter than t_c), giving ν ≈ (2(z̄ − R)/(σ⟨n_z²⟩) + 1)/t_c with
+    //   ⟨n_z²⟩ = 1/3: 12/t_c for this layer. The bound is three times that (impact
+    //   speeds down to g t_c/6). Measured: 4.5/t_c at t = 60; longer runs creep up
+    //   as the plate contacts of grains idle for t_c keep draining the layer's
+    //   residual motion (13/t_c at t = 300, 18/t_c at t = 1500, 1–2% per 100 time
+    //   units).
+    let (n, l, tc) = (200, 6.0, 1e-2);
+    let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, 5, tc);
     let k0 = e.kinetic_energy();
-    let cap = 1000 * 10 * n as u64;
-    let mut rates = Vec::new();
-    for w in 1..=5 {
-        let c = e.stats().collisions();
-        assert!(
-            run_capped(&mut e, 10.0 * w as f64, cap),
-            "window {w} over budget"
-        );
-        rates.push((e.stats().collisions() - c) as f64 / (10.0 * n as f64));
-    }
+    let mut last = vec![f64::NEG_INFINITY; n];
+    let cap = 10 * 5000 * n as u64;
+    let windows: Vec<Window> = (1..=6)
+        .map(|w| tc_window(&mut e, &mut last, 10.0 * w as f64, cap).expect("over budget"))
+        .collect();
+    let zbar = (0..n).map(|i| e.state_at(i, e.time()).0[2]).sum::<f64>() / n as f64;
+    let bound = resting_rate_bound(zbar, tc);
     let k = e.kinetic_energy();
+    let rates: Vec<f64> = windows
+        .iter()
+        .map(|w| (w.rate * tc * 100.0).round() / 100.0)
+        .collect();
+    let end = windows[windows.len() - 1];
     println!(
-        "settling: K/K0 = {:.2e}, collisions per particle per unit time {rates:?}",
-        k / k0
+        "settling: K/K0 = {:.2e}; collisions per particle per t_c {rates:?}, bound {:.1}; \
+         last window: elastic {:.4}, plate load {:.4}, pair moment {:.4}",
+        k / k0,
+        bound * tc,
+        end.elastic,
+        end.load,
+        end.moment
     );
     assert!(k / k0 < 1e-3, "K/K0 = {}", k / k0);
+    assert!(end.elastic > 0.99, "{end:?}");
+    assert!((end.load - 1.0).abs() < 0.01, "{end:?}");
+    assert!((end.moment - 1.0).abs() < 0.01, "{end:?}");
+    for w in &windows {
+        assert!(w.rate < bound, "rate {} over {bound}", w.rate);
+    }
     assert!(e.min_separation() > -1e-9);
 }
 
 #[test]
 fn layer_below_gamma_one_has_a_bounded_event_rate() {
-    // Criterion: at Γ = 0.8 (t_c = 0.01) every one of 15 cycles stays under 2000
-    // events per particle, and the layer never leaves the plate for long.
-    let (n, l, depth) = (200, 6.0, 3.0);
-    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, 1e-2);
+    // The same layer on a plate at Γ = 0.8 (it never leaves the plate), one
+    // window per drive cycle for 20 cycles. Asserted: the TC rule on every
+    // collision (see `tc_window`); plate collisions in every cycle; over the last
+    // cycle at least 99% of the collisions elastic (measured 99.9%) and the
+    // plate's impulse equal to the weight times the period within 1% (measured
+    // 1.000: the layer moves periodically with the plate); and in every cycle the
+    // rate below the bound of the settling test with z̄ taken above the plate —
+    // over a cycle the plate carries the weight as a still plate does (measured
+    // 5.5/t_c in cycle 20 against a bound of 36/t_c; in longer runs 14/t_c after
+    // 65 cycles, and 24/t_c after 69 cycles with t_c = 10⁻³).
+    let (n, l, depth, tc) = (200, 6.0, 3.0, 1e-2);
+    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, tc);
     let period = depth.sqrt() / 0.4;
-    let mut per_cycle = Vec::new();
-    for c in 1..=15 {
-        let before = e.stats().collisions();
-        assert!(
-            run_capped(&mut e, c as f64 * period, 2000 * n as u64),
-            "cycle {c}"
-        );
-        per_cycle.push((e.stats().collisions() - before) / n as u64);
-        assert!(e.stats().plate > 0);
+    let mut last = vec![f64::NEG_INFINITY; n];
+    let cap = (5000.0 * period) as u64 * n as u64;
+    let mut cycles = Vec::new();
+    for c in 1..=20 {
+        let plate = e.stats().plate;
+        let w = tc_window(&mut e, &mut last, c as f64 * period, cap).expect("over budget");
+        assert!(e.stats().plate > plate, "no plate collision in cycle {c}");
+        cycles.push(w);
     }
-    println!("Γ = 0.8: collisions per particle per cycle {per_cycle:?}");
+    let (zp, _) = e.plate_at(e.time());
+    let zbar = (0..n).map(|i| e.state_at(i, e.time()).0[2]).sum::<f64>() / n as f64 - zp;
+    let bound = resting_rate_bound(zbar, tc);
+    let rates: Vec<f64> = cycles
+        .iter()
+        .map(|w| (w.rate * tc * 100.0).round() / 100.0)
+        .collect();
+    let end = cycles[cycles.len() - 1];
+    println!(
+        "Γ = 0.8: collisions per particle per t_c {rates:?}, bound {:.1}; last cycle: elastic {:.4}, plate load {:.4}",
+        bound * tc,
+        end.elastic,
+        end.load
+    );
+    assert!(end.elastic > 0.99, "{end:?}");
+    assert!((end.load - 1.0).abs() < 0.01, "{end:?}");
+    for w in &cycles {
+        assert!(w.rate < bound, "rate {} over {bound}", w.rate);
+    }
     assert!(e.min_separation() > -1e-9);
 }
 

@@ -105,10 +105,24 @@ pub struct Config {
     pub plate_tol: f64,
     /// Contact duration `t_c` of the TC model (Luding & McNamara 1998): a collision
     /// of a particle that already collided less than `t_c` ago is elastic and
-    /// smooth. It bounds the event rate of a layer at rest, where any restitution
-    /// law with `e < 1` at small speeds — Bizon's included, whose energy then decays
-    /// as `dv/dt ∝ -v^{3/4}` — comes to rest in finite time through infinitely many
-    /// collisions. 0 switches it off.
+    /// smooth. Without it a layer at rest collapses: any restitution law with
+    /// `e < 1` at small speeds — Bizon's included, under which a bouncing grain
+    /// slows as `dv/dt ∝ -v^{3/4}` — stops in finite time through infinitely many
+    /// collisions. With it a particle's dissipative collisions are at least `t_c`
+    /// apart. The elastic ones are not capped by the rule but by the weight: at
+    /// rest the plate's impulse carries it and the pair virial `Σ J n_z² σ` its
+    /// moment `N m g (z̄ - R)`, so the rates per particle are `g/⟨J/m⟩` (plate) and
+    /// `g (z̄ - R)/(σ ⟨(J/m) n_z²⟩)` (pairs). Grains stop dissipating once their
+    /// flights under gravity are shorter than `t_c`, so impact speeds settle near
+    /// `g t_c/2` and a resting layer makes `≈ (2(z̄ - R)/(σ⟨n_z²⟩) + 1)/t_c`
+    /// collisions per particle per unit time — with `⟨n_z²⟩ ≈ 1/3`, 12/t_c for a
+    /// 5σ layer. Grains that idle for `t_c` still dissipate at their next impact,
+    /// cooling the layer further, so the rate keeps creeping up, late on by about
+    /// 3/t_c per e-fold of time: measured on a still plate 13/t_c after 300 time
+    /// units and 18/t_c after 1500 (`t_c = 10⁻²`), 24/t_c after 300 at Γ = 0.8
+    /// (`t_c = 10⁻³`, `⟨n_z²⟩ = 0.29`). With `t_c = 10⁻⁴` the layer was still
+    /// compacting after 150 time units, 10–17% of its collisions dissipative and
+    /// about 0.5/t_c of them per particle per unit time. 0 switches it off.
     pub contact_time: f64,
 }
 
