@@ -37,8 +37,9 @@ pub enum Cmd {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
-    /// EDMD: statistical error of the layer's mean flight time against wall time
-    /// over cycles averaged and box size, and the plate root tolerance.
+    /// EDMD: statistical errors of the layer's mean flight time and of its
+    /// height-field structure factor against wall time over cycles averaged and
+    /// box size, and the plate root tolerance.
     Edmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]
@@ -167,7 +168,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             progress.finish();
             report(
                 &points,
-                "EDMD: error of the mean flight time against wall time",
+                "EDMD: SE of the mean flight time (cycles), relative SE of the height-field S(k)",
                 json,
                 &png,
                 csv.as_deref(),

@@ -1,4 +1,5 @@
-//! NPY and NPZ writers for arrays that numpy loads with `allow_pickle=False`.
+//! NPY and NPZ writers for arrays that numpy loads with `allow_pickle=False`,
+//! and a reader of the `float64` members of the archives written here.
 //!
 //! NPY format version 1.0: the magic string `\x93NUMPY`, version bytes, a
 //! little-endian `u16` header length, and a Python-literal header dictionary padded
@@ -184,6 +185,80 @@ pub fn write_npz(path: &Path, arrays: &[NpyArray<'_>]) -> io::Result<()> {
     write_atomic(path, &npz_bytes(arrays)?)
 }
 
+fn le_u16(b: &[u8], at: usize) -> Option<usize> {
+    Some(u16::from_le_bytes(b.get(at..at + 2)?.try_into().ok()?) as usize)
+}
+
+fn le_u32(b: &[u8], at: usize) -> Option<usize> {
+    Some(u32::from_le_bytes(b.get(at..at + 4)?.try_into().ok()?) as usize)
+}
+
+/// Shape and elements of the C-order `<f8` array in the NPY bytes `npy`.
+fn parse_npy_f64(npy: &[u8]) -> io::Result<(Vec<usize>, Vec<f64>)> {
+    let bad = |why: &str| invalid(format!("NPY: {why}"));
+    if npy.len() < 10 || &npy[..6] != b"\x93NUMPY" || npy[6] != 1 {
+        return Err(bad("not an NPY 1.x array"));
+    }
+    let len = le_u16(npy, 8).ok_or_else(|| bad("truncated header"))?;
+    let header = npy
+        .get(10..10 + len)
+        .and_then(|h| std::str::from_utf8(h).ok())
+        .ok_or_else(|| bad("truncated header"))?;
+    if !header.contains("'descr': '<f8'") || !header.contains("'fortran_order': False") {
+        return Err(bad("only C-order float64 arrays are read"));
+    }
+    let dims = header
+        .split_once("'shape': (")
+        .and_then(|(_, rest)| rest.split_once(')'))
+        .ok_or_else(|| bad("no shape"))?
+        .0;
+    let shape = dims
+        .split(',')
+        .map(str::trim)
+        .filter(|d| !d.is_empty())
+        .map(|d| d.parse::<usize>().map_err(|_| bad("bad shape")))
+        .collect::<io::Result<Vec<usize>>>()?;
+    let count: usize = shape.iter().product();
+    let body = &npy[10 + len..];
+    if body.len() != 8 * count {
+        return Err(bad("data length does not match the shape"));
+    }
+    let data = body
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
+        .collect();
+    Ok((shape, data))
+}
+
+/// Shape and elements of the `float64` member `name` (without `.npy`) of an NPZ
+/// archive whose members are stored, as [`npz_bytes`] writes them.
+pub fn read_npz_f64(archive: &[u8], name: &str) -> io::Result<(Vec<usize>, Vec<f64>)> {
+    let bad = |why: &str| invalid(format!("NPZ: {why}"));
+    let want = format!("{name}.npy");
+    let mut at = 0;
+    while le_u32(archive, at) == Some(0x0403_4b50) {
+        let field = |off: usize| le_u16(archive, at + off).ok_or_else(|| bad("truncated"));
+        let method = field(8)?;
+        let size = le_u32(archive, at + 18).ok_or_else(|| bad("truncated"))?;
+        let (name_len, extra_len) = (field(26)?, field(28)?);
+        let start = at + 30 + name_len + extra_len;
+        let member = archive
+            .get(at + 30..at + 30 + name_len)
+            .ok_or_else(|| bad("truncated"))?;
+        let body = archive
+            .get(start..start + size)
+            .ok_or_else(|| bad("truncated member"))?;
+        if member == want.as_bytes() {
+            if method != 0 {
+                return Err(bad("compressed members are not read"));
+            }
+            return parse_npy_f64(body);
+        }
+        at = start + size;
+    }
+    Err(bad(&format!("no member {want}")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,5 +317,33 @@ mod tests {
         let start = 30 + name_len;
         assert_eq!(&bytes[30..start], b"x.npy");
         assert_eq!(crc32(&bytes[start..start + size]), crc);
+    }
+
+    #[test]
+    fn npz_members_read_back_as_written() {
+        let grid: Vec<f64> = (0..24).map(|i| i as f64 * 0.5 - 3.0).collect();
+        let bytes = npz_bytes(&[
+            NpyArray {
+                name: "n",
+                shape: &[2],
+                data: NpyData::U64(&[1, 2]),
+            },
+            NpyArray {
+                name: "grid",
+                shape: &[2, 3, 4],
+                data: NpyData::F64(&grid),
+            },
+            NpyArray {
+                name: "t",
+                shape: &[],
+                data: NpyData::F64(&[0.25]),
+            },
+        ])
+        .unwrap();
+        assert_eq!(read_npz_f64(&bytes, "grid").unwrap(), (vec![2, 3, 4], grid));
+        assert_eq!(read_npz_f64(&bytes, "t").unwrap(), (vec![], vec![0.25]));
+        assert!(read_npz_f64(&bytes, "n").is_err(), "u64 member read as f64");
+        assert!(read_npz_f64(&bytes, "missing").is_err());
+        assert!(read_npz_f64(&bytes[..40], "grid").is_err());
     }
 }
