@@ -1,4 +1,5 @@
-//! NPY and NPZ writers for arrays that numpy loads with `allow_pickle=False`.
+//! NPY and NPZ writers for arrays that numpy loads with `allow_pickle=False`,
+//! and a reader of the `float64` members of the archives written here.
 //!
 //! NPY format version 1.0: the magic string `\x93NUMPY`, version bytes, a
 //! little-endian `u16` header length, and a Python-literal header dictionary padded
