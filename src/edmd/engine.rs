@@ -439,12 +439,6 @@ impl<S: Spin> Engine<S> {
         let (mut ri, mut vi) = (pi.r, pi.v);
         advance(&mut ri, &mut vi, now - pi.t, g);
         let c = self.grid.coord[i];
-        // First the heads of the 27 lists, touching each head's particle: these
-        // loads are independent, so their cache misses overlap instead of each
-        // waiting for the one before.
-        let mut heads = [(NONE, [0.0; 3]); 27];
-        let mut m = 0;
-        let mut touch = 0.0;
         for dz in -1..=1 {
             let Some((cz, sz)) = self.grid.neighbour(2, c[2], dz) else {
                 continue;
@@ -457,31 +451,23 @@ impl<S: Spin> Engine<S> {
                     let Some((cx, sx)) = self.grid.neighbour(0, c[0], dx) else {
                         continue;
                     };
-                    let j = self.grid.head[self.grid.index([cx, cy, cz])];
-                    if j != NONE {
-                        touch += self.p[j as usize].t;
-                        heads[m] = (j, [sx, sy, sz]);
-                        m += 1;
+                    let mut j = self.grid.head[self.grid.index([cx, cy, cz])];
+                    while j != NONE {
+                        let ju = j as usize;
+                        if ju != i {
+                            let pj = &self.p[ju];
+                            let dt = now - pj.t;
+                            let dr = [
+                                pj.r[0] + pj.v[0] * dt + sx - ri[0],
+                                pj.r[1] + pj.v[1] * dt + sy - ri[1],
+                                pj.r[2] + dt * (pj.v[2] - 0.5 * g * dt) + sz - ri[2],
+                            ];
+                            let dv = [pj.v[0] - vi[0], pj.v[1] - vi[1], pj.v[2] - g * dt - vi[2]];
+                            f(ju, dr, dv);
+                        }
+                        j = self.grid.next[ju];
                     }
                 }
-            }
-        }
-        std::hint::black_box(touch);
-        for &(mut j, s) in &heads[..m] {
-            while j != NONE {
-                let ju = j as usize;
-                if ju != i {
-                    let pj = &self.p[ju];
-                    let dt = now - pj.t;
-                    let dr = [
-                        pj.r[0] + pj.v[0] * dt + s[0] - ri[0],
-                        pj.r[1] + pj.v[1] * dt + s[1] - ri[1],
-                        pj.r[2] + dt * (pj.v[2] - 0.5 * g * dt) + s[2] - ri[2],
-                    ];
-                    let dv = [pj.v[0] - vi[0], pj.v[1] - vi[1], pj.v[2] - g * dt - vi[2]];
-                    f(ju, dr, dv);
-                }
-                j = self.grid.next[ju];
             }
         }
     }
