@@ -90,13 +90,19 @@ pub fn report(
     if json {
         println!("{}", serde_json::to_string_pretty(points)?);
     } else {
+        let w = points
+            .iter()
+            .map(|p| p.curve.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(5);
         println!(
-            "{:<24} {:>12} {:>14} {:>12}",
+            "{:<w$} {:>12} {:>14} {:>12}",
             "curve", "setting", "error", "seconds"
         );
         for p in points {
             println!(
-                "{:<24} {:>12.3e} {:>14.3e} {:>12.4}",
+                "{:<w$} {:>12.3e} {:>14.3e} {:>12.4}",
                 p.curve, p.setting, p.error, p.seconds
             );
         }
