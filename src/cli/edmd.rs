@@ -4,7 +4,7 @@ use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::edmd::bench::{BenchResult, elastic_gas, vibrated};
-use shaken::edmd::pattern::{Dominant, HeightSpectrum, last_field_maps};
+use shaken::edmd::pattern::{Dominant, HeightFields, HeightSpectrum, last_field_maps};
 use shaken::edmd::scene::{EdmdScene, SCENE_FILE};
 use shaken::output::Provenance;
 use shaken::output::plot::{Figure, Marker, Series};
@@ -172,7 +172,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
 fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result<()> {
     let sc = load(&dir.join(SCENE_FILE))?;
     let npz = dir.join("height_field.npz");
-    let (sp, from) = HeightSpectrum::from_npz(&npz, from_cycle).map_err(|e| anyhow::anyhow!(e))?;
+    let fields = HeightFields::read(&npz).map_err(|e| anyhow::anyhow!(e))?;
+    let (sp, from) =
+        HeightSpectrum::from_fields(&fields, from_cycle).map_err(|e| anyhow::anyhow!(e))?;
     let d = sp
         .dominant()
         .context("the spectrum has no shell at k > 0 (box too small?)")?;
@@ -186,7 +188,7 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
     sp.write(&csv, prov)?;
     let png = dir.join("height_spectrum.png");
     spectrum_figure(&sp, &d).save(&png)?;
-    let [raw, part] = last_field_maps(&npz, d.band).map_err(|e| anyhow::anyhow!(e))?;
+    let [raw, part] = last_field_maps(&fields, d.band);
     let (raw_png, part_png) = (
         dir.join("height_field-last.png"),
         dir.join("pattern-last.png"),

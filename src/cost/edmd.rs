@@ -31,9 +31,8 @@
 //! Both errors of a run come from the same run and carry its wall time.
 
 use super::Point;
-use crate::edmd::pattern::HeightSpectrum;
+use crate::edmd::pattern::{HeightFields, HeightSpectrum};
 use crate::edmd::scene::EdmdScene;
-use crate::output::npy::read_npz_f64;
 use crate::output::{Progress, Table};
 use crate::scene::SceneFile;
 use crate::validate::ball::small_box_scene;
@@ -106,11 +105,11 @@ pub fn run(l: f64, cycles: u64, tol: f64) -> Result<RunErrors, BoxError> {
     let seconds = clock.elapsed().as_secs_f64();
     let read = ran.and_then(|_| {
         let flights = Table::read(&dir.join("flight.csv"))?;
-        let arrays = read_npz_f64(&dir.join("height_field.npz"))?;
-        Ok((flights, arrays))
+        let fields = HeightFields::read(&dir.join("height_field.npz"))?;
+        Ok((flights, fields))
     });
     let _ = std::fs::remove_dir_all(&dir);
-    let (t, arrays) = read?;
+    let (t, hf) = read?;
     let c = t.column("flight_cycles").ok_or("no flight_cycles column")?;
     let tc = t.column("takeoff_cycle").ok_or("no takeoff_cycle column")?;
     let x: Vec<f64> = t
@@ -123,28 +122,14 @@ pub fn run(l: f64, cycles: u64, tol: f64) -> Result<RunErrors, BoxError> {
     let n = x.len().max(2) as f64;
     let m = x.iter().sum::<f64>() / n;
     let var = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0);
-    let array = |name: &str| {
-        arrays
-            .iter()
-            .find(|a| a.name == name)
-            .ok_or_else(|| format!("height field without `{name}`"))
-    };
-    let (height, sampled) = (array("height")?, array("cycle")?);
-    let &[_, ny, nx] = height.shape.as_slice() else {
-        let shape = &height.shape;
-        return Err(format!("height field of shape {shape:?}, expected [samples, ny, nx]").into());
-    };
-    let kept: Vec<f64> = height
-        .data
-        .chunks_exact(nx * ny)
-        .zip(&sampled.data)
-        .filter(|&(_, &c)| c >= TRANSIENT as f64)
-        .flat_map(|(h, _)| h.iter().copied())
+    let kept: Vec<f64> = (0..hf.cycle.len())
+        .filter(|&s| hf.cycle[s] >= TRANSIENT as f64)
+        .flat_map(|s| hf.field(s).iter().copied())
         .collect();
     Ok(RunErrors {
         flight: m,
         flight_se: (var / n).sqrt(),
-        spectrum: spectrum_error(&kept, nx, ny, l, l),
+        spectrum: spectrum_error(&kept, hf.nx, hf.ny, hf.l[0], hf.l[1]),
         seconds,
     })
 }

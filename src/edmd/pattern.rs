@@ -69,12 +69,20 @@ pub struct Dominant {
     pub band: [f64; 2],
 }
 
+/// Mean of the finite cells of a field (columns without a particle are NaN).
+fn finite_mean(field: &[f64]) -> f64 {
+    let (sum, n) = field
+        .iter()
+        .filter(|h| h.is_finite())
+        .fold((0.0, 0usize), |(s, n), h| (s + h, n + 1));
+    sum / n.max(1) as f64
+}
+
 /// Fourier modes (FFT order, unnormalised) of a field with its mean removed
 /// (non-finite cells at the mean), on an `l[0] × l[1]` box, with every mode
 /// outside `band[0] ≤ |k| < band[1]` set to zero.
 fn band_modes(field: &[f64], nx: usize, ny: usize, l: [f64; 2], band: [f64; 2]) -> Vec<Complex64> {
-    let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
-    let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    let mean = finite_mean(field);
     let mut modes: Vec<Complex64> = field
         .iter()
         .map(|&h| Complex64::new(if h.is_finite() { h - mean } else { 0.0 }, 0.0))
@@ -126,19 +134,27 @@ pub fn pattern_component(
     modes.iter().map(|m| m.re / n).collect()
 }
 
-/// The arrays of a `height_field.npz`, checked against each other.
-struct Recorded {
-    nx: usize,
-    ny: usize,
-    /// Box sides.
-    l: [f64; 2],
+/// The fields of a `height_field.npz` written by `shaken edmd run`, its arrays
+/// checked against each other.
+pub struct HeightFields {
+    /// Cells along x.
+    pub nx: usize,
+    /// Cells along y.
+    pub ny: usize,
+    /// Box sides, σ.
+    pub l: [f64; 2],
     height: Vec<f64>,
-    cycle: Vec<f64>,
-    phase: Vec<f64>,
+    /// Cycle of each field.
+    pub cycle: Vec<f64>,
+    /// Phase of each field.
+    pub phase: Vec<f64>,
+    /// The file, for messages.
+    name: String,
 }
 
-impl Recorded {
-    fn read(path: &Path) -> Result<Self, BoxError> {
+impl HeightFields {
+    /// Reads and checks the archive.
+    pub fn read(path: &Path) -> Result<Self, BoxError> {
         let mut arrays = read_npz_f64(path)?;
         let mut take = |name: &str| {
             let at = arrays
@@ -170,31 +186,32 @@ impl Recorded {
             )
             .into());
         }
-        Ok(Recorded {
+        Ok(HeightFields {
             nx,
             ny,
             l: [nx as f64 * cell.data[0], ny as f64 * cell.data[1]],
             height: height.data,
             cycle: cycle.data,
             phase: phase.data,
+            name: path.display().to_string(),
         })
     }
 
-    fn field(&self, s: usize) -> &[f64] {
+    /// The `s`-th field, row-major `ny × nx`.
+    pub fn field(&self, s: usize) -> &[f64] {
         let n = self.nx * self.ny;
         &self.height[s * n..(s + 1) * n]
     }
 }
 
-/// Maps of the last field recorded in a `height_field.npz`: as recorded, and its
-/// pattern component in the dominant `band`.
-pub fn last_field_maps(path: &Path, band: [f64; 2]) -> Result<[Heatmap; 2], BoxError> {
-    let r = Recorded::read(path)?;
+/// Maps of the last recorded field: as recorded, and its pattern component in
+/// the dominant `band`.
+pub fn last_field_maps(r: &HeightFields, band: [f64; 2]) -> [Heatmap; 2] {
     let (nx, ny, samples) = (r.nx, r.ny, r.cycle.len());
     let (last, at) = (r.cycle[samples - 1], r.phase[samples - 1]);
     let field = r.field(samples - 1);
     let part = pattern_component(field, nx, ny, r.l, band);
-    Ok([
+    [
         height_map(
             field,
             nx,
@@ -210,13 +227,12 @@ pub fn last_field_maps(path: &Path, band: [f64; 2]) -> Result<[Heatmap; 2], BoxE
                 band[0], band[1]
             ),
         ),
-    ])
+    ]
 }
 
 /// A map of a height field relative to its mean, for a PNG.
 pub fn height_map(field: &[f64], nx: usize, ny: usize, title: String) -> Heatmap {
-    let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
-    let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    let mean = finite_mean(field);
     Heatmap {
         title,
         values: field.iter().map(|h| h - mean).collect(),
@@ -228,11 +244,9 @@ pub fn height_map(field: &[f64], nx: usize, ny: usize, title: String) -> Heatmap
 }
 
 impl HeightSpectrum {
-    /// Spectrum of the fields recorded at cycles `≥ from_cycle` in a
-    /// `height_field.npz` written by `shaken edmd run`; by default from the middle
-    /// of the recorded cycles on. Returns the cycle it started from.
-    pub fn from_npz(path: &Path, from_cycle: Option<f64>) -> Result<(Self, f64), BoxError> {
-        let r = Recorded::read(path)?;
+    /// Spectrum of the fields recorded at cycles `≥ from_cycle`; by default from
+    /// the middle of the recorded cycles on. Returns the cycle it started from.
+    pub fn from_fields(r: &HeightFields, from_cycle: Option<f64>) -> Result<(Self, f64), BoxError> {
         let (nx, ny, samples) = (r.nx, r.ny, r.cycle.len());
         let (first, last) = (r.cycle[0], r.cycle[samples - 1]);
         let from_cycle = from_cycle.unwrap_or(((first + last) / 2.0).ceil());
@@ -241,7 +255,7 @@ impl HeightSpectrum {
         if fields.is_empty() {
             return Err(format!(
                 "{}: no field recorded at cycle >= {from_cycle} (the last is at cycle {last})",
-                path.display()
+                r.name
             )
             .into());
         }
@@ -249,9 +263,12 @@ impl HeightSpectrum {
         let Some(band) = out.dominant().map(|d| d.band) else {
             return Ok((out, from_cycle));
         };
-        let modes: Vec<Vec<Complex64>> = (0..samples)
-            .map(|s| band_modes(r.field(s), nx, ny, r.l, band))
-            .collect();
+        // Partners lie later than their fields, so the chosen fields are all
+        // that the correlations need.
+        let mut modes: Vec<Option<Vec<Complex64>>> = vec![None; samples];
+        for &s in &chosen {
+            modes[s] = Some(band_modes(r.field(s), nx, ny, r.l, band));
+        }
         for (lag, corr) in out.corr.iter_mut().enumerate() {
             let lag = (lag + 1) as f64;
             let c: Vec<f64> = chosen
@@ -259,7 +276,7 @@ impl HeightSpectrum {
                 .filter_map(|&s| {
                     let t = (0..samples)
                         .find(|&t| r.cycle[t] == r.cycle[s] + lag && r.phase[t] == r.phase[s])?;
-                    Some(mode_correlation(&modes[s], &modes[t]))
+                    Some(mode_correlation(modes[s].as_ref()?, modes[t].as_ref()?))
                 })
                 .filter(|c| c.is_finite())
                 .collect();
@@ -277,8 +294,7 @@ impl HeightSpectrum {
         let mut sk: Vec<f64> = Vec::new();
         let mut st: Vec<f64> = Vec::new();
         for field in fields {
-            let finite: Vec<f64> = field.iter().copied().filter(|h| h.is_finite()).collect();
-            let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+            let mean = finite_mean(field);
             let centred: Vec<f64> = field
                 .iter()
                 .map(|&h| if h.is_finite() { h - mean } else { 0.0 })
@@ -488,11 +504,12 @@ mod tests {
             ],
         )
         .unwrap();
-        let (sp, from) = HeightSpectrum::from_npz(&path, None).unwrap();
+        let fields = HeightFields::read(&path).unwrap();
+        let (sp, from) = HeightSpectrum::from_fields(&fields, None).unwrap();
         assert_eq!((from, sp.samples), (3.0, 6));
         assert!((sp.corr[0] + 1.0).abs() < 1e-9 && (sp.corr[1] - 1.0).abs() < 1e-9);
         assert!((sp.dominant().unwrap().lambda - 8.0).abs() < 1e-9);
-        let e = HeightSpectrum::from_npz(&path, Some(7.0))
+        let e = HeightSpectrum::from_fields(&fields, Some(7.0))
             .unwrap_err()
             .to_string();
         assert!(e.contains("no field recorded at cycle >= 7"), "{e}");
