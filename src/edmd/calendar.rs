@@ -6,8 +6,9 @@
 //!
 //! - [`Tournament`]: a complete binary tree over the particles (padded to a power
 //!   of two); each internal node holds the winner (earliest) of its two children.
-//!   An update replays the matches from the leaf to the root: exactly `log2 P`
-//!   comparisons, no branches on the data layout, no allocation.
+//!   An update replays the matches from the leaf towards the root and stops at
+//!   the first node whose winner neither changed nor is the updated particle
+//!   (its ancestors cannot change): at most `log2 P` comparisons, no allocation.
 //! - [`IndexedHeap`]: a binary min-heap with a position index, for comparison.
 //!
 //! `benches/edmd.rs` (group `calendar`) times both on the same update pattern; the
@@ -35,10 +36,12 @@ pub struct Tournament {
     winner: Vec<u32>,
 }
 
-impl Calendar for Tournament {
-    fn new(n: usize) -> Self {
-        let p = n.max(2).next_power_of_two();
-        let times = vec![f64::INFINITY; p];
+impl Tournament {
+    /// A tree over the given times, built bottom-up in O(n).
+    pub fn from_times(t: &[f64]) -> Self {
+        let p = t.len().max(2).next_power_of_two();
+        let mut times = vec![f64::INFINITY; p];
+        times[..t.len()].copy_from_slice(t);
         let mut winner = vec![0u32; p];
         // Build bottom-up.
         for node in (1..p).rev() {
@@ -53,6 +56,12 @@ impl Calendar for Tournament {
         }
         Tournament { p, times, winner }
     }
+}
+
+impl Calendar for Tournament {
+    fn new(n: usize) -> Self {
+        Tournament::from_times(&vec![f64::INFINITY; n])
+    }
 
     #[inline]
     fn set(&mut self, i: usize, t: f64) {
@@ -63,21 +72,25 @@ impl Calendar for Tournament {
         let l = (node << 1) - p;
         let wl = l as u32;
         let wr = (l + 1) as u32;
-        self.winner[node] = if self.times[l] <= self.times[l + 1] {
+        let mut w = if self.times[l] <= self.times[l + 1] {
             wl
         } else {
             wr
         };
-        node >>= 1;
-        while node >= 1 {
+        // A node whose winner is unchanged and is not `i` has unchanged
+        // ancestors: stop there.
+        while std::mem::replace(&mut self.winner[node], w) != w || w == i as u32 {
+            node >>= 1;
+            if node == 0 {
+                break;
+            }
             let a = self.winner[2 * node];
             let b = self.winner[2 * node + 1];
-            self.winner[node] = if self.times[a as usize] <= self.times[b as usize] {
+            w = if self.times[a as usize] <= self.times[b as usize] {
                 a
             } else {
                 b
             };
-            node >>= 1;
         }
     }
 
@@ -208,6 +221,18 @@ mod tests {
     #[test]
     fn tournament_matches_naive_minimum() {
         check::<Tournament>();
+    }
+
+    #[test]
+    fn tournament_built_from_times_equals_one_built_by_updates() {
+        let t: Vec<f64> = (0..37).map(|i| ((i * 7919) % 37) as f64 + 0.5).collect();
+        let built = Tournament::from_times(&t);
+        let mut updated = Tournament::new(t.len());
+        for (i, &x) in t.iter().enumerate() {
+            updated.set(i, x);
+        }
+        assert_eq!(built.winner, updated.winner);
+        assert_eq!(built.min(), (0, 0.5));
     }
 
     #[test]

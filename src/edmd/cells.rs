@@ -33,7 +33,16 @@ pub struct Grid {
     pub(crate) prev: Vec<u32>,
     /// Cell coordinates of each particle.
     pub(crate) coord: Vec<[u32; 3]>,
+    /// Image shifts by code `(z · 3 + y) · 3 + x`, each axis code as from
+    /// [`Grid::neighbour`] (code 13: no shift).
+    pub shifts: [[f64; 3]; 27],
+    /// Linear-index offsets (two's complement) of the 27 cells around an
+    /// interior cell, in the order [`Grid::block`] visits them.
+    offsets: [u32; 27],
 }
+
+/// Up to 27 cells: linear index and image-shift code (see [`Grid::shifts`]).
+pub type Cells = [(u32, u8); 27];
 
 impl Grid {
     /// A grid for `np` particles.
@@ -45,7 +54,22 @@ impl Grid {
         len: [f64; 3],
         np: usize,
     ) -> Self {
+        let mut shifts = [[0.0; 3]; 27];
+        for (code, s) in shifts.iter_mut().enumerate() {
+            let axis_code = [code % 3, code / 3 % 3, code / 9];
+            for axis in 0..3 {
+                s[axis] = (axis_code[axis] as f64 - 1.0) * len[axis];
+            }
+        }
+        let mut offsets = [0u32; 27];
+        let (n0, n1) = (n[0] as i64, n[1] as i64);
+        for (m, o) in offsets.iter_mut().enumerate() {
+            let d = [m as i64 % 3 - 1, m as i64 / 3 % 3 - 1, m as i64 / 9 - 1];
+            *o = ((d[2] * n1 + d[1]) * n0 + d[0]) as i32 as u32;
+        }
         Grid {
+            shifts,
+            offsets,
             n,
             w,
             lo,
@@ -108,26 +132,60 @@ impl Grid {
         self.insert(i, c);
     }
 
-    /// Neighbour coordinate along `axis` at offset `d ∈ {-1,0,1}` and the image
-    /// shift to add to positions found there, or `None` beyond a non-periodic edge.
+    /// Neighbour coordinate along `axis` at offset `d ∈ {-1,0,1}` and the code
+    /// of the image shift for positions found there (0: one period down, 1:
+    /// none, 2: one period up), or `None` beyond a non-periodic edge.
     #[inline(always)]
-    pub fn neighbour(&self, axis: usize, c: u32, d: i32) -> Option<(u32, f64)> {
+    pub fn neighbour(&self, axis: usize, c: u32, d: i32) -> Option<(u32, u8)> {
         let n = self.n[axis] as i32;
         let k = c as i32 + d;
         if k < 0 {
-            if self.periodic[axis] {
-                Some(((n - 1) as u32, -self.len[axis]))
-            } else {
-                None
-            }
+            self.periodic[axis].then_some(((n - 1) as u32, 0))
         } else if k >= n {
-            if self.periodic[axis] {
-                Some((0, self.len[axis]))
-            } else {
-                None
-            }
+            self.periodic[axis].then_some((0, 2))
         } else {
-            Some((k as u32, 0.0))
+            Some((k as u32, 1))
+        }
+    }
+
+    /// The cells at offsets `lo[a] ..= hi[a]` (each in `-1..=1`) from cell `c`
+    /// along each axis that exist, into `out`; returns how many.
+    #[inline(always)]
+    pub fn block(&self, c: [u32; 3], lo: [i32; 3], hi: [i32; 3], out: &mut Cells) -> usize {
+        let mut m = 0;
+        for dz in lo[2]..=hi[2] {
+            let Some((cz, sz)) = self.neighbour(2, c[2], dz) else {
+                continue;
+            };
+            for dy in lo[1]..=hi[1] {
+                let Some((cy, sy)) = self.neighbour(1, c[1], dy) else {
+                    continue;
+                };
+                for dx in lo[0]..=hi[0] {
+                    let Some((cx, sx)) = self.neighbour(0, c[0], dx) else {
+                        continue;
+                    };
+                    out[m] = (self.index([cx, cy, cz]) as u32, (sz * 3 + sy) * 3 + sx);
+                    m += 1;
+                }
+            }
+        }
+        m
+    }
+
+    /// The (up to) 27 cells around cell `c`, into `out`; returns how many. An
+    /// interior cell takes them from a table.
+    #[inline(always)]
+    pub fn around(&self, c: [u32; 3], out: &mut Cells) -> usize {
+        let interior = (0..3).all(|a| c[a] >= 1 && c[a] as usize + 1 < self.n[a]);
+        if interior {
+            let k = self.index(c) as u32;
+            for (slot, &o) in out.iter_mut().zip(&self.offsets) {
+                *slot = (k.wrapping_add(o), 13);
+            }
+            27
+        } else {
+            self.block(c, [-1; 3], [1; 3], out)
         }
     }
 
@@ -159,7 +217,32 @@ mod tests {
         g.remove(0);
         assert_eq!(g.occupancy(g.index([1, 1, 1])), 2);
         assert_eq!(g.occupancy(g.index([0, 0, 0])), 1);
-        assert_eq!(g.neighbour(0, 0, -1), Some((2, -3.0)));
-        assert_eq!(g.neighbour(0, 2, 1), Some((0, 3.0)));
+        assert_eq!(g.neighbour(0, 0, -1), Some((2, 0)));
+        assert_eq!(g.neighbour(0, 2, 1), Some((0, 2)));
+        assert_eq!(g.shifts[0], [-3.0, -3.0, -3.0]);
+        assert_eq!(g.shifts[13], [0.0; 3]);
+    }
+
+    #[test]
+    fn interior_table_matches_the_general_block() {
+        let g = Grid::new(
+            [5, 4, 6],
+            [1.0; 3],
+            [0.0; 3],
+            [true, true, false],
+            [5.0, 4.0, 0.0],
+            1,
+        );
+        let (mut a, mut b) = ([(0, 0); 27], [(0, 0); 27]);
+        for c in [[1, 1, 1], [3, 2, 4], [2, 1, 3]] {
+            assert_eq!(g.around(c, &mut a), 27);
+            assert_eq!(g.block(c, [-1; 3], [1; 3], &mut b), 27);
+            assert_eq!(a, b);
+        }
+        // Edges: a walled bottom layer has 18 neighbours, a periodic seam 27.
+        assert_eq!(g.around([0, 0, 0], &mut a), 18);
+        assert!(a[..18].iter().any(|&(_, code)| code % 3 == 0));
+        assert_eq!(g.around([4, 3, 2], &mut a), 27);
+        assert_eq!(g.block([2, 2, 2], [1, -1, -1], [1, 1, 1], &mut b), 9);
     }
 }

@@ -1,7 +1,7 @@
 //! Checkpoints: the complete engine state as little-endian bytes.
 //!
 //! Everything that influences later events is stored bit for bit — particle
-//! clocks, positions, velocities, spins, counters, predicted events, the cell
+//! clocks, positions, velocities, spins, counters, predicted and held events, the cell
 //! lists in their linked order and the statistics — so that a resumed run makes
 //! exactly the same events as an uninterrupted one. The tournament tree is a pure
 //! function of the leaf times and is rebuilt. The configuration is not stored:
@@ -9,12 +9,12 @@
 //! against resuming under another configuration.
 
 use super::calendar::{Calendar, Tournament};
-use super::cells::Grid;
-use super::engine::{Cold, Engine, EventKind, Particle, Slot, Stats};
+use super::cells::{Grid, NONE};
+use super::engine::{Cold, Engine, EventKind, Held, Particle, Slot, Stats};
 use super::rules::Spin;
 use super::{Config, EdmdError};
 
-const MAGIC: &[u8; 8] = b"SHKEDMD2";
+const MAGIC: &[u8; 8] = b"SHKEDMD3";
 
 struct Writer(Vec<u8>);
 
@@ -124,6 +124,10 @@ impl<S: Spin> Engine<S> {
             w.u(sl.partner as u64);
             w.u(sl.pcount);
             w.f(self.cal.time(i));
+            let h = self.held[i];
+            w.f(h.t);
+            w.u(h.partner as u64);
+            w.u(h.pcount);
             let c = self.grid.coord[i];
             w.u(c[0] as u64 | (c[1] as u64) << 21 | (c[2] as u64) << 42);
             w.u(self.grid.next[i] as u64);
@@ -173,6 +177,7 @@ impl<S: Spin> Engine<S> {
         let mut riding = Vec::with_capacity(n);
         let mut slot = Vec::with_capacity(n);
         let mut times = Vec::with_capacity(n);
+        let mut held = Vec::with_capacity(n);
         let mut coord = Vec::with_capacity(n);
         let mut next = Vec::with_capacity(n);
         let mut prev = Vec::with_capacity(n);
@@ -196,6 +201,11 @@ impl<S: Spin> Engine<S> {
                 pcount,
             });
             times.push(r.f()?);
+            held.push(Held {
+                t: r.f()?,
+                partner: r.u()? as u32,
+                pcount: r.u()?,
+            });
             let c = r.u()?;
             let mask = (1u64 << 21) - 1;
             coord.push([
@@ -232,10 +242,24 @@ impl<S: Spin> Engine<S> {
         if eng.grid.head.len() != head.len() {
             return Err(bad("cell grid differs"));
         }
-        let mut cal = Tournament::new(n);
-        for (i, &t) in times.iter().enumerate() {
-            cal.set(i, t);
+        let index_ok = |j: u32| (j as usize) < n;
+        let link_ok = |j: u32| j == NONE || index_ok(j);
+        let cell_ok = coord
+            .iter()
+            .all(|c| c.iter().zip(eng.grid.n).all(|(&k, n)| (k as usize) < n));
+        let indices_ok = cell_ok
+            && head.iter().chain(&next).chain(&prev).all(|&j| link_ok(j))
+            && ids.iter().all(|&j| index_ok(j))
+            && slot
+                .iter()
+                .all(|s| s.kind != EventKind::Pair || index_ok(s.partner))
+            && held
+                .iter()
+                .all(|h| h.t == f64::INFINITY || index_ok(h.partner));
+        if !indices_ok {
+            return Err(bad("a particle or cell index is out of range"));
         }
+        let cal = Tournament::from_times(&times);
         let grid: &mut Grid = &mut eng.grid;
         grid.head = head;
         grid.next = next;
@@ -245,6 +269,7 @@ impl<S: Spin> Engine<S> {
         eng.q = cold;
         eng.riding = riding;
         eng.slot = slot;
+        eng.held = held;
         eng.cal = cal;
         eng.now = now;
         eng.stats = st;

@@ -8,6 +8,13 @@
 //! A pair event names its partner's collision counter; when the slot falls due
 //! and the partner has collided since, the event is stale and the particle is
 //! simply re-predicted. No event costs O(N) work.
+//!
+//! Each particle also keeps its earliest pair collision apart ([`Held`]), found
+//! with pruning against earlier pairs only, so it bounds the collisions with
+//! every particle scanned. A cell crossing leaves the trajectory unchanged: the
+//! particle scans only the 9 cells newly in reach and keeps the held pair for
+//! the 18 it kept (a third of a full scan; crossings are about 0.7 events per
+//! collision in a gas).
 
 use super::calendar::{Calendar, Tournament};
 use super::cells::{Grid, NONE};
@@ -60,6 +67,24 @@ pub struct Event {
     pub j: usize,
     /// Collision outcome (pair, plate, wall, lid).
     pub outcome: Option<Outcome>,
+}
+
+/// A particle's earliest pair collision as last predicted: a lower bound on
+/// its collisions with every particle in its 27 cells (the partner may have
+/// collided since, which makes the event stale but keeps the bound).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Held {
+    pub(crate) t: f64,
+    pub(crate) partner: u32,
+    pub(crate) pcount: u64,
+}
+
+impl Held {
+    pub(crate) const NONE: Held = Held {
+        t: f64::INFINITY,
+        partner: 0,
+        pcount: 0,
+    };
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -126,6 +151,7 @@ pub struct Engine<S: Spin> {
     pub(crate) p: Vec<Particle>,
     pub(crate) q: Vec<Cold<S>>,
     pub(crate) slot: Vec<Slot>,
+    pub(crate) held: Vec<Held>,
     pub(crate) cal: Tournament,
     pub(crate) grid: Grid,
     pub(crate) now: f64,
@@ -353,6 +379,7 @@ impl<S: Spin> Engine<S> {
                 };
                 n
             ],
+            held: vec![Held::NONE; n],
             p: Vec::with_capacity(n),
             q: Vec::with_capacity(n),
             now: 0.0,
@@ -432,42 +459,43 @@ impl<S: Spin> Engine<S> {
     /// Visit every particle `j` in the 27 cells around `i` with the displacement
     /// `r_j - r_i` and relative velocity at the present time.
     #[inline(always)]
-    fn for_neighbours(&self, i: usize, mut f: impl FnMut(usize, [f64; 3], [f64; 3])) {
+    fn for_neighbours(&self, i: usize, f: impl FnMut(usize, [f64; 3], [f64; 3])) {
+        let mut cells = [(0, 0); 27];
+        let m = self.grid.around(self.grid.coord[i], &mut cells);
+        self.for_cells(i, &cells[..m], f);
+    }
+
+    /// Visit every particle `j ≠ i` in `cells` with the displacement `r_j - r_i`
+    /// and relative velocity at the present time.
+    #[inline(always)]
+    fn for_cells(
+        &self,
+        i: usize,
+        cells: &[(u32, u8)],
+        mut f: impl FnMut(usize, [f64; 3], [f64; 3]),
+    ) {
         let g = self.cfg.gravity;
         let now = self.now;
         let pi = &self.p[i];
         let (mut ri, mut vi) = (pi.r, pi.v);
         advance(&mut ri, &mut vi, now - pi.t, g);
-        let c = self.grid.coord[i];
-        for dz in -1..=1 {
-            let Some((cz, sz)) = self.grid.neighbour(2, c[2], dz) else {
-                continue;
-            };
-            for dy in -1..=1 {
-                let Some((cy, sy)) = self.grid.neighbour(1, c[1], dy) else {
-                    continue;
-                };
-                for dx in -1..=1 {
-                    let Some((cx, sx)) = self.grid.neighbour(0, c[0], dx) else {
-                        continue;
-                    };
-                    let mut j = self.grid.head[self.grid.index([cx, cy, cz])];
-                    while j != NONE {
-                        let ju = j as usize;
-                        if ju != i {
-                            let pj = &self.p[ju];
-                            let dt = now - pj.t;
-                            let dr = [
-                                pj.r[0] + pj.v[0] * dt + sx - ri[0],
-                                pj.r[1] + pj.v[1] * dt + sy - ri[1],
-                                pj.r[2] + dt * (pj.v[2] - 0.5 * g * dt) + sz - ri[2],
-                            ];
-                            let dv = [pj.v[0] - vi[0], pj.v[1] - vi[1], pj.v[2] - g * dt - vi[2]];
-                            f(ju, dr, dv);
-                        }
-                        j = self.grid.next[ju];
-                    }
+        for &(k, code) in cells {
+            let s = self.grid.shifts[code as usize];
+            let mut j = self.grid.head[k as usize];
+            while j != NONE {
+                let ju = j as usize;
+                if ju != i {
+                    let pj = &self.p[ju];
+                    let dt = now - pj.t;
+                    let dr = [
+                        pj.r[0] + pj.v[0] * dt + s[0] - ri[0],
+                        pj.r[1] + pj.v[1] * dt + s[1] - ri[1],
+                        pj.r[2] + dt * (pj.v[2] - 0.5 * g * dt) + s[2] - ri[2],
+                    ];
+                    let dv = [pj.v[0] - vi[0], pj.v[1] - vi[1], pj.v[2] - g * dt - vi[2]];
+                    f(ju, dr, dv);
                 }
+                j = self.grid.next[ju];
             }
         }
     }
@@ -501,13 +529,58 @@ impl<S: Spin> Engine<S> {
     /// analytically (completely inelastic landing or take-off).
     fn predict_from(&mut self, i: usize, separating: bool) {
         self.sync(i);
+        let mut cells = [(0, 0); 27];
+        let m = self.grid.around(self.grid.coord[i], &mut cells);
+        self.held[i] = self.earliest_pair(i, &cells[..m], Held::NONE);
+        self.schedule(i, separating);
+    }
+
+    /// The earliest collision of particle `i` (synced) with a particle in
+    /// `cells`, or `held` if that is earlier. Pairs are pruned against the
+    /// earliest pair found only, so the result bounds every pair in `cells`.
+    #[inline(always)]
+    fn earliest_pair(&self, i: usize, cells: &[(u32, u8)], mut held: Held) -> Held {
+        let now = self.now;
+        let rad = self.p[i].rad;
+        self.for_cells(i, cells, |j, dr, dv| {
+            let b = dot(dr, dv);
+            if b >= 0.0 {
+                return;
+            }
+            let s = rad + self.p[j].rad;
+            let c = dot(dr, dr) - s * s;
+            // τ = c/(-b + sqrt(b² - ac)) ≥ c/(-2b): prune without the square root.
+            if c > 0.0 && c > 2.0 * (-b) * (held.t - now) {
+                return;
+            }
+            if let Some(tau) = pair_time(dr, dv, s * s) {
+                if now + tau < held.t {
+                    held = Held {
+                        t: now + tau,
+                        partner: j as u32,
+                        pcount: self.q[j].count,
+                    };
+                }
+            }
+        });
+        held
+    }
+
+    /// Schedule particle `i`'s (synced) earliest event: its held pair or a cell
+    /// crossing, wall, lid or plate contact, whichever comes first.
+    fn schedule(&mut self, i: usize, separating: bool) {
         let now = self.now;
         let g = self.cfg.gravity;
         let pi = self.p[i];
         let c = self.grid.coord[i];
-        let mut best = f64::INFINITY;
-        let mut kind = EventKind::None;
-        let (mut partner, mut pcount) = (0u32, 0u64);
+        let h = self.held[i];
+        let mut best = h.t;
+        let mut kind = if h.t < f64::INFINITY {
+            EventKind::Pair
+        } else {
+            EventKind::None
+        };
+        let (partner, pcount) = (h.partner, h.pcount);
         // Cell crossings, horizontal.
         for axis in 0..2 {
             let v = pi.v[axis];
@@ -601,27 +674,6 @@ impl<S: Spin> Engine<S> {
                 }
             }
         }
-        // Pairs.
-        self.for_neighbours(i, |j, dr, dv| {
-            let b = dot(dr, dv);
-            if b >= 0.0 {
-                return;
-            }
-            let s = pi.rad + self.p[j].rad;
-            let c = dot(dr, dr) - s * s;
-            // τ = c/(-b + sqrt(b² - ac)) ≥ c/(-2b): prune without the square root.
-            if c > 0.0 && c > 2.0 * (-b) * (best - now) {
-                return;
-            }
-            if let Some(tau) = pair_time(dr, dv, s * s) {
-                if now + tau < best {
-                    best = now + tau;
-                    kind = EventKind::Pair;
-                    partner = j as u32;
-                    pcount = self.q[j].count;
-                }
-            }
-        });
         // Plate (last: its search stops at the best time so far).
         if let Some(pl) = self.plate {
             if c[2] < self.plate_layers {
@@ -947,7 +999,15 @@ impl<S: Spin> Engine<S> {
         }
         self.grid.relocate(i, c);
         self.stats.cell += 1;
-        self.predict(i);
+        // The trajectory is unchanged: the held pair still bounds every pair in
+        // the cells kept, so only the layer of cells newly in reach is scanned.
+        let (mut lo, mut hi) = ([-1; 3], [1; 3]);
+        let d = if dir == 1 { 1 } else { -1 };
+        (lo[axis], hi[axis]) = (d, d);
+        let mut cells = [(0, 0); 27];
+        let m = self.grid.block(c, lo, hi, &mut cells);
+        self.held[i] = self.earliest_pair(i, &cells[..m], self.held[i]);
+        self.schedule(i, false);
     }
 
     /// Renumber the particle slots in cell order, so that particles that are
@@ -986,6 +1046,17 @@ impl<S: Spin> Engine<S> {
                 s
             })
             .collect();
+        let held: Vec<Held> = order
+            .iter()
+            .map(|&o| {
+                let mut h = self.held[o];
+                if h.t < f64::INFINITY {
+                    h.partner = new_of[h.partner as usize];
+                }
+                h
+            })
+            .collect();
+        self.held = held;
         self.p = p;
         self.q = q;
         self.riding = riding;
@@ -995,11 +1066,7 @@ impl<S: Spin> Engine<S> {
         for i in (0..n).rev() {
             self.grid.insert(i, coord[i]);
         }
-        let mut cal = Tournament::new(n);
-        for (i, &t) in times.iter().enumerate() {
-            cal.set(i, t);
-        }
-        self.cal = cal;
+        self.cal = Tournament::from_times(&times);
     }
 
     /// Original index (position in the list given to [`Engine::new`]) of the
