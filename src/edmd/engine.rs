@@ -169,6 +169,8 @@ pub struct Engine<S: Spin> {
     lid_layer: u32,
     walls: bool,
     rmax: f64,
+    /// The present time and the plate height then (a cache, not state).
+    plate_now: (f64, f64),
 }
 
 #[inline(always)]
@@ -393,6 +395,7 @@ impl<S: Spin> Engine<S> {
             lid_layer,
             walls: !periodic_side,
             rmax,
+            plate_now: (f64::NAN, 0.0),
             cfg,
         })
     }
@@ -690,7 +693,11 @@ impl<S: Spin> Engine<S> {
                 let dt = best - now;
                 let aw = pl.amplitude * pl.omega;
                 let reach = dt * ((pi.v[2].abs() + aw) + 0.5 * dt * (g + aw * pl.omega));
-                if !separating && fl.gap(&pl, now) > reach {
+                // Or, without trigonometry: the bottom's path is a concave parabola,
+                // lowest at an end of [now, best], and the plate never rises above A.
+                let bottom = |s: f64| pi.r[2] - pi.rad + s * (pi.v[2] - 0.5 * g * s);
+                let clear = bottom(0.0).min(bottom(dt)) > pl.amplitude + 1e-9;
+                if !separating && (clear || fl.z0 - fl.r - self.plate_z(&pl) > reach) {
                     self.set_slot(i, best, kind, partner, pcount);
                     return;
                 }
@@ -708,6 +715,15 @@ impl<S: Spin> Engine<S> {
             }
         }
         self.set_slot(i, best, kind, partner, pcount);
+    }
+
+    /// Plate height at the present, computed once per event time.
+    #[inline]
+    fn plate_z(&mut self, pl: &Plate) -> f64 {
+        if self.plate_now.0 != self.now {
+            self.plate_now = (self.now, pl.z(self.now));
+        }
+        self.plate_now.1
     }
 
     /// Time of the next event (`+∞` if none).

@@ -197,14 +197,16 @@ fn search(p: &Plate, fl: &Flight, bound: f64, rel_tol: f64, separating: bool) ->
         if a > bound {
             return None;
         }
-        let b = next;
+        // Beyond `bound` nothing is wanted: search the interval only up to it, so
+        // that a gap still open there ends the search without refining anything.
+        let b = if bound > a { next.min(bound) } else { next };
         let skip = separating && n == 0 && fl.gap_curvature(p, 0.5 * (a + b)) > 0.0;
         if !skip {
             if let Some(t) = contact_in(p, fl, a, b, rel_tol) {
                 return if t <= bound { Some(t) } else { None };
             }
         }
-        a = b;
+        a = next;
         idx += 1;
         if idx == 2 {
             idx = 0;
