@@ -15,6 +15,21 @@
 //! particle scans only the 9 cells newly in reach and keeps the held pair for
 //! the 18 it kept (a third of a full scan; crossings are about 0.7 events per
 //! collision in a gas).
+//!
+//! Speed. Counted with `valgrind --tool=cachegrind` (deterministic, unlike the
+//! wall clock of a shared VM): 2.3 million collisions of the N = 32,000 gas took
+//! 17.4e9 instructions before the 27-offset table for interior cells and the
+//! held pair, 15.1e9 after; the quick Bizon bench took 40.8e9 before the plate
+//! changes (clearance test, cached plate height, search cut at the bound) and
+//! 35.5e9 after. What did not pay, by the same count: cell members stored as
+//! contiguous index ranges with overflow lists (more instructions and misses,
+//! whatever the re-sort interval), scanning the nearest cells first (pruning
+//! gained nothing), tournament nodes that carry their winner's time, fat LTO,
+//! and re-sorting storage more often than every 20 N events. About 45
+//! instructions per candidate pair remain, and 16 (gas) to 25 (dense layer)
+//! candidates per scan: the next levers are neighbour lists with a thin shell
+//! for the dense layer, where particles move little between rebuilds, and
+//! candidates in structure-of-arrays form for SIMD.
 
 use super::calendar::{Calendar, Tournament};
 use super::cells::{Grid, NONE};
