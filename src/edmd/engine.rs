@@ -16,12 +16,13 @@
 //! the 18 it kept (a third of a full scan; crossings are about 0.7 events per
 //! collision in a gas).
 //!
-//! Speed. Counted with `valgrind --tool=cachegrind` (deterministic, unlike the
-//! wall clock of a shared VM): 2.3 million collisions of the N = 32,000 gas took
-//! 17.4e9 instructions before the 27-offset table for interior cells and the
-//! held pair, 15.1e9 after; the quick Bizon bench took 40.8e9 before the plate
-//! changes (clearance test, cached plate height, search cut at the bound) and
-//! 35.5e9 after. What did not pay, by the same count: cell members stored as
+//! Speed. Counted by `valgrind --tool=cachegrind shaken edmd bench --quick
+//! --case gas|bizon` (deterministic, unlike the wall clock of a shared VM), the
+//! 27-offset table for interior cells, the held pair, the early-stopping
+//! tournament and the plate changes (clearance test, cached plate height, search
+//! cut at the bound) took the gas (4,000 spheres, 2.0e6 collisions) from 15.35e9
+//! to 13.62e9 instructions and the quick Bizon layer (5,403 grains, about 1.0e6
+//! collisions) from 43.7e9 to 35.5e9. What did not pay, by the same count: cell members stored as
 //! contiguous index ranges with overflow lists (more instructions and misses,
 //! whatever the re-sort interval), scanning the nearest cells first (pruning
 //! gained nothing), tournament nodes that carry their winner's time, fat LTO,
