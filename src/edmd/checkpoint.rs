@@ -146,8 +146,18 @@ impl<S: Spin> Engine<S> {
     pub fn restore(cfg: Config, bytes: &[u8]) -> Result<Self, EdmdError> {
         let bad = |m: &str| EdmdError::Checkpoint(m.to_string());
         let mut r = Reader { b: bytes, at: 0 };
-        if r.take(8)? != MAGIC {
-            return Err(bad("not an EDMD checkpoint"));
+        let magic = r.take(8)?;
+        if magic != MAGIC {
+            return Err(if magic.starts_with(&MAGIC[..7]) {
+                bad(&format!(
+                    "format {} is from another version of shaken (this one reads {}); \
+                     rerun from the scene",
+                    String::from_utf8_lossy(magic),
+                    String::from_utf8_lossy(MAGIC)
+                ))
+            } else {
+                bad("not an EDMD checkpoint")
+            });
         }
         if r.u()? != config_hash(&cfg) {
             return Err(bad("written under a different configuration"));
@@ -276,5 +286,43 @@ impl<S: Spin> Engine<S> {
         eng.id = ids;
         eng.since_sort = since_sort;
         Ok(eng)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::edmd::bench::elastic_gas_engine;
+
+    #[test]
+    fn restore_round_trips_and_refuses_other_versions_and_bad_indices() {
+        let mut e = elastic_gas_engine(64, 0.3, 3).unwrap();
+        for _ in 0..2000 {
+            e.step();
+        }
+        let cfg = *e.config();
+        let bytes = e.checkpoint();
+        let back = super::Engine::<()>::restore(cfg, &bytes).unwrap();
+        assert_eq!(back.checkpoint(), bytes);
+        let mut old = bytes.clone();
+        old[7] = b'2';
+        let err = super::Engine::<()>::restore(cfg, &old)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("SHKEDMD2") && err.contains("another version"),
+            "{err}"
+        );
+        // The first particle's cell-list link (after 8 magic bytes, 3 header
+        // words, the time, 8 statistics, since_sort, 9 + 5 state words, riding,
+        // the slot's 3 words, its time, the held pair's 3 words and the cell).
+        let at = 8 + 8 * (3 + 1 + 8 + 1 + 9 + 5 + 1 + 3 + 1 + 3 + 1);
+        let mut bad = bytes.clone();
+        bad[at..at + 8].copy_from_slice(&1000u64.to_le_bytes());
+        let err = super::Engine::<()>::restore(cfg, &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("out of range"), "{err}");
+        assert!(super::Engine::<()>::restore(cfg, &bad).is_err());
+        assert!(super::Engine::<()>::restore(cfg, &bytes[..bytes.len() - 3]).is_err());
     }
 }
