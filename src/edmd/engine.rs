@@ -22,11 +22,13 @@
 //! tournament and the plate changes (clearance test, cached plate height, search
 //! cut at the bound) took the gas (4,000 spheres, 2.0e6 collisions) from 15.35e9
 //! to 13.62e9 instructions and the quick Bizon layer (5,403 grains, about 1.0e6
-//! collisions) from 43.7e9 to 35.5e9. What did not pay, by the same count: cell members stored as
-//! contiguous index ranges with overflow lists (more instructions and misses,
-//! whatever the re-sort interval), scanning the nearest cells first (pruning
-//! gained nothing), tournament nodes that carry their winner's time, fat LTO,
-//! and re-sorting storage more often than every 20 N events. About 45
+//! collisions) from 43.7e9 to 35.5e9. The full-size Bizon layer, bound by L3
+//! latency (3.8 MB of particle records), showed no gain in wall time. What did
+//! not pay, by the same count: cell members stored as contiguous index ranges
+//! with overflow lists (more instructions and misses, whatever the re-sort
+//! interval), scanning the nearest cells first (pruning gained nothing),
+//! tournament nodes that carry their winner's time, fat LTO, and re-sorting
+//! storage more often than every 20 N events. About 45
 //! instructions per candidate pair remain, and 16 (gas) to 25 (dense layer)
 //! candidates per scan: the next levers are neighbour lists with a thin shell
 //! for the dense layer, where particles move little between rebuilds, and
