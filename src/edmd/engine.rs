@@ -9,7 +9,7 @@
 //! and the partner has collided since, the event is stale and the particle is
 //! simply re-predicted. No event costs O(N) work.
 //!
-//! Each particle also keeps its earliest pair collision apart ([`Held`]), found
+//! Each particle also keeps its earliest pair collision apart (`Held`), found
 //! with pruning against earlier pairs only, so it bounds the collisions with
 //! every particle scanned. A cell crossing leaves the trajectory unchanged: the
 //! particle scans only the 9 cells newly in reach and keeps the held pair for

@@ -351,7 +351,7 @@ impl HeightSpectrum {
         }
     }
 
-    /// Parses a spectrum CSV as [`HeightSpectrum::table`] writes it;
+    /// Parses a spectrum CSV as `HeightSpectrum::table` writes it;
     /// `samples` and `dk` come from its provenance lines; `name` is for errors.
     pub fn parse(text: &str, name: &str) -> Result<Self, BoxError> {
         let t = Table::parse(text, name)?;
