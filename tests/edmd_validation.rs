@@ -592,6 +592,22 @@ fn resting_rate_bound(zbar: f64, tc: f64) -> f64 {
     3.0 * (6.0 * (zbar - 0.5) + 1.0) / tc
 }
 
+/// Mean centre height of the layer at the present.
+fn mean_height(e: &Engine<Omega>) -> f64 {
+    (0..e.len())
+        .map(|i| e.state_at(i, e.time()).0[2])
+        .sum::<f64>()
+        / e.len() as f64
+}
+
+/// Each window's collision rate per particle in units of `1/t_c`, to two decimals.
+fn rates_per_tc(windows: &[Window], tc: f64) -> Vec<f64> {
+    windows
+        .iter()
+        .map(|w| (w.rate * tc * 100.0).round() / 100.0)
+        .collect()
+}
+
 #[test]
 fn settling_layer_on_a_still_plate_has_no_inelastic_collapse() {
     // A layer of 200 rough spheres (h ≈ 5σ, t_c = 0.01) released onto a still
@@ -622,13 +638,9 @@ fn settling_layer_on_a_still_plate_has_no_inelastic_collapse() {
     let windows: Vec<Window> = (1..=6)
         .map(|w| tc_window(&mut e, &mut last, 10.0 * w as f64, cap).expect("over budget"))
         .collect();
-    let zbar = (0..n).map(|i| e.state_at(i, e.time()).0[2]).sum::<f64>() / n as f64;
-    let bound = resting_rate_bound(zbar, tc);
+    let bound = resting_rate_bound(mean_height(&e), tc);
     let k = e.kinetic_energy();
-    let rates: Vec<f64> = windows
-        .iter()
-        .map(|w| (w.rate * tc * 100.0).round() / 100.0)
-        .collect();
+    let rates = rates_per_tc(&windows, tc);
     let end = windows[windows.len() - 1];
     println!(
         "settling: K/K0 = {:.2e}; collisions per particle per t_c {rates:?}, bound {:.1}; \
@@ -674,12 +686,8 @@ fn layer_below_gamma_one_has_a_bounded_event_rate() {
         cycles.push(w);
     }
     let (zp, _) = e.plate_at(e.time());
-    let zbar = (0..n).map(|i| e.state_at(i, e.time()).0[2]).sum::<f64>() / n as f64 - zp;
-    let bound = resting_rate_bound(zbar, tc);
-    let rates: Vec<f64> = cycles
-        .iter()
-        .map(|w| (w.rate * tc * 100.0).round() / 100.0)
-        .collect();
+    let bound = resting_rate_bound(mean_height(&e) - zp, tc);
+    let rates = rates_per_tc(&cycles, tc);
     let end = cycles[cycles.len() - 1];
     println!(
         "Γ = 0.8: collisions per particle per t_c {rates:?}, bound {:.1}; last cycle: elastic {:.4}, plate load {:.4}",

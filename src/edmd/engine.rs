@@ -22,8 +22,9 @@
 //! tournament and the plate changes (clearance test, cached plate height, search
 //! cut at the bound) took the gas (4,000 spheres, 2.0e6 collisions) from 15.35e9
 //! to 13.62e9 instructions and the quick Bizon layer (5,403 grains, about 1.0e6
-//! collisions) from 43.7e9 to 35.5e9. The full-size Bizon layer, bound by L3
-//! latency (3.8 MB of particle records), showed no gain in wall time. What did
+//! collisions) from 43.7e9 to 35.5e9. The full-size Bizon layer showed no gain
+//! in wall time; with 3.8 MB of particle records it is most likely limited by
+//! memory latency rather than by instructions. What did
 //! not pay, by the same count: cell members stored as contiguous index ranges
 //! with overflow lists (more instructions and misses, whatever the re-sort
 //! interval), scanning the nearest cells first (pruning gained nothing),
