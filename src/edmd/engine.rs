@@ -66,6 +66,7 @@ use super::calendar::{Calendar, Tournament};
 use super::cells::{Grid, NONE};
 use super::plate::{Flight, Plate, ascending_root, descending_root, next_contact};
 use super::rules::{Body, Friction, K_SPHERE, Outcome, Restitution, Spin, collide, dot};
+use super::scan::{Batch, Probe};
 use super::{Config, EdmdError, ParticleInit, Sides, Vertical};
 
 /// Storage is re-sorted by cell every `SORT_EVERY · N` events.
@@ -217,6 +218,8 @@ pub struct Engine<S: Spin> {
     rmax: f64,
     /// The present time and the plate height then (a cache, not state).
     plate_now: (f64, f64),
+    /// Scratch columns for neighbour scans (not state).
+    batch: Box<Batch>,
 }
 
 /// Ask the cache for the line holding `x`. A hint only: results do not change.
@@ -248,24 +251,6 @@ fn next_up(x: f64) -> f64 {
     } else {
         f64::from_bits(x.to_bits() - 1)
     }
-}
-
-#[inline(always)]
-fn pair_time(dr: [f64; 3], dv: [f64; 3], sig2: f64) -> Option<f64> {
-    let b = dot(dr, dv);
-    if b >= 0.0 {
-        return None;
-    }
-    let c = dot(dr, dr) - sig2;
-    if c <= 0.0 {
-        return Some(0.0);
-    }
-    let a = dot(dv, dv);
-    let disc = b * b - a * c;
-    if disc < 0.0 {
-        return None;
-    }
-    Some(c / (-b + disc.sqrt()))
 }
 
 impl<S: Spin> Engine<S> {
@@ -454,6 +439,7 @@ impl<S: Spin> Engine<S> {
             walls: !periodic_side,
             rmax,
             plate_now: (f64::NAN, 0.0),
+            batch: Batch::new(),
             cfg,
         })
     }
@@ -593,50 +579,65 @@ impl<S: Spin> Engine<S> {
         let c = self.grid.coord[i];
         self.held[i] = match self.grid.interior(c) {
             // The common case straight from the offset table.
-            Some(k) => self.earliest_pair(i, self.grid.interior_cells(k), Held::NONE),
+            Some(k) => {
+                let probe = self.probe(i);
+                let cells = self.grid.interior_cells(k);
+                let found =
+                    self.batch
+                        .scan::<false>(&self.p, &self.grid, &probe, cells, f64::INFINITY);
+                self.held_of(found, Held::NONE)
+            }
             None => {
                 let mut cells = [(0, 0); 27];
                 let m = self.grid.block(c, [-1; 3], [1; 3], &mut cells);
-                self.earliest_pair(i, cells[..m].iter().copied(), Held::NONE)
+                self.earliest_pair_in(i, &cells[..m], Held::NONE)
             }
         };
         self.schedule(i, separating);
     }
 
-    /// The earliest collision of particle `i` (synced) with a particle in
-    /// `cells`, or `held` if that is earlier. Pairs are pruned against the
-    /// earliest pair found only, so the result bounds every pair in `cells`.
+    /// Particle `i` (synced) as the probe of a neighbour scan.
     #[inline(always)]
-    fn earliest_pair(
-        &self,
-        i: usize,
-        cells: impl IntoIterator<Item = (u32, u8)>,
-        mut held: Held,
-    ) -> Held {
-        let now = self.now;
-        let rad = self.p[i].rad;
-        self.for_cells(i, cells, |j, dr, dv| {
-            let b = dot(dr, dv);
-            if b >= 0.0 {
-                return;
-            }
-            let s = rad + self.p[j].rad;
-            let c = dot(dr, dr) - s * s;
-            // τ = c/(-b + sqrt(b² - ac)) ≥ c/(-2b): prune without the square root.
-            if c > 0.0 && c > 2.0 * (-b) * (held.t - now) {
-                return;
-            }
-            if let Some(tau) = pair_time(dr, dv, s * s) {
-                if now + tau < held.t {
-                    held = Held {
-                        t: now + tau,
-                        partner: j as u32,
-                        pcount: self.q[j].count,
-                    };
-                }
-            }
-        });
-        held
+    fn probe(&self, i: usize) -> Probe {
+        let pi = &self.p[i];
+        Probe {
+            i: i as u32,
+            r: pi.r,
+            v: pi.v,
+            rad: pi.rad,
+            now: self.now,
+            g: self.cfg.gravity,
+        }
+    }
+
+    /// The held pair for a scan's result: the contact found, or `held` if
+    /// none was earlier.
+    #[inline(always)]
+    fn held_of(&self, found: Option<(f64, u32)>, held: Held) -> Held {
+        match found {
+            Some((t, j)) => Held {
+                t,
+                partner: j,
+                pcount: self.q[j as usize].count,
+            },
+            None => held,
+        }
+    }
+
+    /// The earliest collision of particle `i` (synced) with a particle in
+    /// `cells` (from [`Grid::block`]), or `held` if that is earlier. The
+    /// result bounds every pair in `cells`.
+    fn earliest_pair_in(&mut self, i: usize, cells: &[(u32, u8)], held: Held) -> Held {
+        let probe = self.probe(i);
+        let cells = cells.iter().copied();
+        let found = if cells.clone().all(|(_, code)| code == 13) {
+            self.batch
+                .scan::<false>(&self.p, &self.grid, &probe, cells, held.t)
+        } else {
+            self.batch
+                .scan::<true>(&self.p, &self.grid, &probe, cells, held.t)
+        };
+        self.held_of(found, held)
     }
 
     /// Schedule particle `i`'s (synced) earliest event: its held pair or a cell
@@ -1120,7 +1121,7 @@ impl<S: Spin> Engine<S> {
         (lo[axis], hi[axis]) = (d, d);
         let mut cells = [(0, 0); 27];
         let m = self.grid.block(c, lo, hi, &mut cells);
-        self.held[i] = self.earliest_pair(i, cells[..m].iter().copied(), self.held[i]);
+        self.held[i] = self.earliest_pair_in(i, &cells[..m], self.held[i]);
         self.schedule(i, false);
     }
 

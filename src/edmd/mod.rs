@@ -49,6 +49,7 @@ pub mod init;
 pub mod pattern;
 pub mod plate;
 pub mod rules;
+mod scan;
 pub mod scene;
 
 pub use engine::{Engine, Event, EventKind, Stats};

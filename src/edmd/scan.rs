@@ -1,0 +1,255 @@
+//! The neighbour scan in two passes: gather, then a branch-free kernel.
+//!
+//! A particle's earliest pair collision is the minimum over its candidates
+//! (the particles in its 27 cells) of the contact time. Tested one by one
+//! along the cell lists, each candidate costs two unpredictable branches (is
+//! the pair approaching; can it beat the best so far) and its record is read
+//! only when the walk reaches it. Here the walk only copies the candidates'
+//! flights into columns ([`Batch::gather`]); the kernel then evaluates every
+//! contact time with no branch ([`Batch::earliest`]), in a loop the compiler
+//! turns into vector code, and the records' loads are all in flight at once.
+//!
+//! The arithmetic is the one-at-a-time test's, operation for operation, so
+//! the times are the same to the last bit. The only difference: that test
+//! skipped the square root of a candidate whose lower bound `c / (-2b)` was
+//! already later than the best, and the kernel takes every square root
+//! (without a branch to skip it, it is cheaper to compute than to avoid).
+
+use super::cells::{Grid, NONE};
+use super::engine::Particle;
+
+/// Candidates evaluated per kernel call; a scan with more runs it again.
+pub(crate) const BATCH: usize = 64;
+
+/// Candidate flights in columns, and the contact times the kernel finds.
+#[derive(Clone, Debug)]
+pub(crate) struct Batch {
+    n: usize,
+    idx: [u32; BATCH],
+    x: [[f64; BATCH]; 3],
+    v: [[f64; BATCH]; 3],
+    t: [f64; BATCH],
+    rad: [f64; BATCH],
+    /// Image shifts, only read when the scan crosses a periodic seam.
+    s: [[f64; BATCH]; 3],
+    hit: [f64; BATCH],
+}
+
+/// The particle whose collisions a scan looks for, at the present.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Probe {
+    pub(crate) i: u32,
+    pub(crate) r: [f64; 3],
+    pub(crate) v: [f64; 3],
+    pub(crate) rad: f64,
+    pub(crate) now: f64,
+    pub(crate) g: f64,
+}
+
+impl Batch {
+    pub(crate) fn new() -> Box<Self> {
+        Box::new(Batch {
+            n: 0,
+            idx: [0; BATCH],
+            x: [[0.0; BATCH]; 3],
+            v: [[0.0; BATCH]; 3],
+            t: [0.0; BATCH],
+            rad: [0.0; BATCH],
+            s: [[0.0; BATCH]; 3],
+            hit: [0.0; BATCH],
+        })
+    }
+
+    /// The earliest contact of `probe` with a particle in `cells`, as
+    /// `(time, partner)`, if earlier than `best`; `SHIFTED` when some cell
+    /// lies across a periodic seam (image shift code other than 13).
+    #[inline(always)]
+    pub(crate) fn scan<const SHIFTED: bool>(
+        &mut self,
+        p: &[Particle],
+        grid: &Grid,
+        probe: &Probe,
+        cells: impl IntoIterator<Item = (u32, u8)>,
+        best: f64,
+    ) -> Option<(f64, u32)> {
+        let mut found = (best, NONE);
+        self.n = 0;
+        for (k, code) in cells {
+            let s = grid.shifts[code as usize];
+            let mut j = grid.head[k as usize];
+            while j != NONE {
+                if j != probe.i {
+                    if self.n == BATCH {
+                        self.earliest::<SHIFTED>(probe, &mut found);
+                        self.n = 0;
+                    }
+                    self.push::<SHIFTED>(j, &p[j as usize], s);
+                }
+                j = grid.next[j as usize];
+            }
+        }
+        self.earliest::<SHIFTED>(probe, &mut found);
+        (found.1 != NONE).then_some(found)
+    }
+
+    #[inline(always)]
+    fn push<const SHIFTED: bool>(&mut self, j: u32, pj: &Particle, s: [f64; 3]) {
+        let k = self.n.min(BATCH - 1);
+        self.idx[k] = j;
+        for a in 0..3 {
+            self.x[a][k] = pj.r[a];
+            self.v[a][k] = pj.v[a];
+            if SHIFTED {
+                self.s[a][k] = s[a];
+            }
+        }
+        self.t[k] = pj.t;
+        self.rad[k] = pj.rad;
+        self.n = k + 1;
+    }
+
+    /// Contact times of the gathered candidates with `probe` (`+∞` for none),
+    /// then the earliest, strictly before `found.0` and first in gather order
+    /// on ties, into `found`.
+    #[inline(always)]
+    fn earliest<const SHIFTED: bool>(&mut self, pr: &Probe, found: &mut (f64, u32)) {
+        let n = self.n;
+        let (now, g) = (pr.now, pr.g);
+        let [x0, x1, x2] = &self.x;
+        let [v0, v1, v2] = &self.v;
+        let [s0, s1, s2] = &self.s;
+        let (t, rad) = (&self.t[..n], &self.rad[..n]);
+        for (k, h) in self.hit[..n].iter_mut().enumerate() {
+            let dt = now - t[k];
+            let (mut y0, mut y1) = (x0[k] + v0[k] * dt, x1[k] + v1[k] * dt);
+            let mut y2 = x2[k] + dt * (v2[k] - 0.5 * g * dt);
+            if SHIFTED {
+                (y0, y1, y2) = (y0 + s0[k], y1 + s1[k], y2 + s2[k]);
+            }
+            let dr = [y0 - pr.r[0], y1 - pr.r[1], y2 - pr.r[2]];
+            let dv = [v0[k] - pr.v[0], v1[k] - pr.v[1], v2[k] - g * dt - pr.v[2]];
+            let b = dr[0] * dv[0] + dr[1] * dv[1] + dr[2] * dv[2];
+            let sig = pr.rad + rad[k];
+            let c = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2] - sig * sig;
+            let a = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
+            let disc = b * b - a * c;
+            let tau = if c <= 0.0 {
+                0.0
+            } else {
+                c / (-b + disc.sqrt())
+            };
+            let meets = b < 0.0 && (c <= 0.0 || disc >= 0.0);
+            *h = if meets { now + tau } else { f64::INFINITY };
+        }
+        for (k, &h) in self.hit[..n].iter().enumerate() {
+            if h < found.0 {
+                *found = (h, self.idx[k]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The one-at-a-time test the kernel replaces: prune on the lower bound
+    /// `c / (-2b)`, else the exact root.
+    fn one_at_a_time(p: &[Particle], cands: &[(u32, [f64; 3])], pr: &Probe) -> (f64, u32) {
+        let mut best = (f64::INFINITY, NONE);
+        for &(j, s) in cands {
+            let q = &p[j as usize];
+            let dt = pr.now - q.t;
+            let g = pr.g;
+            let dr = [
+                q.r[0] + q.v[0] * dt + s[0] - pr.r[0],
+                q.r[1] + q.v[1] * dt + s[1] - pr.r[1],
+                q.r[2] + dt * (q.v[2] - 0.5 * g * dt) + s[2] - pr.r[2],
+            ];
+            let dv = [
+                q.v[0] - pr.v[0],
+                q.v[1] - pr.v[1],
+                q.v[2] - g * dt - pr.v[2],
+            ];
+            let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            let b = dot(dr, dv);
+            if b >= 0.0 {
+                continue;
+            }
+            let sig = pr.rad + q.rad;
+            let c = dot(dr, dr) - sig * sig;
+            if c > 0.0 && c > 2.0 * (-b) * (best.0 - pr.now) {
+                continue;
+            }
+            let tau = if c <= 0.0 {
+                0.0
+            } else {
+                let disc = b * b - dot(dv, dv) * c;
+                if disc < 0.0 {
+                    continue;
+                }
+                c / (-b + disc.sqrt())
+            };
+            if pr.now + tau < best.0 {
+                best = (pr.now + tau, j);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn kernel_matches_the_one_at_a_time_test_bit_for_bit() {
+        // A periodic 3×3×3 grid of unit cells holding up to 190 particles, so
+        // that one scan runs the kernel several times and crosses every seam.
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        for trial in 0..200 {
+            let np = rng.random_range(2..190);
+            let mut grid = Grid::new([3; 3], [1.0; 3], [0.0; 3], [true; 3], [3.0; 3], np);
+            let mut p = Vec::with_capacity(np);
+            for i in 0..np {
+                let mut u = || rng.random::<f64>();
+                let r = [3.0 * u(), 3.0 * u(), 3.0 * u()];
+                let v = [u() - 0.5, u() - 0.5, u() - 0.5];
+                // Some overlapping pairs (c ≤ 0) and some at other clocks.
+                let t = if u() < 0.3 { 1.0 - 0.1 * u() } else { 1.0 };
+                let rad = 0.05 + 0.2 * u();
+                p.push(Particle { r, v, t, rad });
+                let c = [r[0] as u32, r[1] as u32, r[2] as u32];
+                grid.insert(i, c.map(|x| x.min(2)));
+            }
+            let i = rng.random_range(0..np);
+            let g = if trial % 2 == 0 { 0.0 } else { 1.0 };
+            let pr = Probe {
+                i: i as u32,
+                r: p[i].r,
+                v: p[i].v,
+                rad: p[i].rad,
+                now: 1.0,
+                g,
+            };
+            let mut cells = [(0, 0); 27];
+            let m = grid.block(grid.coord[i], [-1; 3], [1; 3], &mut cells);
+            let mut cands = Vec::new();
+            for &(k, code) in &cells[..m] {
+                let mut j = grid.head[k as usize];
+                while j != NONE {
+                    if j as usize != i {
+                        cands.push((j, grid.shifts[code as usize]));
+                    }
+                    j = grid.next[j as usize];
+                }
+            }
+            let want = one_at_a_time(&p, &cands, &pr);
+            let mut batch = Batch::new();
+            let got = batch.scan::<true>(&p, &grid, &pr, cells[..m].iter().copied(), f64::INFINITY);
+            match got {
+                Some((t, j)) => assert_eq!((t.to_bits(), j), (want.0.to_bits(), want.1)),
+                None => assert_eq!(want.1, NONE, "trial {trial}"),
+            }
+            // A bound that is earlier than everything leaves nothing found.
+            let early = batch.scan::<true>(&p, &grid, &pr, cells[..m].iter().copied(), 0.5);
+            assert_eq!(early, None);
+        }
+    }
+}
