@@ -114,7 +114,7 @@ impl<S: Spin> Engine<S> {
                 w.f(*x);
             }
             w.f(p.t);
-            w.f(p.rad);
+            w.f(p.rad());
             w.f(q.m);
             w.u(q.count);
             w.f(q.last);
@@ -122,12 +122,12 @@ impl<S: Spin> Engine<S> {
             let sl = self.slot[i];
             w.u(kind_code(sl.kind));
             w.u(sl.partner as u64);
-            w.u(sl.pcount);
+            w.u(sl.pcount as u64);
             w.f(self.cal.time(i));
             let h = self.held[i];
             w.f(h.t);
             w.u(h.partner as u64);
-            w.u(h.pcount);
+            w.u(h.pcount as u64);
             let c = self.grid.coord[i];
             w.u(c[0] as u64 | (c[1] as u64) << 21 | (c[2] as u64) << 42);
             w.u(self.grid.next[i] as u64);
@@ -198,13 +198,16 @@ impl<S: Spin> Engine<S> {
             }
             let t = r.f()?;
             let rad = r.f()?;
+            if rad as f32 as f64 != rad {
+                return Err(bad("a radius is not in single precision (older version?)"));
+            }
             let m = r.f()?;
             let count = r.u()?;
             let last = r.f()?;
             riding.push(r.u()? != 0);
             let kind = kind_of(r.u()?)?;
             let partner = r.u()? as u32;
-            let pcount = r.u()?;
+            let pcount = r.u()? as u32;
             slot.push(Slot {
                 kind,
                 partner,
@@ -214,7 +217,7 @@ impl<S: Spin> Engine<S> {
             held.push(Held {
                 t: r.f()?,
                 partner: r.u()? as u32,
-                pcount: r.u()?,
+                pcount: r.u()? as u32,
             });
             let c = r.u()?;
             let mask = (1u64 << 21) - 1;
@@ -230,7 +233,8 @@ impl<S: Spin> Engine<S> {
                 r: [a[0], a[1], a[2]],
                 v: [a[3], a[4], a[5]],
                 t,
-                rad,
+                rad: rad as f32,
+                tag: count as u32,
             });
             cold.push(Cold {
                 m,
@@ -247,7 +251,7 @@ impl<S: Spin> Engine<S> {
         if r.at != bytes.len() {
             return Err(bad("trailing bytes"));
         }
-        let dmax = p.iter().map(|q| 2.0 * q.rad).fold(0.0, f64::max);
+        let dmax = p.iter().map(|q| 2.0 * q.rad()).fold(0.0, f64::max);
         let mut eng = Engine::<S>::with_geometry(cfg, n, dmax)?;
         if eng.grid.head.len() != head.len() {
             return Err(bad("cell grid differs"));

@@ -123,7 +123,7 @@ pub struct Event {
 pub(crate) struct Held {
     pub(crate) t: f64,
     pub(crate) partner: u32,
-    pub(crate) pcount: u64,
+    pub(crate) pcount: u32,
 }
 
 impl Held {
@@ -138,18 +138,31 @@ impl Held {
 pub(crate) struct Slot {
     pub(crate) kind: EventKind,
     pub(crate) partner: u32,
-    pub(crate) pcount: u64,
+    /// The partner's [`Particle::tag`] when predicted.
+    pub(crate) pcount: u32,
 }
 
 /// A particle's flight: state at its own clock `t`. Exactly one cache line, the
-/// data a neighbour scan reads.
+/// data a neighbour scan reads, so the radius is kept in single precision
+/// (diameters are rounded to it when the engine is built).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Particle {
     pub(crate) r: [f64; 3],
     pub(crate) v: [f64; 3],
     pub(crate) t: f64,
-    pub(crate) rad: f64,
+    pub(crate) rad: f32,
+    /// The low 32 bits of the collision count ([`Cold::count`]): a pair
+    /// event is stale when its partner's tag has moved on. Kept here so that
+    /// a scan that finds a partner reads no other record.
+    pub(crate) tag: u32,
+}
+
+impl Particle {
+    #[inline(always)]
+    pub(crate) fn rad(&self) -> f64 {
+        self.rad as f64
+    }
 }
 
 /// The rest of a particle's state, read only when it collides.
@@ -272,7 +285,11 @@ impl<S: Spin> Engine<S> {
                 });
             }
         }
-        let dmax = init.iter().map(|q| q.diameter).fold(0.0, f64::max);
+        // Radii are kept in single precision; cells must fit the rounded ones.
+        let dmax = init
+            .iter()
+            .map(|q| 2.0 * (0.5 * q.diameter) as f32 as f64)
+            .fold(0.0, f64::max);
         let mut eng = Self::with_geometry(cfg, init.len(), dmax)?;
         eng.now = t0;
         if let Vertical::Plate { amplitude, .. } = eng.cfg.vertical {
@@ -299,14 +316,15 @@ impl<S: Spin> Engine<S> {
                     }
                 }
             }
-            let rad = 0.5 * q.diameter;
-            eng.check_inside(i, r, rad, t0)?;
-            let m = q.diameter.powi(3);
+            let rad = (0.5 * q.diameter) as f32;
+            eng.check_inside(i, r, rad as f64, t0)?;
+            let m = (2.0 * rad as f64).powi(3);
             eng.p.push(Particle {
                 r,
                 v: q.v,
                 t: t0,
                 rad,
+                tag: 0,
             });
             eng.q.push(Cold {
                 m,
@@ -481,7 +499,7 @@ impl<S: Spin> Engine<S> {
             let mut err = None;
             self.for_neighbours(i, |j, dr, _| {
                 if j > i {
-                    let s = self.p[i].rad + self.p[j].rad;
+                    let s = self.p[i].rad() + self.p[j].rad();
                     let d2 = dot(dr, dr);
                     if d2 < s * s * (1.0 - 1e-12) && err.is_none() {
                         err = Some((j, d2.sqrt()));
@@ -558,7 +576,7 @@ impl<S: Spin> Engine<S> {
         p.t = now;
     }
 
-    fn set_slot(&mut self, i: usize, t: f64, kind: EventKind, partner: u32, pcount: u64) {
+    fn set_slot(&mut self, i: usize, t: f64, kind: EventKind, partner: u32, pcount: u32) {
         self.slot[i] = Slot {
             kind,
             partner,
@@ -604,7 +622,7 @@ impl<S: Spin> Engine<S> {
             i: i as u32,
             r: pi.r,
             v: pi.v,
-            rad: pi.rad,
+            rad: pi.rad(),
             now: self.now,
             g: self.cfg.gravity,
         }
@@ -618,7 +636,7 @@ impl<S: Spin> Engine<S> {
             Some((t, j)) => Held {
                 t,
                 partner: j,
-                pcount: self.q[j as usize].count,
+                pcount: self.p[j as usize].tag,
             },
             None => held,
         }
@@ -716,7 +734,7 @@ impl<S: Spin> Engine<S> {
             for axis in 0..2 {
                 let v = pi.v[axis];
                 if v < 0.0 && c[axis] == 0 {
-                    let s = ((pi.r[axis] - pi.rad) / -v).max(0.0);
+                    let s = ((pi.r[axis] - pi.rad()) / -v).max(0.0);
                     if now + s < best {
                         best = now + s;
                         kind = EventKind::Wall {
@@ -726,7 +744,7 @@ impl<S: Spin> Engine<S> {
                     }
                 } else if v > 0.0 && c[axis] + 1 == self.grid.n[axis] as u32 {
                     let l = self.cfg.size[axis];
-                    let s = ((l - pi.rad - pi.r[axis]) / v).max(0.0);
+                    let s = ((l - pi.rad() - pi.r[axis]) / v).max(0.0);
                     if now + s < best {
                         best = now + s;
                         kind = EventKind::Wall {
@@ -740,7 +758,7 @@ impl<S: Spin> Engine<S> {
         // Lid.
         if let Some(h) = self.lid {
             if c[2] >= self.lid_layer {
-                if let Some(s) = ascending_root(h - pi.rad - pi.r[2], pi.v[2], g) {
+                if let Some(s) = ascending_root(h - pi.rad() - pi.r[2], pi.v[2], g) {
                     if now + s < best {
                         best = now + s;
                         kind = EventKind::Lid;
@@ -755,7 +773,7 @@ impl<S: Spin> Engine<S> {
                     t0: now,
                     z0: pi.r[2],
                     vz: pi.v[2],
-                    r: pi.rad,
+                    r: pi.rad(),
                     g,
                 };
                 // Rigorous skip: the gap cannot close before `best` if it exceeds the
@@ -766,7 +784,7 @@ impl<S: Spin> Engine<S> {
                 let reach = dt * ((pi.v[2].abs() + aw) + 0.5 * dt * (g + aw * pl.omega));
                 // Or, without trigonometry: the bottom's path is a concave parabola,
                 // lowest at an end of [now, best], and the plate never rises above A.
-                let bottom = |s: f64| pi.r[2] - pi.rad + s * (pi.v[2] - 0.5 * g * s);
+                let bottom = |s: f64| pi.r[2] - pi.rad() + s * (pi.v[2] - 0.5 * g * s);
                 let clear = bottom(0.0).min(bottom(dt)) > pl.amplitude + 1e-9;
                 if !separating && (clear || fl.z0 - fl.r - self.plate_z(&pl) > reach) {
                     self.set_slot(i, best, kind, partner, pcount);
@@ -850,7 +868,7 @@ impl<S: Spin> Engine<S> {
             }
             EventKind::Pair => {
                 let j = slot.partner as usize;
-                if self.q[j].count != slot.pcount {
+                if self.p[j].tag != slot.pcount {
                     self.stats.stale += 1;
                     self.predict(i);
                     return None;
@@ -943,18 +961,20 @@ impl<S: Spin> Engine<S> {
         Body {
             v: p.v,
             w: q.s.omega(),
-            r: p.rad,
+            r: p.rad(),
             m: q.m,
         }
     }
 
     fn store(&mut self, i: usize, b: &Body) {
         let now = self.now;
-        self.p[i].v = b.v;
         let q = &mut self.q[i];
         q.s = S::from_omega(b.w);
         q.count += 1;
         q.last = now;
+        let p = &mut self.p[i];
+        p.v = b.v;
+        p.tag = q.count as u32;
     }
 
     /// Collision law and friction, elastic and smooth within the TC contact time.
@@ -1051,9 +1071,10 @@ impl<S: Spin> Engine<S> {
     fn place_on_plate(&mut self, i: usize, pl: &Plate) {
         let t = self.now;
         let p = &mut self.p[i];
-        let gap = |z: f64| z - p.rad - pl.z(t);
+        let rad = p.rad();
+        let gap = |z: f64| z - rad - pl.z(t);
         if gap(p.r[2]) < 0.0 || self.riding[i] {
-            p.r[2] = pl.z(t) + p.rad;
+            p.r[2] = pl.z(t) + rad;
         }
         while gap(p.r[2]) < 0.0 {
             p.r[2] = next_up(p.r[2]);
@@ -1225,7 +1246,7 @@ impl<S: Spin> Engine<S> {
 
     /// Diameter of particle `i`.
     pub fn diameter(&self, i: usize) -> f64 {
-        2.0 * self.p[i].rad
+        2.0 * self.p[i].rad()
     }
 
     /// Mass of particle `i` (`d³` in units of the mass of a unit sphere).
@@ -1245,7 +1266,11 @@ impl<S: Spin> Engine<S> {
             if let Some(pl) = self.plate {
                 let dt = t - p.t;
                 return (
-                    [p.r[0] + p.v[0] * dt, p.r[1] + p.v[1] * dt, pl.z(t) + p.rad],
+                    [
+                        p.r[0] + p.v[0] * dt,
+                        p.r[1] + p.v[1] * dt,
+                        pl.z(t) + p.rad(),
+                    ],
                     [p.v[0], p.v[1], pl.vz(t)],
                     self.q[i].s.omega(),
                 );
@@ -1289,7 +1314,7 @@ impl<S: Spin> Engine<S> {
             .zip(&self.q)
             .map(|(p, q)| {
                 let w = q.s.omega();
-                0.5 * K_SPHERE * q.m * p.rad * p.rad * dot(w, w)
+                0.5 * K_SPHERE * q.m * p.rad() * p.rad() * dot(w, w)
             })
             .sum()
     }
@@ -1322,7 +1347,7 @@ impl<S: Spin> Engine<S> {
         let mut worst = f64::INFINITY;
         for i in 0..self.len() {
             self.for_neighbours(i, |j, dr, _| {
-                let s = self.p[i].rad + self.p[j].rad;
+                let s = self.p[i].rad() + self.p[j].rad();
                 worst = worst.min(dot(dr, dr).sqrt() / s - 1.0);
             });
         }

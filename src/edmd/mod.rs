@@ -287,6 +287,8 @@ pub struct ParticleInit {
     pub v: [f64; 3],
     /// Angular velocity (ignored for smooth spheres).
     pub w: [f64; 3],
-    /// Diameter (σ = 1 for the mean).
+    /// Diameter (σ = 1 for the mean). The engine keeps radii in single
+    /// precision: a diameter is rounded to the nearest such radius (relative
+    /// change below 6e-8), and mass and cells follow the rounded value.
     pub diameter: f64,
 }

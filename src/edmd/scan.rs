@@ -110,7 +110,7 @@ impl Batch {
             }
         }
         self.t[k] = pj.t;
-        self.rad[k] = pj.rad;
+        self.rad[k] = pj.rad();
         self.n = k + 1;
     }
 
@@ -205,7 +205,7 @@ mod tests {
             if b >= 0.0 {
                 continue;
             }
-            let sig = pr.rad + q.rad;
+            let sig = pr.rad + q.rad();
             let c = dot(dr, dr) - sig * sig;
             if c > 0.0 && c > 2.0 * (-b) * (best.0 - pr.now) {
                 continue;
@@ -241,8 +241,14 @@ mod tests {
                 let v = [u() - 0.5, u() - 0.5, u() - 0.5];
                 // Some overlapping pairs (c ≤ 0) and some at other clocks.
                 let t = if u() < 0.3 { 1.0 - 0.1 * u() } else { 1.0 };
-                let rad = 0.05 + 0.2 * u();
-                p.push(Particle { r, v, t, rad });
+                let rad = 0.05 + 0.2 * u() as f32;
+                p.push(Particle {
+                    r,
+                    v,
+                    t,
+                    rad,
+                    tag: 0,
+                });
                 let c = [r[0] as u32, r[1] as u32, r[2] as u32];
                 grid.insert(i, c.map(|x| x.min(2)));
             }
@@ -252,7 +258,7 @@ mod tests {
                 i: i as u32,
                 r: p[i].r,
                 v: p[i].v,
-                rad: p[i].rad,
+                rad: p[i].rad(),
                 now: 1.0,
                 g,
             };
