@@ -33,8 +33,6 @@ pub(crate) struct Batch {
     /// Image shifts, only read when the scan crosses a periodic seam.
     s: [[f64; BATCH]; 3],
     hit: [f64; BATCH],
-    /// The CPU has AVX2: the kernel runs four candidates per instruction.
-    avx2: bool,
 }
 
 /// The particle whose collisions a scan looks for, at the present.
@@ -59,10 +57,6 @@ impl Batch {
             rad: [0.0; BATCH],
             s: [[0.0; BATCH]; 3],
             hit: [0.0; BATCH],
-            #[cfg(target_arch = "x86_64")]
-            avx2: std::arch::is_x86_feature_detected!("avx2"),
-            #[cfg(not(target_arch = "x86_64"))]
-            avx2: false,
         })
     }
 
@@ -119,33 +113,6 @@ impl Batch {
     /// on ties, into `found`.
     #[inline(always)]
     fn earliest<const SHIFTED: bool>(&mut self, pr: &Probe, found: &mut (f64, u32)) {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is set only when the CPU reports AVX2 (`Batch::new`).
-            unsafe { self.times_avx2::<SHIFTED>(pr) }
-        } else {
-            self.times::<SHIFTED>(pr)
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        self.times::<SHIFTED>(pr);
-        for (k, &h) in self.hit[..self.n].iter().enumerate() {
-            if h < found.0 {
-                *found = (h, self.idx[k]);
-            }
-        }
-    }
-
-    /// [`Batch::times`] compiled for AVX2. The same operations in the same
-    /// order (no fused multiply-add), so the same bits as without.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn times_avx2<const SHIFTED: bool>(&mut self, pr: &Probe) {
-        self.times::<SHIFTED>(pr)
-    }
-
-    /// Contact times of the gathered candidates with `pr` (`+∞` for none).
-    #[inline(always)]
-    fn times<const SHIFTED: bool>(&mut self, pr: &Probe) {
         let n = self.n;
         let (now, g) = (pr.now, pr.g);
         let [x0, x1, x2] = &self.x;
@@ -173,6 +140,11 @@ impl Batch {
             };
             let meets = b < 0.0 && (c <= 0.0 || disc >= 0.0);
             *h = if meets { now + tau } else { f64::INFINITY };
+        }
+        for (k, &h) in self.hit[..n].iter().enumerate() {
+            if h < found.0 {
+                *found = (h, self.idx[k]);
+            }
         }
     }
 }
