@@ -27,15 +27,42 @@
 //! instructions and misses, whatever the re-sort interval), scanning the
 //! nearest cells first (pruning gained nothing), tournament nodes that carry
 //! their winner's time, fat LTO, and re-sorting storage more often than every
-//! 20 N events. About 45 instructions per candidate pair remain, and 16 (gas)
-//! to 25 (dense layer) candidates per scan. Neighbour lists with a thin shell
-//! would not cut that for the vibrated layer, because the whole layer flies
-//! every cycle. In settled Bizon b, sampled 400 times over the cycle after 8
-//! of settling, a particle leaves a box of half-width 0.15σ around its last
-//! centre 0.89 times per collision (1.30 at 0.1σ, 0.44 at 0.3σ). Each exit
-//! would need a rebuild scan of wider cells, which costs more than the shorter
-//! lists save (8.4 neighbours within 1.3σ). The lever left is candidates in
-//! structure-of-arrays form for SIMD.
+//! 20 N events. There are 16 (gas) to 25 (dense layer) candidates per scan.
+//! Neighbour lists with a thin shell would not cut that for the vibrated
+//! layer, because the whole layer flies every cycle. In settled Bizon b,
+//! sampled 400 times over the cycle after 8 of settling, a particle leaves a
+//! box of half-width 0.15σ around its last centre 0.89 times per collision
+//! (1.30 at 0.1σ, 0.44 at 0.3σ). Each exit would need a rebuild scan of wider
+//! cells, which costs more than the shorter lists save (8.4 neighbours within
+//! 1.3σ).
+//!
+//! Scans. Tested one at a time along the cell lists, a candidate cost about 45
+//! instructions and two branches no predictor can learn (approaching or not;
+//! earlier than the best or not), and a mispredicted branch also throws away
+//! the loads of the candidates after it. The scan now copies the candidates'
+//! flights into columns and evaluates every contact time in a branch-free
+//! loop (`scan::Batch`), with the same arithmetic, so trajectories are the
+//! same to the bit. It runs more instructions (gas of 4,000, 4.0e5 collisions:
+//! 3.13e9 before, 3.64e9 after) in less time. The partner's collision count,
+//! which the held pair records, was a read of a second record for every scan;
+//! it now shares the particle's cache line (`Particle::tag`), which costs the
+//! radius its double precision. Both changes together, in collisions per CPU
+//! second with the two builds side by side on the two cores (swapped every
+//! round; median of four rounds): the gas of 32,000 ran 1.17 times as fast
+//! (rounds from 1.02 to 1.34), the Bizon layer of 60,000, 0.3 cycles after 8
+//! of settling, 1.39 times (1.00 to 1.68). What did not pay, side by side or
+//! interleaved: the kernel built for AVX2 at run time (7% fewer instructions, but
+//! 0.99 of the time per collision on the gas and 1.02 on the layer, side by
+//! side) or for AVX-512 (0.94 and 1.01, interleaved), the whole record copied
+//! instead of columns (the loop no longer vectorises; slower), tournament
+//! nodes that carry their winner's time (0.92 on the gas, interleaved), the
+//! winner's path replayed with the siblings read ahead (0.82 and, without a
+//! branch, 0.89, side by side), and a cold record without mass and 64-bit
+//! count (0.97 on the layer, interleaved). The small cases, whose state fits
+//! in the cache, now reach 9.3e5 (gas) and 8.7e5 (layer): at full size the
+//! loads of the candidates' records are what the scan waits on, and a smaller
+//! record for the scan to read (a single-precision copy that only filters,
+//! with exact times for the few it keeps) is the lever left.
 //!
 //! Memory. At the same instructions per collision the rate falls with size:
 //! before the prefetch below, 7.3e5 collisions per CPU second for a gas of
