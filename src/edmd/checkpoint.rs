@@ -327,6 +327,16 @@ mod tests {
             .to_string();
         assert!(err.contains("out of range"), "{err}");
         assert!(super::Engine::<()>::restore(cfg, &bad).is_err());
+        // The first particle's radius (after the header, its 9 state words and
+        // its clock): one that single precision cannot hold is refused.
+        let at = 8 + 8 * (3 + 1 + 8 + 1 + 9 + 1);
+        assert_eq!(bytes[at..at + 8], 0.5f64.to_le_bytes());
+        let mut fine = bytes.clone();
+        fine[at..at + 8].copy_from_slice(&(0.5 + 1e-12f64).to_le_bytes());
+        let err = super::Engine::<()>::restore(cfg, &fine)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("single precision"), "{err}");
         assert!(super::Engine::<()>::restore(cfg, &bytes[..bytes.len() - 3]).is_err());
     }
 }

@@ -1396,3 +1396,36 @@ impl<S: Spin> Engine<S> {
         self.cfg.pair_restitution
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::edmd::bench::elastic_gas_engine;
+
+    #[test]
+    fn diameters_are_rounded_to_single_precision_radii_and_cells_fit_them() {
+        let cfg = *elastic_gas_engine(64, 0.3, 1).unwrap().config();
+        // None of these is twice a single-precision number; the last rounds
+        // up, to 1 + 1.19e-7.
+        let d = [1.0 + 1e-9, 1.0 - 3e-8, 1.0 + 7e-8];
+        let init: Vec<ParticleInit> = d
+            .iter()
+            .enumerate()
+            .map(|(k, &diameter)| ParticleInit {
+                r: [1.0 + 1.5 * k as f64, 1.0, 1.0],
+                v: [0.3, -0.2, 0.1],
+                w: [0.0; 3],
+                diameter,
+            })
+            .collect();
+        let e = Engine::<()>::new(cfg, &init, 0.0).unwrap();
+        for (i, &di) in d.iter().enumerate() {
+            let want = 2.0 * (0.5 * di) as f32 as f64;
+            assert_eq!(e.diameter(i), want);
+            assert!((want / di - 1.0).abs() < 6e-8);
+            assert_eq!(e.mass(i), want * want * want);
+        }
+        // Cells and plate layers are sized from the largest rounded radius.
+        assert_eq!(e.max_radius(), 0.5 * e.diameter(2));
+    }
+}
