@@ -199,7 +199,10 @@ impl<S: Spin> Engine<S> {
             let t = r.f()?;
             let rad = r.f()?;
             if rad as f32 as f64 != rad {
-                return Err(bad("a radius is not in single precision (older version?)"));
+                return Err(bad(&format!(
+                    "radius {rad} is not in single precision, as this version keeps radii \
+                     (written by an older version?); rerun from the scene"
+                )));
             }
             let m = r.f()?;
             let count = r.u()?;
