@@ -5,7 +5,7 @@
 //! along the cell lists, each candidate costs two unpredictable branches (is
 //! the pair approaching; can it beat the best so far) and its record is read
 //! only when the walk reaches it. Here the walk only copies the candidates'
-//! flights into columns ([`Batch::gather`]); the kernel then evaluates every
+//! flights into columns ([`Batch::scan`]); the kernel then evaluates every
 //! contact time with no branch ([`Batch::earliest`]), in a loop the compiler
 //! turns into vector code, and the records' loads are all in flight at once.
 //!
@@ -17,6 +17,7 @@
 
 use super::cells::{Grid, NONE};
 use super::engine::Particle;
+use super::rules::dot;
 
 /// Candidates evaluated per kernel call; a scan with more runs it again.
 pub(crate) const BATCH: usize = 64;
@@ -128,10 +129,10 @@ impl Batch {
             }
             let dr = [y0 - pr.r[0], y1 - pr.r[1], y2 - pr.r[2]];
             let dv = [v0[k] - pr.v[0], v1[k] - pr.v[1], v2[k] - g * dt - pr.v[2]];
-            let b = dr[0] * dv[0] + dr[1] * dv[1] + dr[2] * dv[2];
+            let b = dot(dr, dv);
             let sig = pr.rad + rad[k];
-            let c = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2] - sig * sig;
-            let a = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
+            let c = dot(dr, dr) - sig * sig;
+            let a = dot(dv, dv);
             let disc = b * b - a * c;
             let tau = if c <= 0.0 {
                 0.0
@@ -172,7 +173,6 @@ mod tests {
                 q.v[1] - pr.v[1],
                 q.v[2] - g * dt - pr.v[2],
             ];
-            let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
             let b = dot(dr, dv);
             if b >= 0.0 {
                 continue;
