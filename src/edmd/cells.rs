@@ -9,11 +9,66 @@
 //! column (still binned horizontally), so high flights cost no extra cells and
 //! need no special case.
 //!
-//! Membership is an intrusive doubly linked list per cell (O(1) insert and
-//! remove, no allocation after construction).
+//! Membership: each cell holds its first [`INLINE`] members in place, with
+//! their count, in one 16-byte record ([`Cell`]); any further members go on
+//! an intrusive doubly linked overflow list. A scan copies a cell's members
+//! with one load and one store and advances by the count, so walking the 27
+//! cells takes no branch on how full they are and no load that waits for the
+//! one before (a linked list per cell cost a mispredicted loop exit in about
+//! every other cell, and a chain of dependent loads). A cell of width `w` holds
+//! at most 8 non-overlapping spheres of diameter `≥ w · √3 / 2` (one per octant),
+//! and rarely more than 2; a settled Bizon layer has at most 4 in any cell and
+//! 4 in 7 of its 51,000 occupied cells, so overflow is the exception. Insert
+//! and remove stay O(1) with no allocation after construction. The order of
+//! members within a cell changes as they come and go; nothing depends on it
+//! (scans break ties by particle index).
 
 /// Sentinel for "no particle".
 pub const NONE: u32 = u32::MAX;
+
+/// Members a cell holds in place.
+pub const INLINE: usize = 3;
+
+/// Flag in [`Cell::n`]: the cell has members on its overflow list.
+const OVERFLOW: u32 = 1 << 31;
+
+/// Position of a particle on its cell's overflow list (in [`Grid::at`]).
+const ON_LIST: u8 = INLINE as u8;
+
+/// A cell's first members, `m[..count]`, and `n`: the count, with
+/// [`OVERFLOW`] set while the overflow list is not empty.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+pub struct Cell {
+    pub m: [u32; INLINE],
+    pub n: u32,
+}
+
+/// Whether any of the cells whose [`Cell::n`] words were or-ed into `flags`
+/// has an overflow list.
+#[inline(always)]
+pub fn any_overflow(flags: u32) -> bool {
+    flags & OVERFLOW != 0
+}
+
+impl Cell {
+    const EMPTY: Cell = Cell {
+        m: [NONE; INLINE],
+        n: 0,
+    };
+
+    /// Members held in place.
+    #[inline(always)]
+    pub fn count(&self) -> usize {
+        (self.n & !OVERFLOW) as usize
+    }
+
+    /// Whether further members are on the overflow list.
+    #[inline(always)]
+    pub fn overflows(&self) -> bool {
+        self.n & OVERFLOW != 0
+    }
+}
 
 /// The grid and its membership lists.
 #[derive(Clone, Debug)]
@@ -28,9 +83,14 @@ pub struct Grid {
     pub periodic: [bool; 3],
     /// Period of each periodic axis.
     pub len: [f64; 3],
-    pub(crate) head: Vec<u32>,
-    pub(crate) next: Vec<u32>,
-    pub(crate) prev: Vec<u32>,
+    pub(crate) cells: Vec<Cell>,
+    /// First member of each cell's overflow list.
+    over: Vec<u32>,
+    /// Overflow list links.
+    next: Vec<u32>,
+    prev: Vec<u32>,
+    /// Each particle's place in its cell: `m[at]`, or [`ON_LIST`].
+    at: Vec<u8>,
     /// Cell coordinates of each particle.
     pub(crate) coord: Vec<[u32; 3]>,
     /// Image shifts by code `(z · 3 + y) · 3 + x`, each axis code as from
@@ -75,9 +135,11 @@ impl Grid {
             lo,
             periodic,
             len,
-            head: vec![NONE; n[0] * n[1] * n[2]],
+            cells: vec![Cell::EMPTY; n[0] * n[1] * n[2]],
+            over: vec![NONE; n[0] * n[1] * n[2]],
             next: vec![NONE; np],
             prev: vec![NONE; np],
+            at: vec![0; np],
             coord: vec![[0; 3]; np],
         }
     }
@@ -99,30 +161,103 @@ impl Grid {
     /// Insert particle `i` into cell `c`.
     pub fn insert(&mut self, i: usize, c: [u32; 3]) {
         let k = self.index(c);
-        let h = self.head[k];
-        self.next[i] = h;
-        self.prev[i] = NONE;
-        if h != NONE {
-            self.prev[h as usize] = i as u32;
+        let cell = &mut self.cells[k];
+        let m = cell.count();
+        if m < INLINE {
+            cell.m[m] = i as u32;
+            cell.n += 1;
+            self.at[i] = m as u8;
+        } else {
+            cell.n |= OVERFLOW;
+            let h = self.over[k];
+            self.next[i] = h;
+            self.prev[i] = NONE;
+            if h != NONE {
+                self.prev[h as usize] = i as u32;
+            }
+            self.over[k] = i as u32;
+            self.at[i] = ON_LIST;
         }
-        self.head[k] = i as u32;
         self.coord[i] = c;
     }
 
-    /// Remove particle `i` from its cell.
+    /// Remove particle `i` from its cell. A place freed in the cell's record
+    /// goes to the last member held in place, and then to the first on the
+    /// overflow list, so that overflow stays the exception.
     pub fn remove(&mut self, i: usize) {
+        let k = self.index(self.coord[i]);
+        if self.at[i] == ON_LIST {
+            self.unlink(k, i);
+            return;
+        }
+        let cell = &mut self.cells[k];
+        let last = cell.count() - 1;
+        let moved = cell.m[last];
+        cell.m[self.at[i] as usize] = moved;
+        self.at[moved as usize] = self.at[i];
+        cell.m[last] = NONE;
+        cell.n -= 1;
+        if cell.overflows() {
+            let h = self.over[k] as usize;
+            self.unlink(k, h);
+            let cell = &mut self.cells[k];
+            cell.m[last] = h as u32;
+            cell.n += 1;
+            self.at[h] = last as u8;
+        }
+    }
+
+    /// Take particle `i` off cell `k`'s overflow list.
+    fn unlink(&mut self, k: usize, i: usize) {
         let (p, nx) = (self.prev[i], self.next[i]);
         if p != NONE {
             self.next[p as usize] = nx;
         } else {
-            let k = self.index(self.coord[i]);
-            self.head[k] = nx;
+            self.over[k] = nx;
+            if nx == NONE {
+                self.cells[k].n &= !OVERFLOW;
+            }
         }
         if nx != NONE {
             self.prev[nx as usize] = p;
         }
         self.next[i] = NONE;
         self.prev[i] = NONE;
+    }
+
+    /// Visit the members of cell `k` on its overflow list.
+    #[inline]
+    pub fn for_overflow(&self, k: usize, mut f: impl FnMut(u32)) {
+        let mut j = self.over[k];
+        while j != NONE {
+            f(j);
+            j = self.next[j as usize];
+        }
+    }
+
+    /// Visit every member of cell `k`, in no particular order.
+    #[inline]
+    pub fn for_members(&self, k: usize, mut f: impl FnMut(u32)) {
+        let cell = &self.cells[k];
+        cell.m[..cell.count()].iter().for_each(|&j| f(j));
+        if cell.overflows() {
+            self.for_overflow(k, f);
+        }
+    }
+
+    /// Number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Empty every cell, then insert each particle `i` into cell `coord[i]`
+    /// in index order.
+    pub fn rebuild(&mut self, coord: &[[u32; 3]]) {
+        self.cells.iter_mut().for_each(|c| *c = Cell::EMPTY);
+        self.over.iter_mut().for_each(|h| *h = NONE);
+        for (i, &c) in coord.iter().enumerate() {
+            self.insert(i, c);
+        }
     }
 
     /// Move particle `i` to cell `c`.
@@ -184,7 +319,7 @@ impl Grid {
 
     /// The 27 cells around the interior cell `k`, from the offset table.
     #[inline(always)]
-    pub fn interior_cells(&self, k: u32) -> impl Iterator<Item = (u32, u8)> + '_ {
+    pub fn interior_cells(&self, k: u32) -> impl Iterator<Item = (u32, u8)> + Clone + '_ {
         self.offsets.iter().map(move |&o| (k.wrapping_add(o), 13))
     }
 
@@ -204,12 +339,8 @@ impl Grid {
 
     /// Number of particles in the cell with linear index `k`.
     pub fn occupancy(&self, k: usize) -> usize {
-        let mut j = self.head[k];
         let mut count = 0;
-        while j != NONE {
-            count += 1;
-            j = self.next[j as usize];
-        }
+        self.for_members(k, |_| count += 1);
         count
     }
 }

@@ -1,20 +1,21 @@
 //! Checkpoints: the complete engine state as little-endian bytes.
 //!
 //! Everything that influences later events is stored bit for bit — particle
-//! clocks, positions, velocities, spins, counters, predicted and held events, the cell
-//! lists in their linked order and the statistics — so that a resumed run makes
-//! exactly the same events as an uninterrupted one. The tournament tree is a pure
-//! function of the leaf times and is rebuilt. The configuration is not stored:
+//! clocks, positions, velocities, spins, counters, predicted and held events, each
+//! particle's cell and the statistics — so that a resumed run makes exactly the
+//! same events as an uninterrupted one. The tournament tree is a pure function of
+//! the leaf times, and the cells' membership records of the particles' cells
+//! (no result depends on the order a cell holds its members in), so both are
+//! rebuilt. The configuration is not stored:
 //! the caller rebuilds it from the scene, and a checksum of its debug text guards
 //! against resuming under another configuration.
 
 use super::calendar::{Calendar, Tournament};
-use super::cells::{Grid, NONE};
 use super::engine::{Cold, Engine, EventKind, Held, Particle, Slot, Stats};
 use super::rules::Spin;
 use super::{Config, EdmdError};
 
-const MAGIC: &[u8; 8] = b"SHKEDMD3";
+const MAGIC: &[u8; 8] = b"SHKEDMD4";
 
 struct Writer(Vec<u8>);
 
@@ -130,13 +131,7 @@ impl<S: Spin> Engine<S> {
             w.u(h.pcount as u64);
             let c = self.grid.coord[i];
             w.u(c[0] as u64 | (c[1] as u64) << 21 | (c[2] as u64) << 42);
-            w.u(self.grid.next[i] as u64);
-            w.u(self.grid.prev[i] as u64);
             w.u(self.id[i] as u64);
-        }
-        w.u(self.grid.head.len() as u64);
-        for &h in &self.grid.head {
-            w.u(h as u64);
         }
         w.0
     }
@@ -189,8 +184,6 @@ impl<S: Spin> Engine<S> {
         let mut times = Vec::with_capacity(n);
         let mut held = Vec::with_capacity(n);
         let mut coord = Vec::with_capacity(n);
-        let mut next = Vec::with_capacity(n);
-        let mut prev = Vec::with_capacity(n);
         for _ in 0..n {
             let mut a = [0.0; 9];
             for x in a.iter_mut() {
@@ -229,8 +222,6 @@ impl<S: Spin> Engine<S> {
                 ((c >> 21) & mask) as u32,
                 ((c >> 42) & mask) as u32,
             ]);
-            next.push(r.u()? as u32);
-            prev.push(r.u()? as u32);
             ids.push(r.u()? as u32);
             p.push(Particle {
                 r: [a[0], a[1], a[2]],
@@ -246,26 +237,16 @@ impl<S: Spin> Engine<S> {
                 s: S::from_omega([a[6], a[7], a[8]]),
             });
         }
-        let nh = r.u()? as usize;
-        let mut head = Vec::with_capacity(nh.min(bytes.len() / 8));
-        for _ in 0..nh {
-            head.push(r.u()? as u32);
-        }
         if r.at != bytes.len() {
             return Err(bad("trailing bytes"));
         }
         let dmax = p.iter().map(|q| 2.0 * q.rad()).fold(0.0, f64::max);
         let mut eng = Engine::<S>::with_geometry(cfg, n, dmax)?;
-        if eng.grid.head.len() != head.len() {
-            return Err(bad("cell grid differs"));
-        }
         let index_ok = |j: u32| (j as usize) < n;
-        let link_ok = |j: u32| j == NONE || index_ok(j);
         let cell_ok = coord
             .iter()
             .all(|c| c.iter().zip(eng.grid.n).all(|(&k, n)| (k as usize) < n));
         let indices_ok = cell_ok
-            && head.iter().chain(&next).chain(&prev).all(|&j| link_ok(j))
             && ids.iter().all(|&j| index_ok(j))
             && slot
                 .iter()
@@ -277,11 +258,7 @@ impl<S: Spin> Engine<S> {
             return Err(bad("a particle or cell index is out of range"));
         }
         let cal = Tournament::from_times(&times);
-        let grid: &mut Grid = &mut eng.grid;
-        grid.head = head;
-        grid.next = next;
-        grid.prev = prev;
-        grid.coord = coord;
+        eng.grid.rebuild(&coord);
         eng.p = p;
         eng.q = cold;
         eng.riding = riding;
@@ -311,15 +288,15 @@ mod tests {
         let back = super::Engine::<()>::restore(cfg, &bytes).unwrap();
         assert_eq!(back.checkpoint(), bytes);
         let mut old = bytes.clone();
-        old[7] = b'2';
+        old[7] = b'3';
         let err = super::Engine::<()>::restore(cfg, &old)
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("SHKEDMD2") && err.contains("another version"),
+            err.contains("SHKEDMD3") && err.contains("another version"),
             "{err}"
         );
-        // The first particle's cell-list link (after 8 magic bytes, 3 header
+        // The first particle's original index (after 8 magic bytes, 3 header
         // words, the time, 8 statistics, since_sort, 9 + 5 state words, riding,
         // the slot's 3 words, its time, the held pair's 3 words and the cell).
         let at = 8 + 8 * (3 + 1 + 8 + 1 + 9 + 5 + 1 + 3 + 1 + 3 + 1);

@@ -573,8 +573,7 @@ impl<S: Spin> Engine<S> {
         advance(&mut ri, &mut vi, now - pi.t, g);
         for (k, code) in cells {
             let s = self.grid.shifts[code as usize];
-            let mut j = self.grid.head[k as usize];
-            while j != NONE {
+            self.grid.for_members(k as usize, |j| {
                 let ju = j as usize;
                 if ju != i {
                     let pj = &self.p[ju];
@@ -587,8 +586,7 @@ impl<S: Spin> Engine<S> {
                     let dv = [pj.v[0] - vi[0], pj.v[1] - vi[1], pj.v[2] - g * dt - vi[2]];
                     f(ju, dr, dv);
                 }
-                j = self.grid.next[ju];
-            }
+            });
         }
     }
 
@@ -646,7 +644,6 @@ impl<S: Spin> Engine<S> {
     fn probe(&self, i: usize) -> Probe {
         let pi = &self.p[i];
         Probe {
-            i: i as u32,
             r: pi.r,
             v: pi.v,
             rad: pi.rad(),
@@ -853,8 +850,6 @@ impl<S: Spin> Engine<S> {
         prefetch(&self.slot[r]);
         prefetch(&self.held[r]);
         prefetch(&self.grid.coord[r]);
-        prefetch(&self.grid.next[r]);
-        prefetch(&self.grid.prev[r]);
         self.cal.path(r).for_each(prefetch);
     }
 
@@ -1182,12 +1177,12 @@ impl<S: Spin> Engine<S> {
         self.since_sort = 0;
         let n = self.p.len();
         let mut order = Vec::with_capacity(n);
-        for k in 0..self.grid.head.len() {
-            let mut j = self.grid.head[k];
-            while j != NONE {
-                order.push(j as usize);
-                j = self.grid.next[j as usize];
-            }
+        for k in 0..self.grid.cell_count() {
+            // Members in index order: the renumbering is a function of the
+            // state, not of the order the cells hold their members in.
+            let from = order.len();
+            self.grid.for_members(k, |j| order.push(j as usize));
+            order[from..].sort_unstable();
         }
         let mut new_of = vec![0u32; n];
         for (new, &old) in order.iter().enumerate() {
@@ -1225,10 +1220,7 @@ impl<S: Spin> Engine<S> {
         self.riding = riding;
         self.id = id;
         self.slot = slot;
-        self.grid.head.iter_mut().for_each(|h| *h = NONE);
-        for i in (0..n).rev() {
-            self.grid.insert(i, coord[i]);
-        }
+        self.grid.rebuild(&coord);
         self.cal = Tournament::from_times(&times);
     }
 

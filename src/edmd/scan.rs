@@ -15,18 +15,23 @@
 //! already later than the best, and the kernel takes every square root
 //! (without a branch to skip it, it is cheaper to compute than to avoid).
 
-use super::cells::{Grid, NONE};
+use super::cells::{Grid, INLINE, NONE, any_overflow};
 use super::engine::Particle;
 use super::rules::dot;
 
 /// Candidates evaluated per kernel call; a scan with more runs it again.
 pub(crate) const BATCH: usize = 64;
 
+/// Candidate list capacity: 27 cells' members held in place, the last copy's
+/// spare word, and room for overflow members before a flush.
+const LIST: usize = 128;
+
 /// Candidate flights in columns, and the contact times the kernel finds.
 #[derive(Clone, Debug)]
 pub(crate) struct Batch {
-    n: usize,
-    idx: [u32; BATCH],
+    /// Candidate indices (`list[..n]`) and their image-shift codes.
+    list: [u32; LIST],
+    code: [u8; LIST],
     x: [[f64; BATCH]; 3],
     v: [[f64; BATCH]; 3],
     t: [f64; BATCH],
@@ -39,7 +44,6 @@ pub(crate) struct Batch {
 /// The particle whose collisions a scan looks for, at the present.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Probe {
-    pub(crate) i: u32,
     pub(crate) r: [f64; 3],
     pub(crate) v: [f64; 3],
     pub(crate) rad: f64,
@@ -50,8 +54,8 @@ pub(crate) struct Probe {
 impl Batch {
     pub(crate) fn new() -> Box<Self> {
         Box::new(Batch {
-            n: 0,
-            idx: [0; BATCH],
+            list: [NONE; LIST],
+            code: [13; LIST],
             x: [[0.0; BATCH]; 3],
             v: [[0.0; BATCH]; 3],
             t: [0.0; BATCH],
@@ -62,59 +66,98 @@ impl Batch {
     }
 
     /// The earliest contact of `probe` with a particle in `cells`, as
-    /// `(time, partner)`, if earlier than `best`; `SHIFTED` when some cell
-    /// lies across a periodic seam (image shift code other than 13).
+    /// `(time, partner)`, if earlier than `best`; ties go to the lower
+    /// particle index, so the result does not depend on the order of members
+    /// in the cells. `SHIFTED` when some cell lies across a periodic seam
+    /// (image shift code other than 13).
     #[inline(always)]
     pub(crate) fn scan<const SHIFTED: bool>(
         &mut self,
         p: &[Particle],
         grid: &Grid,
         probe: &Probe,
-        cells: impl IntoIterator<Item = (u32, u8)>,
+        cells: impl IntoIterator<Item = (u32, u8)> + Clone,
         best: f64,
     ) -> Option<(f64, u32)> {
-        let mut found = (best, NONE);
-        self.n = 0;
-        for (k, code) in cells {
-            let s = grid.shifts[code as usize];
-            let mut j = grid.head[k as usize];
-            while j != NONE {
-                if j != probe.i {
-                    if self.n == BATCH {
-                        self.earliest::<SHIFTED>(probe, &mut found);
-                        self.n = 0;
-                    }
-                    self.push::<SHIFTED>(j, &p[j as usize], s);
-                }
-                j = grid.next[j as usize];
-            }
-        }
-        self.earliest::<SHIFTED>(probe, &mut found);
-        (found.1 != NONE).then_some(found)
-    }
-
-    #[inline(always)]
-    fn push<const SHIFTED: bool>(&mut self, j: u32, pj: &Particle, s: [f64; 3]) {
-        let k = self.n.min(BATCH - 1);
-        self.idx[k] = j;
-        for a in 0..3 {
-            self.x[a][k] = pj.r[a];
-            self.v[a][k] = pj.v[a];
+        let mut found = (f64::INFINITY, NONE);
+        // Each cell's record is copied whole, its count word included, and the
+        // list advances by the count: no branch on how full the cell is.
+        let mut n = 0;
+        let mut flags = 0;
+        for (k, code) in cells.clone() {
+            let cell = grid.cells[k as usize];
+            let words = [cell.m[0], cell.m[1], cell.m[2], cell.n];
+            self.list[n..n + INLINE + 1].copy_from_slice(&words);
             if SHIFTED {
-                self.s[a][k] = s[a];
+                self.code[n..n + INLINE + 1].copy_from_slice(&[code; INLINE + 1]);
+            }
+            n += cell.count();
+            flags |= cell.n;
+        }
+        if any_overflow(flags) {
+            for (k, code) in cells {
+                grid.for_overflow(k as usize, |j| {
+                    if n == LIST {
+                        self.evaluate::<SHIFTED>(p, grid, probe, n, &mut found);
+                        n = 0;
+                    }
+                    self.list[n] = j;
+                    self.code[n] = code;
+                    n += 1;
+                });
             }
         }
-        self.t[k] = pj.t;
-        self.rad[k] = pj.rad();
-        self.n = k + 1;
+        self.evaluate::<SHIFTED>(p, grid, probe, n, &mut found);
+        (found.0 < best).then_some(found)
     }
 
-    /// Contact times of the gathered candidates with `probe` (`+∞` for none),
-    /// then the earliest, strictly before `found.0` and first in gather order
-    /// on ties, into `found`.
+    /// Run the kernel over `list[..n]`, in chunks of [`BATCH`].
     #[inline(always)]
-    fn earliest<const SHIFTED: bool>(&mut self, pr: &Probe, found: &mut (f64, u32)) {
-        let n = self.n;
+    fn evaluate<const SHIFTED: bool>(
+        &mut self,
+        p: &[Particle],
+        grid: &Grid,
+        probe: &Probe,
+        n: usize,
+        found: &mut (f64, u32),
+    ) {
+        let mut from = 0;
+        while from < n {
+            let m = (n - from).min(BATCH);
+            for k in 0..m {
+                let j = self.list[from + k];
+                let pj = &p[j as usize];
+                for a in 0..3 {
+                    self.x[a][k] = pj.r[a];
+                    self.v[a][k] = pj.v[a];
+                }
+                if SHIFTED {
+                    let s = grid.shifts[self.code[from + k] as usize];
+                    for a in 0..3 {
+                        self.s[a][k] = s[a];
+                    }
+                }
+                self.t[k] = pj.t;
+                self.rad[k] = pj.rad();
+            }
+            self.earliest::<SHIFTED>(probe, from, m, found);
+            from += m;
+        }
+    }
+
+    /// Contact times of the `n` gathered candidates `list[from..]` with
+    /// `probe` (`+∞` for none), then the earliest, if before `found` (ties:
+    /// the lower index), into `found`. The probe's own record, gathered with
+    /// its cell, needs no test: the probe is at the present, so its
+    /// displacement from itself is exactly zero, `b = 0`, and it never meets.
+    #[inline(always)]
+    fn earliest<const SHIFTED: bool>(
+        &mut self,
+        pr: &Probe,
+        from: usize,
+        n: usize,
+        found: &mut (f64, u32),
+    ) {
         let (now, g) = (pr.now, pr.g);
         let [x0, x1, x2] = &self.x;
         let [v0, v1, v2] = &self.v;
@@ -139,13 +182,21 @@ impl Batch {
             } else {
                 c / (-b + disc.sqrt())
             };
-            let meets = b < 0.0 && (c <= 0.0 || disc >= 0.0);
+            let meets = (b < 0.0) & ((c <= 0.0) | (disc >= 0.0));
             *h = if meets { now + tau } else { f64::INFINITY };
         }
-        for (k, &h) in self.hit[..n].iter().enumerate() {
-            if h < found.0 {
-                *found = (h, self.idx[k]);
-            }
+        // The earliest time, then the lowest index that has it: two passes of
+        // selects, where one pass with a branch per new best mispredicts.
+        let hit = &self.hit[..n];
+        let t = hit
+            .iter()
+            .fold(f64::INFINITY, |m, &h| if h < m { h } else { m });
+        let j = hit
+            .iter()
+            .zip(&self.list[from..from + n])
+            .fold(NONE, |m, (&h, &j)| if h == t { m.min(j) } else { m });
+        if t < found.0 || (t == found.0 && j < found.1) {
+            *found = (t, j);
         }
     }
 }
@@ -156,7 +207,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     /// The one-at-a-time test the kernel replaces: prune on the lower bound
-    /// `c / (-2b)`, else the exact root.
+    /// `c / (-2b)`, else the exact root; ties to the lower index.
     fn one_at_a_time(p: &[Particle], cands: &[(u32, [f64; 3])], pr: &Probe) -> (f64, u32) {
         let mut best = (f64::INFINITY, NONE);
         for &(j, s) in cands {
@@ -191,8 +242,9 @@ mod tests {
                 }
                 c / (-b + disc.sqrt())
             };
-            if pr.now + tau < best.0 {
-                best = (pr.now + tau, j);
+            let t = pr.now + tau;
+            if t < best.0 || (t == best.0 && j < best.1) {
+                best = (t, j);
             }
         }
         best
@@ -224,10 +276,12 @@ mod tests {
                 let c = [r[0] as u32, r[1] as u32, r[2] as u32];
                 grid.insert(i, c.map(|x| x.min(2)));
             }
+            // The probe is at the present, as the engine's always is; its own
+            // record is gathered with its cell and must never be found.
             let i = rng.random_range(0..np);
+            p[i].t = 1.0;
             let g = if trial % 2 == 0 { 0.0 } else { 1.0 };
             let pr = Probe {
-                i: i as u32,
                 r: p[i].r,
                 v: p[i].v,
                 rad: p[i].rad(),
@@ -238,13 +292,11 @@ mod tests {
             let m = grid.block(grid.coord[i], [-1; 3], [1; 3], &mut cells);
             let mut cands = Vec::new();
             for &(k, code) in &cells[..m] {
-                let mut j = grid.head[k as usize];
-                while j != NONE {
+                grid.for_members(k as usize, |j| {
                     if j as usize != i {
                         cands.push((j, grid.shifts[code as usize]));
                     }
-                    j = grid.next[j as usize];
-                }
+                });
             }
             let want = one_at_a_time(&p, &cands, &pr);
             let mut batch = Batch::new();
