@@ -29,14 +29,14 @@ pub const NONE: u32 = u32::MAX;
 /// Members a cell holds in place.
 pub const INLINE: usize = 3;
 
-/// Flag in [`Cell::n`]: the cell has members on its overflow list.
+/// Flag in [`Cell::n`]: the cell has members on its overflow list (the top bit).
 const OVERFLOW: u32 = 1 << 31;
 
 /// Position of a particle on its cell's overflow list (in [`Grid::at`]).
 const ON_LIST: u8 = INLINE as u8;
 
 /// A cell's first members, `m[..count]`, and `n`: the count, with
-/// [`OVERFLOW`] set while the overflow list is not empty.
+/// the top bit set while the overflow list is not empty.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
 pub struct Cell {
@@ -365,6 +365,78 @@ mod tests {
         assert_eq!(g.neighbour(0, 2, 1), Some((0, 2)));
         assert_eq!(g.shifts[0], [-3.0, -3.0, -3.0]);
         assert_eq!(g.shifts[13], [0.0; 3]);
+    }
+
+    /// The members of cell `k`, sorted, and whether the record is consistent:
+    /// `m[..count]` filled, the rest empty, overflow only behind a full record.
+    fn members_checked(g: &Grid, k: usize) -> Vec<u32> {
+        let cell = g.cells[k];
+        let m = cell.count();
+        assert!(m <= INLINE);
+        assert!(cell.m[..m].iter().all(|&j| j != NONE));
+        assert!(cell.m[m..].iter().all(|&j| j == NONE));
+        let mut listed = 0;
+        g.for_overflow(k, |_| listed += 1);
+        assert_eq!(cell.overflows(), listed > 0);
+        assert!(
+            !cell.overflows() || m == INLINE,
+            "overflow behind a free place"
+        );
+        let mut all = Vec::new();
+        g.for_members(k, |j| all.push(j));
+        all.sort_unstable();
+        all
+    }
+
+    #[test]
+    fn random_moves_keep_every_cell_exactly_its_members() {
+        // Twelve particles in a 3×3×3 grid, moved at random, mostly into
+        // two cells so that records fill and overflow lists grow and shrink;
+        // checked against a plain list of which particle is where.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let np = 12;
+        let mut g = Grid::new([3; 3], [1.0; 3], [0.0; 3], [true; 3], [3.0; 3], np);
+        let pick = |rng: &mut rand_pcg::Pcg64| -> [u32; 3] {
+            match rng.random_range(0..4) {
+                0 => [1, 1, 1],
+                1 => [2, 0, 1],
+                _ => [0, 1, 2].map(|_| rng.random_range(0..3)),
+            }
+        };
+        let mut at = Vec::new();
+        for i in 0..np {
+            let c = pick(&mut rng);
+            g.insert(i, c);
+            at.push(c);
+        }
+        let (mut deepest, mut emptied) = (0, false);
+        for _ in 0..5000 {
+            let i = rng.random_range(0..np);
+            let c = pick(&mut rng);
+            g.relocate(i, c);
+            at[i] = c;
+            for k in 0..g.cell_count() {
+                let want: Vec<u32> = (0..np as u32)
+                    .filter(|&j| g.index(at[j as usize]) == k)
+                    .collect();
+                assert_eq!(members_checked(&g, k), want);
+                assert_eq!(g.occupancy(k), want.len());
+                deepest = deepest.max(want.len());
+                emptied |= want.len() == INLINE && !g.cells[k].overflows();
+            }
+        }
+        assert!(
+            deepest >= INLINE + 3 && emptied,
+            "the moves never filled a cell"
+        );
+        g.rebuild(&at);
+        for k in 0..g.cell_count() {
+            let want: Vec<u32> = (0..np as u32)
+                .filter(|&j| g.index(at[j as usize]) == k)
+                .collect();
+            assert_eq!(members_checked(&g, k), want);
+        }
     }
 
     #[test]

@@ -285,8 +285,18 @@ mod tests {
         }
         let cfg = *e.config();
         let bytes = e.checkpoint();
-        let back = super::Engine::<()>::restore(cfg, &bytes).unwrap();
+        let mut back = super::Engine::<()>::restore(cfg, &bytes).unwrap();
         assert_eq!(back.checkpoint(), bytes);
+        // The restored cells hold their members in another order (rebuilt in
+        // index order, not in the order they came and went), and the two runs
+        // still make the same events.
+        assert_ne!(back.grid.cells, e.grid.cells);
+        for _ in 0..5000 {
+            e.step();
+            back.step();
+        }
+        assert_eq!(back.checkpoint(), e.checkpoint());
+        let bytes = e.checkpoint();
         let mut old = bytes.clone();
         old[7] = b'3';
         let err = super::Engine::<()>::restore(cfg, &old)

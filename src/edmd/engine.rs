@@ -1,5 +1,5 @@
 //! The event loop: particles with own clocks, one predicted event per particle,
-//! a tournament-tree calendar, cell lists, plate, walls and lid.
+//! a tournament-tree calendar, a cell grid, plate, walls and lid.
 //!
 //! Invariant (Smallenburg 2022): every particle's slot holds the earliest of its
 //! events as predicted the last time its trajectory changed or its slot fell due.
@@ -64,12 +64,39 @@
 //! record for the scan to read (a single-precision copy that only filters,
 //! with exact times for the few it keeps) is the lever left.
 //!
+//! Cells. With the kernel branch-free, the walk along a linked list per cell
+//! was what mispredicted: a branch at every member and at every cell's end
+//! (cells hold 0 to 4 particles, no pattern a predictor learns), and each
+//! member's link was a load that waited for the one before. Cells now keep
+//! their first three members in place, with the count, in one 16-byte record
+//! (`cells::Cell`); the scan copies each record whole and advances by the
+//! count, and the rare further members sit on an overflow list that is
+//! walked only when a flag says so. (Members as contiguous index ranges,
+//! tried under the branching scan, did not pay.) The minimum over the
+//! contact times is taken with selects, earliest time then lowest index,
+//! where a branch per new best mispredicted. Ties go to the lower index, so
+//! that no result depends on the order a cell holds its members in, and
+//! checkpoints no longer store it. The trajectories of the benches are
+//! unchanged (the same 11,299,951 collisions in `shaken edmd bench`'s layer).
+//! By cachegrind's count (its branch model, not this CPU's): the gas of
+//! 4,000, 2.4e5 collisions, ran 1.83e9 instructions before and 1.97e9 after,
+//! with 18.7e6 mispredicted branches before and 10.0e6 after; 60,000 grains
+//! of Bizon b, 0.02 cycles (8.7e5 collisions) from a settled state, 7.36e9
+//! and 7.41e9 instructions, 43.3e6 and 23.1e6 mispredictions. Side by side
+//! as above: the gas of 32,000 ran 1.27 times as fast (rounds 1.29 and 1.25),
+//! the Bizon layer 1.07 times (1.10, 1.22, 0.98, 1.03). In a `perf` profile of
+//! the layer, half of the scan's samples now fall on the first use of a
+//! candidate's record or of a cell's: the layer waits on memory. Prefetching
+//! the next event's cell records, or its candidates' records at the start of
+//! the event, gained 2–7% on the layer and lost 1–13% on the gas, within this
+//! VM's noise, and was left out.
+//!
 //! Memory. At the same instructions per collision the rate falls with size:
 //! before the prefetch below, 7.3e5 collisions per CPU second for a gas of
 //! 4,000 spheres against 5.3e5–5.9e5 at 32,000, and 7.4e5 for the 5,403-grain
 //! Bizon layer against 4.0e5–4.6e5 at 60,000. Each event is at a random place,
-//! so its particle's own records (position, cold state, slot, held pair, cell
-//! links, tree path) are cold. Each event therefore starts fetching those of
+//! so its particle's own records (position, cold state, slot, held pair, cell,
+//! tree path) are cold. Each event therefore starts fetching those of
 //! the calendar's runner-up, which is most often the next event
 //! (`prefetch_next`). Interleaved runs of the same trajectories: the gas of
 //! 32,000 went from 5.7e5 to 6.2e5–6.4e5 collisions per CPU second, the Bizon

@@ -1,13 +1,17 @@
-//! The neighbour scan in two passes: gather, then a branch-free kernel.
+//! The neighbour scan in passes with no branch on the data: list, gather,
+//! kernel, minimum.
 //!
 //! A particle's earliest pair collision is the minimum over its candidates
 //! (the particles in its 27 cells) of the contact time. Tested one by one
-//! along the cell lists, each candidate costs two unpredictable branches (is
-//! the pair approaching; can it beat the best so far) and its record is read
-//! only when the walk reaches it. Here the walk only copies the candidates'
-//! flights into columns ([`Batch::scan`]); the kernel then evaluates every
-//! contact time with no branch ([`Batch::earliest`]), in a loop the compiler
-//! turns into vector code, and the records' loads are all in flight at once.
+//! along the cells, each candidate costs two unpredictable branches (is the
+//! pair approaching; can it beat the best so far) and its record is read only
+//! when the walk reaches it. Here [`Batch::scan`] first lists the candidates,
+//! copying each cell's record whole and advancing by its count (overflow
+//! members, rare, are appended after); the gather then copies their flights
+//! into columns, the kernel evaluates every contact time with no branch
+//! ([`Batch::earliest`]), in a loop the compiler turns into vector code, and
+//! the minimum is taken with selects: the earliest time, then the lowest index
+//! that has it.
 //!
 //! The arithmetic is the one-at-a-time test's, operation for operation, so
 //! the times are the same to the last bit. The only difference: that test
