@@ -323,6 +323,17 @@ impl Grid {
         self.offsets.iter().map(move |&o| (k.wrapping_add(o), 13))
     }
 
+    /// The records of the interior cell `k`'s 27 cells, as the nine rows of
+    /// three consecutive cells they lie in: the first and the last record of
+    /// each row.
+    #[inline(always)]
+    pub fn rows(&self, k: u32) -> impl Iterator<Item = (&Cell, &Cell)> + '_ {
+        self.offsets.chunks_exact(3).map(move |o| {
+            let first = k.wrapping_add(o[0]) as usize;
+            (&self.cells[first], &self.cells[first + 2])
+        })
+    }
+
     /// The (up to) 27 cells around cell `c`, into `out`; returns how many.
     #[inline(always)]
     pub fn around(&self, c: [u32; 3], out: &mut Cells) -> usize {

@@ -86,10 +86,16 @@
 //! as above: the gas of 32,000 ran 1.27 times as fast (rounds 1.29 and 1.25),
 //! the Bizon layer 1.07 times (1.10, 1.22, 0.98, 1.03). In a `perf` profile of
 //! the layer, half of the scan's samples now fall on the first use of a
-//! candidate's record or of a cell's: the layer waits on memory. Prefetching
-//! the next event's cell records, or its candidates' records at the start of
-//! the event, gained 2–7% on the layer and lost 1–13% on the gas, within this
-//! VM's noise, and was left out.
+//! candidate's record or of a cell's: the layer waits on memory. So each
+//! event, once done, starts fetching the cell records of the next event's
+//! particle (`warm_next`), and that event first lists its candidates from
+//! them and fetches their records while it computes the collision. Side by
+//! side, six rounds: the layer ran 1.10 times as fast (1.01 to 1.31), the gas
+//! as before (0.995, 0.97 to 1.03); leaving both out for cell crossings,
+//! whose scan is of other cells, gained another 2% on each, within the noise.
+//! The first stage alone gained 4% on the layer (four rounds) and the second
+//! alone 2%; prefetching the first two members of each cell, without the
+//! list, gained 7% on the layer and lost 13% on the gas.
 //!
 //! Memory. At the same instructions per collision the rate falls with size:
 //! before the prefetch below, 7.3e5 collisions per CPU second for a gas of
@@ -106,7 +112,8 @@
 //! cells scanned straight from the offset table, the count is below where it
 //! was (gas of 4,000, 4.0e5 collisions: 3.29e9 instructions before, 3.27e9
 //! after). What did not pay in wall time: prefetching the candidates' records
-//! before a scan or at the event's start, prefetching the runner-up's partner
+//! before a scan or at the event's start (with a linked list per cell, whose
+//! walk was the cost; see Cells above for what pays now), prefetching the runner-up's partner
 //! (a load that waits; the third earliest event's slot fetched one event
 //! ahead; or the partner carried with each time in the calendar, which
 //! doubles its leaves), cells numbered height first for the thin layer, slot
@@ -888,6 +895,30 @@ impl<S: Spin> Engine<S> {
     /// Process the next event; returns it, or `None` for a stale event (the
     /// particle was re-predicted) or when nothing is scheduled.
     pub fn step(&mut self) -> Option<Event> {
+        let ev = self.step_inner();
+        self.warm_next();
+        ev
+    }
+
+    /// Start fetching the cell records the next event's full scan will list
+    /// (the calendar's minimum is known once this event is done); the event
+    /// then lists its candidates from them at its start, without waiting, and
+    /// fetches their records while it computes the collision. A cell
+    /// crossing scans other cells, so neither is done for one.
+    fn warm_next(&self) {
+        let n = self.cal.min().0;
+        if matches!(self.slot[n].kind, EventKind::Cell { .. }) {
+            return;
+        }
+        if let Some(k) = self.grid.interior(self.grid.coord[n]) {
+            for (a, b) in self.grid.rows(k) {
+                prefetch(a);
+                prefetch(b);
+            }
+        }
+    }
+
+    fn step_inner(&mut self) -> Option<Event> {
         self.since_sort += 1;
         if self.since_sort >= SORT_EVERY * self.p.len() as u64 {
             self.sort_by_cell();
@@ -899,6 +930,15 @@ impl<S: Spin> Engine<S> {
         self.now = t;
         self.prefetch_next();
         let slot = self.slot[i];
+        // The candidates of the particle's full scan, whose cells were
+        // fetched one event ahead (`warm_next`).
+        let scans_all = !matches!(slot.kind, EventKind::Cell { .. });
+        if let (true, Some(k)) = (scans_all, self.grid.interior(self.grid.coord[i])) {
+            let cells = self.grid.interior_cells(k);
+            for &j in self.batch.members_in_place(&self.grid, cells) {
+                prefetch(&self.p[j as usize]);
+            }
+        }
         if slot.kind == EventKind::Pair {
             // The partner's records are read one after another below; asked for
             // together, their fetches can overlap. Measured no slower: gas of

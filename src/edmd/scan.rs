@@ -84,20 +84,8 @@ impl Batch {
         best: f64,
     ) -> Option<(f64, u32)> {
         let mut found = (f64::INFINITY, NONE);
-        // Each cell's record is copied whole, its count word included, and the
-        // list advances by the count: no branch on how full the cell is.
-        let mut n = 0;
         let mut flags = 0;
-        for (k, code) in cells.clone() {
-            let cell = grid.cells[k as usize];
-            let words = [cell.m[0], cell.m[1], cell.m[2], cell.n];
-            self.list[n..n + INLINE + 1].copy_from_slice(&words);
-            if SHIFTED {
-                self.code[n..n + INLINE + 1].copy_from_slice(&[code; INLINE + 1]);
-            }
-            n += cell.count();
-            flags |= cell.n;
-        }
+        let mut n = self.collect_into::<SHIFTED>(grid, cells.clone(), &mut flags);
         if any_overflow(flags) {
             for (k, code) in cells {
                 grid.for_overflow(k as usize, |j| {
@@ -113,6 +101,41 @@ impl Batch {
         }
         self.evaluate::<SHIFTED>(p, grid, probe, n, &mut found);
         (found.0 < best).then_some(found)
+    }
+
+    /// The members that `cells` (none across a seam) hold in place.
+    #[inline(always)]
+    pub(crate) fn members_in_place(
+        &mut self,
+        grid: &Grid,
+        cells: impl IntoIterator<Item = (u32, u8)>,
+    ) -> &[u32] {
+        let mut flags = 0;
+        let n = self.collect_into::<false>(grid, cells, &mut flags);
+        &self.list[..n]
+    }
+
+    /// Each cell's record is copied whole, its count word included, and the
+    /// list advances by the count: no branch on how full the cell is.
+    #[inline(always)]
+    fn collect_into<const SHIFTED: bool>(
+        &mut self,
+        grid: &Grid,
+        cells: impl IntoIterator<Item = (u32, u8)>,
+        flags: &mut u32,
+    ) -> usize {
+        let mut n = 0;
+        for (k, code) in cells {
+            let cell = grid.cells[k as usize];
+            let words = [cell.m[0], cell.m[1], cell.m[2], cell.n];
+            self.list[n..n + INLINE + 1].copy_from_slice(&words);
+            if SHIFTED {
+                self.code[n..n + INLINE + 1].copy_from_slice(&[code; INLINE + 1]);
+            }
+            n += cell.count();
+            *flags |= cell.n;
+        }
+        n
     }
 
     /// Run the kernel over `list[..n]`, in chunks of [`BATCH`].
