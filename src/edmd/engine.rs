@@ -53,7 +53,7 @@
 //! of settling, 1.39 times (1.00 to 1.68). What did not pay, side by side or
 //! interleaved: the kernel built for AVX2 at run time (7% fewer instructions, but
 //! 0.99 of the time per collision on the gas and 1.02 on the layer, side by
-//! side) or for AVX-512 (0.94 and 1.01, interleaved), the whole record copied
+//! side; with the cells it pays, see AVX2 below) or for AVX-512 (0.94 and 1.01, interleaved), the whole record copied
 //! instead of columns (the loop no longer vectorises; slower), tournament
 //! nodes that carry their winner's time (0.92 on the gas, interleaved), the
 //! winner's path replayed with the siblings read ahead (0.82 and, without a
@@ -82,20 +82,37 @@
 //! 4,000, 2.4e5 collisions, ran 1.83e9 instructions before and 1.97e9 after,
 //! with 18.7e6 mispredicted branches before and 10.0e6 after; 60,000 grains
 //! of Bizon b, 0.02 cycles (8.7e5 collisions) from a settled state, 7.36e9
-//! and 7.41e9 instructions, 43.3e6 and 23.1e6 mispredictions. Side by side
-//! as above: the gas of 32,000 ran 1.27 times as fast (rounds 1.29 and 1.25),
-//! the Bizon layer 1.07 times (1.10, 1.22, 0.98, 1.03). In a `perf` profile of
+//! and 7.41e9 instructions, 43.3e6 and 23.1e6 mispredictions. One build after
+//! the other on one core (see Measuring below; five pairs): the gas of 32,000
+//! ran 1.20 times as fast (pairs from 0.91 to 1.24), the Bizon layer 1.09
+//! times (1.04 to 1.32). In a `perf` profile of
 //! the layer, half of the scan's samples now fall on the first use of a
 //! candidate's record or of a cell's: the layer waits on memory. So each
 //! event, once done, starts fetching the cell records of the next event's
 //! particle (`warm_next`), and that event first lists its candidates from
-//! them and fetches their records while it computes the collision. Side by
-//! side, six rounds: the layer ran 1.10 times as fast (1.01 to 1.31), the gas
-//! as before (0.995, 0.97 to 1.03); leaving both out for cell crossings,
-//! whose scan is of other cells, gained another 2% on each, within the noise.
-//! The first stage alone gained 4% on the layer (four rounds) and the second
-//! alone 2%; prefetching the first two members of each cell, without the
-//! list, gained 7% on the layer and lost 13% on the gas.
+//! them and fetches their records while it computes the collision; a cell
+//! crossing scans other cells, so neither is done for one. One after the
+//! other: the layer ran 1.056 times as fast (six pairs, 1.02 to 1.08), the
+//! gas 1.016 (eight pairs, 0.99 to 1.04). Fetching the next event's partner's
+//! records at the same point gained nothing (1.004 on the layer).
+//!
+//! AVX2. The gather, the kernel and the minimum are compiled a second time
+//! for AVX2 and chosen at run time (`scan::Batch::evaluate`), four candidates
+//! per vector instruction. The operations and their order are the same and
+//! there is no fused multiply-add, so the bits do not depend on the CPU (the
+//! layer makes the same collisions). One after the other, five pairs: the
+//! layer ran 1.056 times as fast (1.04 to 1.13), the gas 1.021 (0.98 to
+//! 1.02). Built for AVX-512 instead: 0.95 (layer) and 0.90 (gas) of the AVX2
+//! build. Before the cells, an AVX2 build of the kernel alone had measured
+//! 0.99 and 1.02, side by side (below).
+//!
+//! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
+//! builds run side by side on the two cores share the last-level cache and
+//! the memory, and the ratio is biased: two copies of one binary gave 1.10
+//! on the layer (six rounds, 0.91 to 1.17). Run one after the other on one
+//! core, in the order ABBA, two copies gave 1.004 (0.96 to 1.03): the figures
+//! from the cells on are measured so. The side-by-side ratios above are kept
+//! as they were measured.
 //!
 //! Memory. At the same instructions per collision the rate falls with size:
 //! before the prefetch below, 7.3e5 collisions per CPU second for a gas of

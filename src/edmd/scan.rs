@@ -43,6 +43,8 @@ pub(crate) struct Batch {
     /// Image shifts, only read when the scan crosses a periodic seam.
     s: [[f64; BATCH]; 3],
     hit: [f64; BATCH],
+    /// The CPU has AVX2 ([`Batch::evaluate`]).
+    pub(crate) avx2: bool,
 }
 
 /// The particle whose collisions a scan looks for, at the present.
@@ -66,6 +68,10 @@ impl Batch {
             rad: [0.0; BATCH],
             s: [[0.0; BATCH]; 3],
             hit: [0.0; BATCH],
+            #[cfg(target_arch = "x86_64")]
+            avx2: std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            avx2: false,
         })
     }
 
@@ -138,9 +144,43 @@ impl Batch {
         n
     }
 
-    /// Run the kernel over `list[..n]`, in chunks of [`BATCH`].
+    /// Run the kernel over `list[..n]`, in chunks of [`BATCH`]; compiled for
+    /// AVX2 when the CPU has it.
     #[inline(always)]
     fn evaluate<const SHIFTED: bool>(
+        &mut self,
+        p: &[Particle],
+        grid: &Grid,
+        probe: &Probe,
+        n: usize,
+        found: &mut (f64, u32),
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is set only when the CPU reports AVX2 (`Batch::new`).
+            return unsafe { self.evaluate_avx2::<SHIFTED>(p, grid, probe, n, found) };
+        }
+        self.evaluate_any::<SHIFTED>(p, grid, probe, n, found)
+    }
+
+    /// [`Batch::evaluate_any`] for AVX2: four candidates per vector
+    /// instruction. The same operations in the same order (no fused
+    /// multiply-add), so the same bits as on any other CPU.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_avx2<const SHIFTED: bool>(
+        &mut self,
+        p: &[Particle],
+        grid: &Grid,
+        probe: &Probe,
+        n: usize,
+        found: &mut (f64, u32),
+    ) {
+        self.evaluate_any::<SHIFTED>(p, grid, probe, n, found)
+    }
+
+    #[inline(always)]
+    fn evaluate_any<const SHIFTED: bool>(
         &mut self,
         p: &[Particle],
         grid: &Grid,
@@ -326,15 +366,23 @@ mod tests {
                 });
             }
             let want = one_at_a_time(&p, &cands, &pr);
+            // Both builds of the kernel, where the CPU has AVX2.
             let mut batch = Batch::new();
-            let got = batch.scan::<true>(&p, &grid, &pr, cells[..m].iter().copied(), f64::INFINITY);
-            match got {
-                Some((t, j)) => assert_eq!((t.to_bits(), j), (want.0.to_bits(), want.1)),
-                None => assert_eq!(want.1, NONE, "trial {trial}"),
+            let builds = if batch.avx2 {
+                [false, true]
+            } else {
+                [false, false]
+            };
+            for avx2 in builds {
+                batch.avx2 = avx2;
+                let cells = cells[..m].iter().copied();
+                match batch.scan::<true>(&p, &grid, &pr, cells.clone(), f64::INFINITY) {
+                    Some((t, j)) => assert_eq!((t.to_bits(), j), (want.0.to_bits(), want.1)),
+                    None => assert_eq!(want.1, NONE, "trial {trial}"),
+                }
+                // A bound that is earlier than everything leaves nothing found.
+                assert_eq!(batch.scan::<true>(&p, &grid, &pr, cells, 0.5), None);
             }
-            // A bound that is earlier than everything leaves nothing found.
-            let early = batch.scan::<true>(&p, &grid, &pr, cells[..m].iter().copied(), 0.5);
-            assert_eq!(early, None);
         }
     }
 }
