@@ -99,6 +99,9 @@ pub struct Grid {
     /// Linear-index offsets (two's complement) of the 27 cells around an
     /// interior cell, in the order [`Grid::block`] visits them.
     offsets: [u32; 27],
+    /// The same for the 9 cells of each face of the block, by `2 · axis +
+    /// side` (side 1: the upper face).
+    faces: [[u32; 9]; 6],
 }
 
 /// Up to 27 cells: linear index and image-shift code (see [`Grid::shifts`]).
@@ -127,9 +130,18 @@ impl Grid {
             let d = [m as i64 % 3 - 1, m as i64 / 3 % 3 - 1, m as i64 / 9 - 1];
             *o = ((d[2] * n1 + d[1]) * n0 + d[0]) as i32 as u32;
         }
+        let mut faces = [[0u32; 9]; 6];
+        for (f, face) in faces.iter_mut().enumerate() {
+            let (axis, d) = (f / 2, if f % 2 == 1 { 2 } else { 0 });
+            let on_face = (0..27).filter(|m| m / [1, 3, 9][axis] % 3 == d);
+            for (o, m) in face.iter_mut().zip(on_face) {
+                *o = offsets[m];
+            }
+        }
         Grid {
             shifts,
             offsets,
+            faces,
             n,
             w,
             lo,
@@ -323,6 +335,20 @@ impl Grid {
         self.offsets.iter().map(move |&o| (k.wrapping_add(o), 13))
     }
 
+    /// The 9 cells of the upper (`side` 1) or lower face of the interior
+    /// cell `k`'s block along `axis`, from the offset table.
+    #[inline(always)]
+    pub fn face_cells(
+        &self,
+        k: u32,
+        axis: usize,
+        side: u8,
+    ) -> impl Iterator<Item = (u32, u8)> + Clone + '_ {
+        self.faces[2 * axis + side as usize]
+            .iter()
+            .map(move |&o| (k.wrapping_add(o), 13))
+    }
+
     /// The records of the interior cell `k`'s 27 cells, as the nine rows of
     /// three consecutive cells they lie in: the first and the last record of
     /// each row.
@@ -471,5 +497,18 @@ mod tests {
         assert!(a[..18].iter().any(|&(_, code)| code % 3 == 0));
         assert_eq!(g.around([4, 3, 2], &mut a), 27);
         assert_eq!(g.block([2, 2, 2], [1, -1, -1], [1, 1, 1], &mut b), 9);
+        // The face tables: the layer of 9 cells on each side of each axis.
+        let c = [2, 2, 3];
+        let k = g.interior(c).unwrap();
+        for axis in 0..3 {
+            for side in 0..2u8 {
+                let (mut lo, mut hi) = ([-1; 3], [1; 3]);
+                let d = if side == 1 { 1 } else { -1 };
+                (lo[axis], hi[axis]) = (d, d);
+                assert_eq!(g.block(c, lo, hi, &mut b), 9);
+                let face: Vec<_> = g.face_cells(k, axis, side).collect();
+                assert_eq!(face, b[..9]);
+            }
+        }
     }
 }

@@ -13,8 +13,11 @@
 //! with pruning against earlier pairs only, so it bounds the collisions with
 //! every particle scanned. A cell crossing leaves the trajectory unchanged: the
 //! particle scans only the 9 cells newly in reach and keeps the held pair for
-//! the 18 it kept (a third of a full scan; crossings are about 0.7 events per
-//! collision in a gas).
+//! the 18 it kept (a third of a full scan; crossings are about 0.5 events per
+//! collision in a gas). Away from the seams the 9 cells come from a table
+//! (`Grid::face_cells`): by cachegrind's count, the gas of 4,000 (2.4e5
+//! collisions) ran 1.94e9 instructions with the cells listed one by one and
+//! 1.88e9 with the table, and 10.5e6 and 10.0e6 mispredicted branches.
 //!
 //! Speed. Counted by `valgrind --tool=cachegrind shaken edmd bench --quick
 //! --case gas|bizon` (deterministic, unlike the wall clock of a shared VM), the
@@ -1243,12 +1246,25 @@ impl<S: Spin> Engine<S> {
         self.stats.cell += 1;
         // The trajectory is unchanged: the held pair still bounds every pair in
         // the cells kept, so only the layer of cells newly in reach is scanned.
-        let (mut lo, mut hi) = ([-1; 3], [1; 3]);
-        let d = if dir == 1 { 1 } else { -1 };
-        (lo[axis], hi[axis]) = (d, d);
-        let mut cells = [(0, 0); 27];
-        let m = self.grid.block(c, lo, hi, &mut cells);
-        self.held[i] = self.earliest_pair_in(i, &cells[..m], self.held[i]);
+        let held = self.held[i];
+        self.held[i] = match self.grid.interior(c) {
+            Some(k) => {
+                let probe = self.probe(i);
+                let cells = self.grid.face_cells(k, axis, dir);
+                let found = self
+                    .batch
+                    .scan::<false>(&self.p, &self.grid, &probe, cells, held.t);
+                self.held_of(found, held)
+            }
+            None => {
+                let (mut lo, mut hi) = ([-1; 3], [1; 3]);
+                let d = if dir == 1 { 1 } else { -1 };
+                (lo[axis], hi[axis]) = (d, d);
+                let mut cells = [(0, 0); 27];
+                let m = self.grid.block(c, lo, hi, &mut cells);
+                self.earliest_pair_in(i, &cells[..m], held)
+            }
+        };
         self.schedule(i, false);
     }
 
