@@ -13,6 +13,12 @@
 //!
 //! `benches/edmd.rs` (group `calendar`) times both on the same update pattern; the
 //! engine uses the tournament tree, which was the faster (see the report).
+//!
+//! An eight-way tournament, each match reading one cache line of eight times,
+//! was tried in the engine and dropped: for the gas of 4,000 (2.4e5 collisions)
+//! its updates ran 2.20e8 instructions against the binary tree's 1.72e8, its
+//! runner-up search 2.13e8 against 0.43e8, and the Bizon layer of 60,000 ran
+//! at 0.85 of the binary tree's rate (one build after the other, five pairs).
 
 /// The calendar interface the engine needs.
 pub trait Calendar {
