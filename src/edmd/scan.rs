@@ -47,6 +47,14 @@ pub(crate) struct Batch {
     pub(crate) avx2: bool,
 }
 
+/// What a scan reads: the flights, the cells and the probe.
+#[derive(Clone, Copy)]
+struct Scope<'a> {
+    p: &'a [Particle],
+    grid: &'a Grid,
+    probe: &'a Probe,
+}
+
 /// The particle whose collisions a scan looks for, at the present.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Probe {
@@ -90,13 +98,14 @@ impl Batch {
         best: f64,
     ) -> Option<(f64, u32)> {
         let mut found = (f64::INFINITY, NONE);
+        let on = Scope { p, grid, probe };
         let mut flags = 0;
         let mut n = self.collect_into::<SHIFTED>(grid, cells.clone(), &mut flags);
         if any_overflow(flags) {
             for (k, code) in cells {
                 grid.for_overflow(k as usize, |j| {
                     if n == LIST {
-                        self.evaluate::<SHIFTED>(p, grid, probe, n, &mut found);
+                        self.evaluate::<SHIFTED>(&on, n, &mut found);
                         n = 0;
                     }
                     self.list[n] = j;
@@ -105,7 +114,7 @@ impl Batch {
                 });
             }
         }
-        self.evaluate::<SHIFTED>(p, grid, probe, n, &mut found);
+        self.evaluate::<SHIFTED>(&on, n, &mut found);
         (found.0 < best).then_some(found)
     }
 
@@ -147,20 +156,13 @@ impl Batch {
     /// Run the kernel over `list[..n]`, in chunks of [`BATCH`]; compiled for
     /// AVX2 when the CPU has it.
     #[inline(always)]
-    fn evaluate<const SHIFTED: bool>(
-        &mut self,
-        p: &[Particle],
-        grid: &Grid,
-        probe: &Probe,
-        n: usize,
-        found: &mut (f64, u32),
-    ) {
+    fn evaluate<const SHIFTED: bool>(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU reports AVX2 (`Batch::new`).
-            return unsafe { self.evaluate_avx2::<SHIFTED>(p, grid, probe, n, found) };
+            return unsafe { self.evaluate_avx2::<SHIFTED>(on, n, found) };
         }
-        self.evaluate_any::<SHIFTED>(p, grid, probe, n, found)
+        self.evaluate_any::<SHIFTED>(on, n, found)
     }
 
     /// [`Batch::evaluate_any`] for AVX2: four candidates per vector
@@ -168,26 +170,14 @@ impl Batch {
     /// multiply-add), so the same bits as on any other CPU.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn evaluate_avx2<const SHIFTED: bool>(
-        &mut self,
-        p: &[Particle],
-        grid: &Grid,
-        probe: &Probe,
-        n: usize,
-        found: &mut (f64, u32),
-    ) {
-        self.evaluate_any::<SHIFTED>(p, grid, probe, n, found)
+    fn evaluate_avx2<const SHIFTED: bool>(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
+        self.evaluate_any::<SHIFTED>(on, n, found)
     }
 
+    /// The gather, kernel and minimum, any CPU.
     #[inline(always)]
-    fn evaluate_any<const SHIFTED: bool>(
-        &mut self,
-        p: &[Particle],
-        grid: &Grid,
-        probe: &Probe,
-        n: usize,
-        found: &mut (f64, u32),
-    ) {
+    fn evaluate_any<const SHIFTED: bool>(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
+        let Scope { p, grid, probe } = *on;
         let mut from = 0;
         while from < n {
             let m = (n - from).min(BATCH);
