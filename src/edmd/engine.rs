@@ -96,8 +96,12 @@
 //! them and fetches their records while it computes the collision; a cell
 //! crossing scans other cells, so neither is done for one. One after the
 //! other: the layer ran 1.056 times as fast (six pairs, 1.02 to 1.08), the
-//! gas 1.016 (eight pairs, 0.99 to 1.04). Fetching the next event's partner's
-//! records at the same point gained nothing (1.004 on the layer).
+//! gas 1.016 (eight pairs, 0.99 to 1.04). On the layer, these gained
+//! nothing: fetching the next event's partner's records at the same point
+//! (1.004); fetching the runner-up's cell records in the middle of a pair
+//! event, between the two scans, for more lead (1.005); and re-sorting the
+//! storage every 5 N or 80 N events instead of 20 N (1.016 and 1.006, four
+//! pairs each).
 //!
 //! AVX2. The gather, the kernel and the minimum are compiled a second time
 //! for AVX2 and chosen at run time (`scan::Batch::evaluate`), four candidates
