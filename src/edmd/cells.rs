@@ -66,7 +66,7 @@ impl Cell {
     /// Whether further members are on the overflow list.
     #[inline(always)]
     pub fn overflows(&self) -> bool {
-        self.n & OVERFLOW != 0
+        any_overflow(self.n)
     }
 }
 

@@ -99,8 +99,7 @@ impl Batch {
     ) -> Option<(f64, u32)> {
         let mut found = (f64::INFINITY, NONE);
         let on = Scope { p, grid, probe };
-        let mut flags = 0;
-        let mut n = self.collect_into::<SHIFTED>(grid, cells.clone(), &mut flags);
+        let (mut n, flags) = self.collect_into::<SHIFTED>(grid, cells.clone());
         if any_overflow(flags) {
             for (k, code) in cells {
                 grid.for_overflow(k as usize, |j| {
@@ -125,21 +124,21 @@ impl Batch {
         grid: &Grid,
         cells: impl IntoIterator<Item = (u32, u8)>,
     ) -> &[u32] {
-        let mut flags = 0;
-        let n = self.collect_into::<false>(grid, cells, &mut flags);
+        let (n, _) = self.collect_into::<false>(grid, cells);
         &self.list[..n]
     }
 
-    /// Each cell's record is copied whole, its count word included, and the
-    /// list advances by the count: no branch on how full the cell is.
+    /// List the members `cells` hold in place; returns how many, and the
+    /// cells' count words or-ed (see [`any_overflow`]). Each cell's record is
+    /// copied whole, its count word included, and the list advances by the
+    /// count: no branch on how full the cell is.
     #[inline(always)]
     fn collect_into<const SHIFTED: bool>(
         &mut self,
         grid: &Grid,
         cells: impl IntoIterator<Item = (u32, u8)>,
-        flags: &mut u32,
-    ) -> usize {
-        let mut n = 0;
+    ) -> (usize, u32) {
+        let (mut n, mut flags) = (0, 0);
         for (k, code) in cells {
             let cell = grid.cells[k as usize];
             let words = [cell.m[0], cell.m[1], cell.m[2], cell.n];
@@ -148,9 +147,9 @@ impl Batch {
                 self.code[n..n + INLINE + 1].copy_from_slice(&[code; INLINE + 1]);
             }
             n += cell.count();
-            *flags |= cell.n;
+            flags |= cell.n;
         }
-        n
+        (n, flags)
     }
 
     /// Run the kernel over `list[..n]`, in chunks of [`BATCH`]; compiled for
