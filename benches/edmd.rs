@@ -12,6 +12,10 @@ use shaken::scene::SceneFile;
 use std::hint::black_box;
 use std::path::Path;
 
+/// As in the `shaken` binary, which these benches stand for.
+#[global_allocator]
+static ALLOC: shaken::memory::HugePages = shaken::memory::HugePages;
+
 const BATCH: u64 = 200_000;
 
 /// Times `BATCH` collisions from a copy of `engine`.

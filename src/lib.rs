@@ -38,6 +38,7 @@ pub mod drive;
 pub mod edmd;
 pub mod error;
 pub mod lattice;
+pub mod memory;
 pub mod output;
 pub mod scene;
 pub mod shallow;

@@ -4,6 +4,10 @@ mod cli;
 
 use clap::Parser;
 
+/// Huge pages for large blocks: the EDMD layer runs faster (see `shaken::memory`).
+#[global_allocator]
+static ALLOC: shaken::memory::HugePages = shaken::memory::HugePages;
+
 fn main() -> std::process::ExitCode {
     // End quietly when the reader of stdout goes away (`shaken … | head`), as
     // command-line tools do, instead of panicking on the failed write.

@@ -942,6 +942,18 @@ impl<S: Spin> Engine<S> {
         }
     }
 
+    /// Start fetching the records of the candidates of particle `i`'s full
+    /// scan (interior cells only: the common case).
+    #[inline(always)]
+    fn fetch_candidates(&mut self, i: usize) {
+        if let Some(k) = self.grid.interior(self.grid.coord[i]) {
+            let cells = self.grid.interior_cells(k);
+            for &j in self.batch.members_in_place(&self.grid, cells) {
+                prefetch(&self.p[j as usize]);
+            }
+        }
+    }
+
     fn step_inner(&mut self) -> Option<Event> {
         self.since_sort += 1;
         if self.since_sort >= SORT_EVERY * self.p.len() as u64 {
@@ -956,12 +968,8 @@ impl<S: Spin> Engine<S> {
         let slot = self.slot[i];
         // The candidates of the particle's full scan, whose cells were
         // fetched one event ahead (`warm_next`).
-        let scans_all = !matches!(slot.kind, EventKind::Cell { .. });
-        if let (true, Some(k)) = (scans_all, self.grid.interior(self.grid.coord[i])) {
-            let cells = self.grid.interior_cells(k);
-            for &j in self.batch.members_in_place(&self.grid, cells) {
-                prefetch(&self.p[j as usize]);
-            }
+        if !matches!(slot.kind, EventKind::Cell { .. }) {
+            self.fetch_candidates(i);
         }
         if slot.kind == EventKind::Pair {
             // The partner's records are read one after another below; asked for
@@ -1127,6 +1135,8 @@ impl<S: Spin> Engine<S> {
         self.store(j, &b);
         self.stats.pair += 1;
         self.stats.virial += dist * o.jn;
+        // The partner's candidates arrive while the particle scans its own.
+        self.fetch_candidates(j);
         self.predict(i);
         self.predict(j);
         o
