@@ -113,6 +113,21 @@
 //! build. Before the cells, an AVX2 build of the kernel alone had measured
 //! 0.99 and 1.02, side by side (below).
 //!
+//! Session 7, one after the other on one core, the Bizon layer of 60,000
+//! (eight pairs each). Large blocks on 2 MiB pages (`crate::memory`, which
+//! the binary installs): 1.038 (0.99 to 1.06); with blocks from 1 MiB up
+//! only, which leaves the slots, held pairs, coordinates and calendar on 4 KiB
+//! pages, no gain (1.000). The partner's candidates fetched before the
+//! particle's own scan (`fetch_candidates`), so that they arrive while it
+//! runs: 1.037 (1.00 to 1.36). What did not pay: the candidates fetched into
+//! L2 only (`_MM_HINT_T1`), to spare the L1 fill buffers on which the
+//! fetching loop waits: 0.965; the tournament with each winner's time in a
+//! column beside it, so that an update's loads no longer wait level after
+//! level on a winner's index: 0.906 (all eight pairs below 0.93); and the
+//! 3/4 power of Bizon's law as two square roots (1.04), which changes the
+//! trajectories at the last bit, and with them, chaotically, the settling
+//! test's residual energy (2.2e-3 of the initial, over its bound of 1e-3).
+//!
 //! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
 //! builds run side by side on the two cores share the last-level cache and
 //! the memory, and the ratio is biased: two copies of one binary gave 1.10
