@@ -119,7 +119,13 @@
 //! only, which leaves the slots, held pairs, coordinates and calendar on 4 KiB
 //! pages, no gain (1.000). The partner's candidates fetched before the
 //! particle's own scan (`fetch_candidates`), so that they arrive while it
-//! runs: 1.037 (1.00 to 1.36). What did not pay: the candidates fetched into
+//! runs: 1.037 (1.00 to 1.36). The likely next event (the runner-up, whose
+//! cell is asked for at the event's start) has its cell records fetched in
+//! the middle of the event, before the scans, and at the event's end, if it
+//! is indeed next, its candidates (`fetch_guess_rows`, `warm_next`): the
+//! stale and plate events, which scan at once, then find their candidates
+//! on the way. Layer 1.030 and 1.016 (two rounds of eight pairs), gas 1.068
+//! (six pairs, 1.01 to 1.40). What did not pay: the candidates fetched into
 //! L2 only (`_MM_HINT_T1`), to spare the L1 fill buffers on which the
 //! fetching loop waits: 0.965; the tournament with each winner's time in a
 //! column beside it, so that an update's loads no longer wait level after
@@ -333,6 +339,11 @@ pub struct Engine<S: Spin> {
     plate_now: (f64, f64),
     /// Scratch columns for neighbour scans (not state).
     batch: Box<Batch>,
+    /// The calendar's runner-up at this event's start, the likely next event
+    /// (a hint for fetching ahead, not state).
+    guess: usize,
+    /// The particle whose candidates were last fetched one event ahead.
+    fetched: usize,
 }
 
 /// Ask the cache for the line holding `x`. A hint only: results do not change.
@@ -558,6 +569,8 @@ impl<S: Spin> Engine<S> {
             rmax,
             plate_now: (f64::NAN, 0.0),
             batch: Batch::new(),
+            guess: usize::MAX,
+            fetched: usize::MAX,
             cfg,
         })
     }
@@ -916,8 +929,9 @@ impl<S: Spin> Engine<S> {
     /// read, the calendar's runner-up's, so that they arrive while this event
     /// is processed.
     #[inline]
-    fn prefetch_next(&self) {
+    fn prefetch_next(&mut self) {
         let r = self.cal.runner_up();
+        self.guess = r;
         prefetch(&self.p[r]);
         prefetch(&self.q[r]);
         prefetch(&self.slot[r]);
@@ -942,11 +956,19 @@ impl<S: Spin> Engine<S> {
     /// Start fetching the cell records the next event's full scan will list
     /// (the calendar's minimum is known once this event is done); the event
     /// then lists its candidates from them at its start, without waiting, and
-    /// fetches their records while it computes the collision. A cell
-    /// crossing scans other cells, so neither is done for one.
-    fn warm_next(&self) {
+    /// fetches their records while it computes the collision. If the next
+    /// event is the one guessed at this event's start, its cell records were
+    /// asked for midway (`fetch_guess_rows`) and its candidates' records are
+    /// fetched now. A cell crossing scans other cells, so nothing is done for
+    /// one.
+    fn warm_next(&mut self) {
         let n = self.cal.min().0;
         if matches!(self.slot[n].kind, EventKind::Cell { .. }) {
+            return;
+        }
+        if n == self.guess {
+            self.fetch_candidates(n);
+            self.fetched = n;
             return;
         }
         if let Some(k) = self.grid.interior(self.grid.coord[n]) {
@@ -969,6 +991,21 @@ impl<S: Spin> Engine<S> {
         }
     }
 
+    /// Start fetching the cell records of the likely next event's particle
+    /// (its cell, asked for at this event's start, has arrived by now).
+    #[inline(always)]
+    fn fetch_guess_rows(&self) {
+        let r = self.guess;
+        if r < self.p.len() {
+            if let Some(k) = self.grid.interior(self.grid.coord[r]) {
+                for (a, b) in self.grid.rows(k) {
+                    prefetch(a);
+                    prefetch(b);
+                }
+            }
+        }
+    }
+
     fn step_inner(&mut self) -> Option<Event> {
         self.since_sort += 1;
         if self.since_sort >= SORT_EVERY * self.p.len() as u64 {
@@ -983,9 +1020,10 @@ impl<S: Spin> Engine<S> {
         let slot = self.slot[i];
         // The candidates of the particle's full scan, whose cells were
         // fetched one event ahead (`warm_next`).
-        if !matches!(slot.kind, EventKind::Cell { .. }) {
+        if !matches!(slot.kind, EventKind::Cell { .. }) && self.fetched != i {
             self.fetch_candidates(i);
         }
+        self.fetched = usize::MAX;
         if slot.kind == EventKind::Pair {
             // The partner's records are read one after another below; asked for
             // together, their fetches can overlap. Measured no slower: gas of
@@ -1006,6 +1044,7 @@ impl<S: Spin> Engine<S> {
                 let j = slot.partner as usize;
                 if self.p[j].tag != slot.pcount {
                     self.stats.stale += 1;
+                    self.fetch_guess_rows();
                     self.predict(i);
                     return None;
                 }
@@ -1152,6 +1191,7 @@ impl<S: Spin> Engine<S> {
         self.stats.virial += dist * o.jn;
         // The partner's candidates arrive while the particle scans its own.
         self.fetch_candidates(j);
+        self.fetch_guess_rows();
         self.predict(i);
         self.predict(j);
         o
@@ -1187,6 +1227,7 @@ impl<S: Spin> Engine<S> {
         let vp = pl.vz(t);
         let o = self.static_collision(i, [0.0, 0.0, -1.0], [0.0, 0.0, vp]);
         self.stats.plate += 1;
+        self.fetch_guess_rows();
         if o.e == 0.0 {
             // Completely inelastic: the particle takes the plate's velocity exactly.
             self.p[i].v[2] = vp;
