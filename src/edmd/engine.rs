@@ -125,7 +125,14 @@
 //! is indeed next, its candidates (`fetch_guess_rows`, `warm_next`): the
 //! stale and plate events, which scan at once, then find their candidates
 //! on the way. Layer 1.030 and 1.016 (two rounds of eight pairs), gas 1.068
-//! (six pairs, 1.01 to 1.40). What did not pay: the candidates fetched into
+//! (six pairs, 1.01 to 1.40). In a profile after that, a fifth of the
+//! event's own samples waited on the two cold records (spins) the pair
+//! collision reads first, the partner's asked for only at the event's start:
+//! fetched at the end of the event before (`warm_next`), the layer ran 1.081
+//! times as fast (eight pairs, all above 1.01), the gas 1.005 (six pairs,
+//! 0.95 to 1.08). Fetching the particle's own cold record there too: 0.997.
+//! (Session 6 had measured the partner's records fetched at that point at
+//! 1.004, before the huge pages and the candidate fetches.) What did not pay: the candidates fetched into
 //! L2 only (`_MM_HINT_T1`), to spare the L1 fill buffers on which the
 //! fetching loop waits: 0.965; the tournament with each winner's time in a
 //! column beside it, so that an update's loads no longer wait level after
@@ -959,12 +966,19 @@ impl<S: Spin> Engine<S> {
     /// fetches their records while it computes the collision. If the next
     /// event is the one guessed at this event's start, its cell records were
     /// asked for midway (`fetch_guess_rows`) and its candidates' records are
-    /// fetched now. A cell crossing scans other cells, so nothing is done for
-    /// one.
+    /// fetched now; so are a pair event's partner's records. A cell crossing
+    /// scans other cells, so nothing is done for one.
     fn warm_next(&mut self) {
         let n = self.cal.min().0;
-        if matches!(self.slot[n].kind, EventKind::Cell { .. }) {
+        let slot = self.slot[n];
+        if matches!(slot.kind, EventKind::Cell { .. }) {
             return;
+        }
+        if slot.kind == EventKind::Pair {
+            // The partner's records, read first thing by the collision.
+            let j = slot.partner as usize;
+            prefetch(&self.p[j]);
+            prefetch(&self.q[j]);
         }
         if n == self.guess {
             self.fetch_candidates(n);
