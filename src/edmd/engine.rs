@@ -130,7 +130,10 @@
 //! collision reads first, the partner's asked for only at the event's start:
 //! fetched at the end of the event before (`warm_next`), the layer ran 1.081
 //! times as fast (eight pairs, all above 1.01), the gas 1.005 (six pairs,
-//! 0.95 to 1.08). Fetching the particle's own cold record there too: 0.997.
+//! 0.95 to 1.08). No gain, eight pairs each, from also fetching there the
+//! particle's own cold record (0.997), the partner's cell coordinate (1.001)
+//! or the partner's path in the calendar (0.975), nor from fetching the
+//! guessed event's partner's records midway (1.010).
 //! (Session 6 had measured the partner's records fetched at that point at
 //! 1.004, before the huge pages and the candidate fetches.) What did not pay: the candidates fetched into
 //! L2 only (`_MM_HINT_T1`), to spare the L1 fill buffers on which the
