@@ -51,35 +51,37 @@ fn advise(p: *mut u8, size: usize) {
     let _ = (p, size);
 }
 
+/// A block from the system's `alloc` or `alloc_zeroed` (`from`): widened and
+/// advised if large.
+///
+/// # Safety
+/// As for [`GlobalAlloc::alloc`]: `layout` has a non-zero size.
+unsafe fn allocate(layout: Layout, from: unsafe fn(&System, Layout) -> *mut u8) -> *mut u8 {
+    match widened(layout) {
+        Some(wide) => {
+            // SAFETY: `wide` is at least as large as `layout`, so non-zero.
+            let p = unsafe { from(&System, wide) };
+            advise(p, wide.size());
+            p
+        }
+        // SAFETY: the caller's guarantee.
+        None => unsafe { from(&System, layout) },
+    }
+}
+
 // SAFETY: every block comes from `System` and goes back to it with the layout
 // it was allocated with (`widened` is a function of the caller's layout,
 // which the caller passes unchanged to `dealloc`).
 unsafe impl GlobalAlloc for HugePages {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        match widened(layout) {
-            // SAFETY: `wide` has a non-zero size (at least `LARGE`).
-            Some(wide) => unsafe {
-                let p = System.alloc(wide);
-                advise(p, wide.size());
-                p
-            },
-            // SAFETY: forwarded with the caller's guarantees.
-            None => unsafe { System.alloc(layout) },
-        }
+        // SAFETY: forwarded with the caller's guarantees.
+        unsafe { allocate(layout, <System as GlobalAlloc>::alloc) }
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        match widened(layout) {
-            // SAFETY: as in `alloc`; fresh mappings are zero and untouched, so
-            // the advice still applies to every page.
-            Some(wide) => unsafe {
-                let p = System.alloc_zeroed(wide);
-                advise(p, wide.size());
-                p
-            },
-            // SAFETY: forwarded with the caller's guarantees.
-            None => unsafe { System.alloc_zeroed(layout) },
-        }
+        // SAFETY: as in `alloc`; fresh mappings are zero and untouched, so the
+        // advice still applies to every page.
+        unsafe { allocate(layout, <System as GlobalAlloc>::alloc_zeroed) }
     }
 
     unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
