@@ -350,10 +350,9 @@ pub struct Engine<S: Spin> {
     /// Scratch columns for neighbour scans (not state).
     batch: Box<Batch>,
     /// The calendar's runner-up at this event's start, the likely next event
-    /// (a hint for fetching ahead, not state).
+    /// (a hint for fetching ahead, not state). If it is next, `warm_next`
+    /// fetched its candidates.
     guess: usize,
-    /// The particle whose candidates were last fetched one event ahead.
-    fetched: usize,
 }
 
 /// Ask the cache for the line holding `x`. A hint only: results do not change.
@@ -580,7 +579,6 @@ impl<S: Spin> Engine<S> {
             plate_now: (f64::NAN, 0.0),
             batch: Batch::new(),
             guess: usize::MAX,
-            fetched: usize::MAX,
             cfg,
         })
     }
@@ -985,7 +983,6 @@ impl<S: Spin> Engine<S> {
         }
         if n == self.guess {
             self.fetch_candidates(n);
-            self.fetched = n;
             return;
         }
         if let Some(k) = self.grid.interior(self.grid.coord[n]) {
@@ -1033,14 +1030,14 @@ impl<S: Spin> Engine<S> {
             return None;
         }
         self.now = t;
+        let fetched_ahead = self.guess == i;
         self.prefetch_next();
         let slot = self.slot[i];
         // The candidates of the particle's full scan, whose cells were
-        // fetched one event ahead (`warm_next`).
-        if !matches!(slot.kind, EventKind::Cell { .. }) && self.fetched != i {
+        // fetched one event ahead (`warm_next`), unless their records were too.
+        if !matches!(slot.kind, EventKind::Cell { .. }) && !fetched_ahead {
             self.fetch_candidates(i);
         }
-        self.fetched = usize::MAX;
         if slot.kind == EventKind::Pair {
             // The partner's records are read one after another below; asked for
             // together, their fetches can overlap. Measured no slower: gas of
