@@ -1,9 +1,8 @@
 //! A global allocator that backs large blocks with transparent huge pages.
 //!
-//! The EDMD engine's state for the 60,000-grain layer is about 13 MB, read at
-//! random places, one event after another: with 4 KiB pages that is over
-//! 3,000 pages, more than the TLB holds, so most events also walk the page
-//! tables. [`HugePages`] hands out every block of at least
+//! The EDMD engine's state for the 60,000-grain layer is about 13 MB by its
+//! record sizes, read at random places, one event after another: over 3,000
+//! pages of 4 KiB, or 7 of 2 MiB. [`HugePages`] hands out every block of at least
 //! [`LARGE`] bytes aligned to, and rounded up to, 2 MiB, and marks it with
 //! `madvise(MADV_HUGEPAGE)` before anything is written to it, so that Linux
 //! maps it with 2 MiB pages where the system allows them
@@ -14,6 +13,11 @@
 //!
 //! The `shaken` binary and the benches install it with `#[global_allocator]`;
 //! the library itself never depends on it (results are the same either way).
+//! With it, the Bizon layer of 60,000 ran 1.038 times as fast (collisions per
+//! CPU second, builds run one after the other on one core, eight pairs; see
+//! the engine docs), and `shaken edmd bench` peaks at 75–81 MB instead of
+//! 33 MB: every block from [`LARGE`] up is rounded to whole huge pages, which
+//! the kernel backs in full. From 1 MiB up only, the gain was gone (1.000).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 

@@ -1039,13 +1039,10 @@ impl<S: Spin> Engine<S> {
             self.fetch_candidates(i);
         }
         if slot.kind == EventKind::Pair {
-            // The partner's records are read one after another below; asked for
-            // together, their fetches can overlap. Measured no slower: gas of
-            // 32,000 at 6.2e5–6.3e5 collisions per CPU second with this, 6.0e5–6.2e5
-            // without, within the noise of this VM.
+            // The partner's held pair and cell, read by its scan below; its
+            // flight and cold record were asked for one event ahead
+            // (`warm_next`).
             let j = slot.partner as usize;
-            prefetch(&self.p[j]);
-            prefetch(&self.q[j]);
             prefetch(&self.held[j]);
             prefetch(&self.grid.coord[j]);
         }
