@@ -18,6 +18,16 @@
 //! skipped the square root of a candidate whose lower bound `c / (-2b)` was
 //! already later than the best, and the kernel takes every square root
 //! (without a branch to skip it, it is cheaper to compute than to avoid).
+//!
+//! On a CPU with AVX2, a scan with no cell across a periodic seam (nearly
+//! every scan) skips the columns ([`Batch::fused_avx2`]): each group of four
+//! candidates' records is read in 16-byte halves straight into registers and
+//! transposed there, and each of the four lanes keeps its own earliest
+//! `(time, index)`, so the gather's scalar copies, the stores they forward
+//! to the kernel's vector loads, and the two passes of the minimum are gone.
+//! By callgrind's count, 0.01 cycles of the settled Bizon layer of 60,000
+//! (4.5e5 collisions, with the restore) ran 4.10e9 instructions before and
+//! 3.42e9 after, and the gas of 4,000 (5e5 collisions) 4.08e9 and 3.62e9.
 
 use super::cells::{Grid, INLINE, NONE, any_overflow};
 use super::engine::Particle;
@@ -159,18 +169,118 @@ impl Batch {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU reports AVX2 (`Batch::new`).
-            return unsafe { self.evaluate_avx2::<SHIFTED>(on, n, found) };
+            return unsafe {
+                if SHIFTED {
+                    self.shifted_avx2(on, n, found)
+                } else {
+                    self.fused_avx2(on.p, on.probe, n, found)
+                }
+            };
         }
         self.evaluate_any::<SHIFTED>(on, n, found)
     }
 
-    /// [`Batch::evaluate_any`] for AVX2: four candidates per vector
-    /// instruction. The same operations in the same order (no fused
-    /// multiply-add), so the same bits as on any other CPU.
+    /// [`Batch::evaluate_any`] without image shifts, for AVX2, in one pass
+    /// and in registers: four candidates at a time, each record read as four
+    /// 16-byte halves and transposed into columns, the contact times
+    /// computed, and each lane keeping its earliest `(time, index)`. The
+    /// operations are the kernel's in the same order, so the same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn evaluate_avx2<const SHIFTED: bool>(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
-        self.evaluate_any::<SHIFTED>(on, n, found)
+    fn fused_avx2(&mut self, p: &[Particle], pr: &Probe, n: usize, found: &mut (f64, u32)) {
+        use std::arch::x86_64::*;
+        if n == 0 {
+            return;
+        }
+        // Pad to whole groups of four with the first candidate: a candidate
+        // counted twice leaves the earliest unchanged.
+        let groups = n.div_ceil(4);
+        let first = self.list[0];
+        self.list[n..4 * groups].fill(first);
+        let set = _mm256_set1_pd;
+        let (now, g, hg) = (set(pr.now), set(pr.g), set(0.5 * pr.g));
+        let (r0, r1, r2) = (set(pr.r[0]), set(pr.r[1]), set(pr.r[2]));
+        let (w0, w1, w2) = (set(pr.v[0]), set(pr.v[1]), set(pr.v[2]));
+        let (prad, zero, inf) = (set(pr.rad), _mm256_setzero_pd(), set(f64::INFINITY));
+        let evens = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
+        let (mut bt, mut bj) = (inf, _mm256_set1_epi64x(NONE as i64));
+        for idx in self.list[..4 * groups].chunks_exact(4) {
+            let rec = [0, 1, 2, 3].map(|l| (&p[idx[l] as usize] as *const Particle).cast::<f64>());
+            // Columns of words `w` and `w + 1` of the four records: halves of
+            // records 0 and 2, and of 1 and 3, interleaved.
+            let pair = |w: usize| {
+                // SAFETY: each pointer is to a whole 64-byte record (from a
+                // reference), aligned to 64, and `w + 1 < 8`.
+                let (a, b) = unsafe {
+                    let half = |l: usize| _mm_load_pd(rec[l].add(w));
+                    (
+                        _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(half(0)), half(2)),
+                        _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(half(1)), half(3)),
+                    )
+                };
+                (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b))
+            };
+            let ((x0, x1), (x2, v0), (v1, v2), (t, tag)) = (pair(0), pair(2), pair(4), pair(6));
+            // The single-precision radius is the low half of the last word.
+            let rad = _mm256_permutevar8x32_ps(_mm256_castpd_ps(tag), evens);
+            let rad = _mm256_cvtps_pd(_mm256_castps256_ps128(rad));
+            let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+            let dt = sub(now, t);
+            let y0 = add(x0, mul(v0, dt));
+            let y1 = add(x1, mul(v1, dt));
+            let y2 = add(x2, mul(dt, sub(v2, mul(hg, dt))));
+            let (d0, d1, d2) = (sub(y0, r0), sub(y1, r1), sub(y2, r2));
+            let (u0, u1, u2) = (sub(v0, w0), sub(v1, w1), sub(sub(v2, mul(g, dt)), w2));
+            let dot = |a: [__m256d; 3], b: [__m256d; 3]| {
+                add(add(mul(a[0], b[0]), mul(a[1], b[1])), mul(a[2], b[2]))
+            };
+            let b = dot([d0, d1, d2], [u0, u1, u2]);
+            let sig = add(prad, rad);
+            let c = sub(dot([d0, d1, d2], [d0, d1, d2]), mul(sig, sig));
+            let a = dot([u0, u1, u2], [u0, u1, u2]);
+            let disc = sub(mul(b, b), mul(a, c));
+            let touching = _mm256_cmp_pd::<_CMP_LE_OQ>(c, zero);
+            let tau = _mm256_andnot_pd(touching, _mm256_div_pd(c, sub(_mm256_sqrt_pd(disc), b)));
+            let real = _mm256_or_pd(touching, _mm256_cmp_pd::<_CMP_GE_OQ>(disc, zero));
+            let meets = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(b, zero), real);
+            let h = _mm256_blendv_pd(inf, add(now, tau), meets);
+            // Each lane's earliest, ties to the lower index.
+            // SAFETY: `idx` holds four `u32`, 16 bytes.
+            let j = _mm256_cvtepu32_epi64(unsafe { _mm_loadu_si128(idx.as_ptr().cast()) });
+            let lower = _mm256_castsi256_pd(_mm256_cmpgt_epi64(bj, j));
+            let take = _mm256_or_pd(
+                _mm256_cmp_pd::<_CMP_LT_OQ>(h, bt),
+                _mm256_and_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(h, bt), lower),
+            );
+            bt = _mm256_blendv_pd(bt, h, take);
+            bj = _mm256_castpd_si256(_mm256_blendv_pd(
+                _mm256_castsi256_pd(bj),
+                _mm256_castsi256_pd(j),
+                take,
+            ));
+        }
+        let (mut ts, mut js) = ([0.0; 4], [0u64; 4]);
+        // SAFETY: both arrays hold four 8-byte lanes.
+        unsafe {
+            _mm256_storeu_pd(ts.as_mut_ptr(), bt);
+            _mm256_storeu_si256(js.as_mut_ptr().cast(), bj);
+        }
+        for (t, j) in ts.into_iter().zip(js) {
+            let j = j as u32;
+            if t < found.0 || (t == found.0 && j < found.1) {
+                *found = (t, j);
+            }
+        }
+    }
+
+    /// [`Batch::evaluate_any`] with image shifts, compiled for AVX2: four
+    /// candidates per vector instruction in the kernel. The same operations
+    /// in the same order (no fused multiply-add), so the same bits as on any
+    /// other CPU.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn shifted_avx2(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
+        self.evaluate_any::<true>(on, n, found)
     }
 
     /// The gather, kernel and minimum, any CPU.
@@ -310,10 +420,21 @@ mod tests {
     fn kernel_matches_the_one_at_a_time_test_bit_for_bit() {
         // A periodic 3×3×3 grid of unit cells holding up to 190 particles, so
         // that one scan runs the kernel several times and crosses every seam.
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        kernel_matches_one_at_a_time(true, 11);
+    }
+
+    #[test]
+    fn kernel_without_seams_matches_the_one_at_a_time_test_bit_for_bit() {
+        // The same grid walled: no cell lies across a seam, and the scan takes
+        // the path without image shifts (on AVX2, the fused one).
+        kernel_matches_one_at_a_time(false, 12);
+    }
+
+    fn kernel_matches_one_at_a_time(periodic: bool, seed: u64) {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         for trial in 0..200 {
             let np = rng.random_range(2..190);
-            let mut grid = Grid::new([3; 3], [1.0; 3], [0.0; 3], [true; 3], [3.0; 3], np);
+            let mut grid = Grid::new([3; 3], [1.0; 3], [0.0; 3], [periodic; 3], [3.0; 3], np);
             let mut p = Vec::with_capacity(np);
             for i in 0..np {
                 let mut u = || rng.random::<f64>();
@@ -365,12 +486,20 @@ mod tests {
             for avx2 in builds {
                 batch.avx2 = avx2;
                 let cells = cells[..m].iter().copied();
-                match batch.scan::<true>(&p, &grid, &pr, cells.clone(), f64::INFINITY) {
+                let mut scan = |best| {
+                    if periodic {
+                        batch.scan::<true>(&p, &grid, &pr, cells.clone(), best)
+                    } else {
+                        assert!(cells.clone().all(|(_, code)| code == 13));
+                        batch.scan::<false>(&p, &grid, &pr, cells.clone(), best)
+                    }
+                };
+                match scan(f64::INFINITY) {
                     Some((t, j)) => assert_eq!((t.to_bits(), j), (want.0.to_bits(), want.1)),
                     None => assert_eq!(want.1, NONE, "trial {trial}"),
                 }
                 // A bound that is earlier than everything leaves nothing found.
-                assert_eq!(batch.scan::<true>(&p, &grid, &pr, cells, 0.5), None);
+                assert_eq!(scan(0.5), None);
             }
         }
     }

@@ -958,7 +958,7 @@ impl Observers {
             s.push((0.0, Sample::Energies));
         }
         if let Some(every) = self.snapshots {
-            if cycle % every == 0 {
+            if cycle.is_multiple_of(every) {
                 s.push((0.0, Sample::Snapshot));
             }
         }

@@ -190,7 +190,7 @@ pub fn run(
                 ring,
             });
         }
-        if (eq_steps + i) % tick == 0 {
+        if (eq_steps + i).is_multiple_of(tick) {
             progress((eq_steps + i) as f64 / total as f64);
         }
     }

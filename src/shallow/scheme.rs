@@ -284,7 +284,7 @@ fn wavenumbers(n: usize, len: f64) -> (Vec<f64>, Vec<f64>) {
     };
     let d = (0..n)
         .map(|i| {
-            if n % 2 == 0 && i == n / 2 {
+            if n.is_multiple_of(2) && i == n / 2 {
                 0.0
             } else {
                 full(i)

@@ -37,12 +37,12 @@ pub struct Grid {
 impl Grid {
     /// A checked grid; sizes must be even (or `ny = 1`) and lengths finite and positive.
     pub fn new(nx: usize, ny: usize, lx: f64, ly: f64) -> Result<Self, SolverError> {
-        if nx < 4 || nx % 2 != 0 {
+        if nx < 4 || !nx.is_multiple_of(2) {
             return Err(SolverError::Grid(format!(
                 "nx = {nx}: need an even number of points, at least 4"
             )));
         }
-        if ny != 1 && (ny < 4 || ny % 2 != 0) {
+        if ny != 1 && (ny < 4 || !ny.is_multiple_of(2)) {
             return Err(SolverError::Grid(format!(
                 "ny = {ny}: need 1 (a 1D problem) or an even number of points, at least 4"
             )));

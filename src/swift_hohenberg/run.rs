@@ -65,7 +65,7 @@ impl RunSpec {
             self.periods.is_finite() && self.periods >= 1.0,
         )?;
         let n = self.n as f64;
-        if !(self.n >= 8 && self.n % 2 == 0 && self.n <= 4096) {
+        if !(self.n >= 8 && self.n.is_multiple_of(2) && self.n <= 4096) {
             return Err(ParamError::OutOfRange {
                 key: "n".into(),
                 value: self.n.to_string(),
