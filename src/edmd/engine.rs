@@ -355,15 +355,24 @@ pub struct Engine<S: Spin> {
     guess: usize,
 }
 
-/// Ask the cache for the line holding `x`. A hint only: results do not change.
+/// Ask the cache for the lines holding `x` (a record of at most 64 bytes): the
+/// line of its first byte and, for a record larger than its alignment (the
+/// 48-byte cold record lies across two lines for one index in two), that of
+/// its last. A hint only: results do not change.
 #[inline(always)]
 fn prefetch<T>(x: &T) {
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch reads nothing into the program and never faults; the
-    // pointer comes from a reference.
-    unsafe {
+    {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        _mm_prefetch::<_MM_HINT_T0>((x as *const T).cast());
+        let first = (x as *const T).cast::<i8>();
+        // SAFETY: a prefetch reads nothing into the program and never faults;
+        // both addresses lie inside the referenced record.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(first);
+            if size_of::<T>() > align_of::<T>() {
+                _mm_prefetch::<_MM_HINT_T0>(first.add(size_of::<T>() - 1));
+            }
+        }
     }
 }
 
