@@ -95,6 +95,21 @@ impl Tournament {
     pub fn path(&self, i: usize) -> impl Iterator<Item = &u32> {
         (1..=6).filter_map(move |k| self.winner.get((self.p + i) >> k))
     }
+
+    /// The times an update of particle `i` compares with first: those of the
+    /// winners its path meets on the levels [`Tournament::path`] covers
+    /// (read from those nodes, so best asked for once they have arrived).
+    pub fn rivals(&self, i: usize) -> impl Iterator<Item = &f64> {
+        (1..=7).filter_map(move |k| {
+            let sib = ((self.p + i) >> (k - 1)) ^ 1;
+            let w = if sib >= self.p {
+                sib - self.p
+            } else {
+                self.winner[sib] as usize
+            };
+            self.times.get(w)
+        })
+    }
 }
 
 impl Calendar for Tournament {

@@ -1020,6 +1020,7 @@ impl<S: Spin> Engine<S> {
     fn fetch_guess_rows(&self) {
         let r = self.guess;
         if r < self.p.len() {
+            self.cal.rivals(r).for_each(prefetch);
             if let Some(k) = self.grid.interior(self.grid.coord[r]) {
                 for (a, b) in self.grid.rows(k) {
                     prefetch(a);
