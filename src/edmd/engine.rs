@@ -994,12 +994,7 @@ impl<S: Spin> Engine<S> {
             self.fetch_candidates(n);
             return;
         }
-        if let Some(k) = self.grid.interior(self.grid.coord[n]) {
-            for (a, b) in self.grid.rows(k) {
-                prefetch(a);
-                prefetch(b);
-            }
-        }
+        self.fetch_rows(n);
     }
 
     /// Start fetching the records of the candidates of particle `i`'s full
@@ -1014,6 +1009,18 @@ impl<S: Spin> Engine<S> {
         }
     }
 
+    /// Start fetching the cell records of particle `i`'s full scan (interior
+    /// cells only; its cell coordinate should be at hand).
+    #[inline(always)]
+    fn fetch_rows(&self, i: usize) {
+        if let Some(k) = self.grid.interior(self.grid.coord[i]) {
+            for (a, b) in self.grid.rows(k) {
+                prefetch(a);
+                prefetch(b);
+            }
+        }
+    }
+
     /// Start fetching the cell records of the likely next event's particle
     /// (its cell, asked for at this event's start, has arrived by now).
     #[inline(always)]
@@ -1021,12 +1028,7 @@ impl<S: Spin> Engine<S> {
         let r = self.guess;
         if r < self.p.len() {
             self.cal.rivals(r).for_each(prefetch);
-            if let Some(k) = self.grid.interior(self.grid.coord[r]) {
-                for (a, b) in self.grid.rows(k) {
-                    prefetch(a);
-                    prefetch(b);
-                }
-            }
+            self.fetch_rows(r);
         }
     }
 
