@@ -345,8 +345,9 @@ pub struct Engine<S: Spin> {
     lid_layer: u32,
     walls: bool,
     rmax: f64,
-    /// The present time and the plate height then (a cache, not state).
-    plate_now: (f64, f64),
+    /// The present time and the plate's height and velocity then (a cache,
+    /// not state).
+    plate_now: (f64, f64, f64),
     /// Scratch columns for neighbour scans (not state).
     batch: Box<Batch>,
     /// The calendar's runner-up at this event's start, the likely next event
@@ -585,7 +586,7 @@ impl<S: Spin> Engine<S> {
             lid_layer,
             walls: !periodic_side,
             rmax,
-            plate_now: (f64::NAN, 0.0),
+            plate_now: (f64::NAN, 0.0, 0.0),
             batch: Batch::new(),
             guess: usize::MAX,
             cfg,
@@ -903,17 +904,23 @@ impl<S: Spin> Engine<S> {
                     r: pi.rad(),
                     g,
                 };
-                // Rigorous skip: the gap cannot close before `best` if it exceeds the
-                // largest possible approach, |vz| + Aω in speed and g + Aω² in
-                // acceleration, over that time.
+                // Rigorous skips. Without trigonometry: the bottom's path is a
+                // concave parabola, lowest at an end of [now, best], and the plate
+                // never rises above A.
                 let dt = best - now;
-                let aw = pl.amplitude * pl.omega;
-                let reach = dt * ((pi.v[2].abs() + aw) + 0.5 * dt * (g + aw * pl.omega));
-                // Or, without trigonometry: the bottom's path is a concave parabola,
-                // lowest at an end of [now, best], and the plate never rises above A.
                 let bottom = |s: f64| pi.r[2] - pi.rad() + s * (pi.v[2] - 0.5 * g * s);
                 let clear = bottom(0.0).min(bottom(dt)) > pl.amplitude + 1e-9;
-                if !separating && (clear || fl.z0 - fl.r - self.plate_z(&pl) > reach) {
+                // Or: the plate's path lies below its tangent now plus ½Aω²s², so
+                // the gap is above a concave parabola in s, lowest at an end of
+                // [0, dt]. (Of the searches this leaves, about one in three finds
+                // a contact in the settled Bizon b layer.)
+                let clear = clear || {
+                    let (zp, vp) = self.plate_now(&pl);
+                    let gap = fl.z0 - fl.r - zp;
+                    let curv = g + pl.amplitude * pl.omega * pl.omega;
+                    gap.min(gap + dt * ((pi.v[2] - vp) - 0.5 * curv * dt)) > 1e-9
+                };
+                if !separating && clear {
                     self.set_slot(i, best, kind, partner, pcount);
                     return;
                 }
@@ -933,13 +940,13 @@ impl<S: Spin> Engine<S> {
         self.set_slot(i, best, kind, partner, pcount);
     }
 
-    /// Plate height at the present, computed once per event time.
+    /// Plate height and velocity at the present, computed once per event time.
     #[inline]
-    fn plate_z(&mut self, pl: &Plate) -> f64 {
+    fn plate_now(&mut self, pl: &Plate) -> (f64, f64) {
         if self.plate_now.0 != self.now {
-            self.plate_now = (self.now, pl.z(self.now));
+            self.plate_now = (self.now, pl.z(self.now), pl.vz(self.now));
         }
-        self.plate_now.1
+        (self.plate_now.1, self.plate_now.2)
     }
 
     /// Start fetching the records the event after this one will most likely
