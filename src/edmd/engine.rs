@@ -912,8 +912,9 @@ impl<S: Spin> Engine<S> {
                 let clear = bottom(0.0).min(bottom(dt)) > pl.amplitude + 1e-9;
                 // Or: the plate's path lies below its tangent now plus ½Aω²s², so
                 // the gap is above a concave parabola in s, lowest at an end of
-                // [0, dt]. (Of the searches this leaves, about one in three finds
-                // a contact in the settled Bizon b layer.)
+                // [0, dt]. In settled Bizon b this skips half of the searches
+                // the test above leaves (0.195 of 0.40 per collision), and half
+                // of those still made find a contact (0.105).
                 let clear = clear || {
                     let (zp, vp) = self.plate_now(&pl);
                     let gap = fl.z0 - fl.r - zp;
