@@ -630,6 +630,13 @@ fn settling_layer_on_a_still_plate_has_no_inelastic_collapse() {
     //   as the plate contacts of grains idle for t_c keep draining the layer's
     //   residual motion (13/t_c at t = 300, 18/t_c at t = 1500, 1–2% per 100 time
     //   units).
+    // The rate is not bounded for ever, and the realisation decides how soon it
+    // grows: a grain left bouncing on the plate at a small speed v dissipates
+    // once per t_c, losing a factor 1 − (1 − e0)(v/v0)^{3/4} of v, while its
+    // elastic bounces come at g/(2v); so v falls like k^{-4/3} after k windows
+    // of t_c and the rate grows like t^{4/3}. A last-bit change of the law (the
+    // 3/4 power as two square roots) gave K/K0 = 2.2e-3 at t = 60 and ran out
+    // of the event budget by t = 90.
     let (n, l, tc) = (200, 6.0, 1e-2);
     let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, 5, tc);
     let k0 = e.kinetic_energy();
