@@ -159,8 +159,11 @@
 //! partner's cell records fetched at the start of a pair event (1.010); the
 //! guessed event's partner's records midway, now that both lines of the cold
 //! record are fetched (1.009); a calendar update that carries the subtree
-//! winner's time up instead of reading both sides (0.896, six pairs); and
-//! only the candidates that meet (18.5% of the kernel's lanes in the layer;
+//! winner's time up instead of reading both sides (0.896, six pairs); the
+//! partner's candidates fetched only where its block differs from the
+//! particle's (none when they share a cell, one face when side by side): 2%
+//! fewer instructions, layer 1.024, but gas 0.925, 0.933 and 0.972 in three
+//! rounds; and only the candidates that meet (18.5% of the kernel's lanes in the layer;
 //! 47% of groups of four have none) packed to the front before the square
 //! root and the division, which the profile shows the kernel waiting on
 //! (0.967: the second pass's loads wait on the first's packed stores). The
