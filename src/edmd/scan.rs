@@ -19,18 +19,15 @@
 //! already later than the best, and the kernel takes every square root
 //! (without a branch to skip it, it is cheaper to compute than to avoid).
 //!
-//! On a CPU with AVX2 the scan skips the columns ([`Batch::fused_avx2`]):
-//! each group of four candidates' records is read in 16-byte halves straight
-//! into registers and transposed there, and each of the four lanes keeps its
-//! own earliest `(time, index)`, so the gather's scalar copies, the stores
-//! they forward to the kernel's vector loads, and the two passes of the
-//! minimum are gone. By callgrind's count, with the columns kept for the
-//! scans across a seam, 0.01 cycles of the settled Bizon layer of 60,000
+//! On a CPU with AVX2, a scan with no cell across a periodic seam (nearly
+//! every scan) skips the columns ([`Batch::fused_avx2`]): each group of four
+//! candidates' records is read in 16-byte halves straight into registers and
+//! transposed there, and each of the four lanes keeps its own earliest
+//! `(time, index)`, so the gather's scalar copies, the stores they forward
+//! to the kernel's vector loads, and the two passes of the minimum are gone.
+//! By callgrind's count, 0.01 cycles of the settled Bizon layer of 60,000
 //! (4.5e5 collisions, with the restore) ran 4.10e9 instructions before and
-//! 3.42e9 after, and the gas of 4,000 (5e5 collisions) 4.08e9 and 3.62e9;
-//! the seams' scans taken into the same pass cut the gas of 32,000 (2e5
-//! collisions after 6.4e5) from 6.11e9 to 5.95e9, with no change in time
-//! (0.99 and 0.97 on layer and gas, eight pairs each, within the noise).
+//! 3.42e9 after, and the gas of 4,000 (5e5 collisions) 4.08e9 and 3.62e9.
 
 use super::cells::{Grid, INLINE, NONE, any_overflow};
 use super::engine::Particle;
@@ -172,33 +169,34 @@ impl Batch {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU reports AVX2 (`Batch::new`).
-            return unsafe { self.fused_avx2::<SHIFTED>(on, n, found) };
+            return unsafe {
+                if SHIFTED {
+                    self.shifted_avx2(on, n, found)
+                } else {
+                    self.fused_avx2(on.p, on.probe, n, found)
+                }
+            };
         }
         self.evaluate_any::<SHIFTED>(on, n, found)
     }
 
-    /// [`Batch::evaluate_any`] for AVX2, in one pass and in registers: four
-    /// candidates at a time, each record read as four 16-byte halves and
-    /// transposed into columns, the contact times computed, and each lane
-    /// keeping its earliest `(time, index)`. The operations are the kernel's
-    /// in the same order (no fused multiply-add), so the same bits as on any
-    /// other CPU.
+    /// [`Batch::evaluate_any`] without image shifts, for AVX2, in one pass
+    /// and in registers: four candidates at a time, each record read as four
+    /// 16-byte halves and transposed into columns, the contact times
+    /// computed, and each lane keeping its earliest `(time, index)`. The
+    /// operations are the kernel's in the same order, so the same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn fused_avx2<const SHIFTED: bool>(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
+    fn fused_avx2(&mut self, p: &[Particle], pr: &Probe, n: usize, found: &mut (f64, u32)) {
         use std::arch::x86_64::*;
-        let Scope { p, grid, probe: pr } = *on;
         if n == 0 {
             return;
         }
         // Pad to whole groups of four with the first candidate: a candidate
         // counted twice leaves the earliest unchanged.
         let groups = n.div_ceil(4);
-        let first = (self.list[0], self.code[0]);
-        self.list[n..4 * groups].fill(first.0);
-        if SHIFTED {
-            self.code[n..4 * groups].fill(first.1);
-        }
+        let first = self.list[0];
+        self.list[n..4 * groups].fill(first);
         let set = _mm256_set1_pd;
         let (now, g, hg) = (set(pr.now), set(pr.g), set(0.5 * pr.g));
         let (r0, r1, r2) = (set(pr.r[0]), set(pr.r[1]), set(pr.r[2]));
@@ -206,8 +204,7 @@ impl Batch {
         let (prad, zero, inf) = (set(pr.rad), _mm256_setzero_pd(), set(f64::INFINITY));
         let evens = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
         let (mut bt, mut bj) = (inf, _mm256_set1_epi64x(NONE as i64));
-        let codes = self.code[..4 * groups].chunks_exact(4);
-        for (idx, code) in self.list[..4 * groups].chunks_exact(4).zip(codes) {
+        for idx in self.list[..4 * groups].chunks_exact(4) {
             let rec = [0, 1, 2, 3].map(|l| (&p[idx[l] as usize] as *const Particle).cast::<f64>());
             // Columns of words `w` and `w + 1` of the four records: halves of
             // records 0 and 2, and of 1 and 3, interleaved.
@@ -229,14 +226,9 @@ impl Batch {
             let rad = _mm256_cvtps_pd(_mm256_castps256_ps128(rad));
             let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
             let dt = sub(now, t);
-            let mut y0 = add(x0, mul(v0, dt));
-            let mut y1 = add(x1, mul(v1, dt));
-            let mut y2 = add(x2, mul(dt, sub(v2, mul(hg, dt))));
-            if SHIFTED {
-                let s = [0, 1, 2, 3].map(|l| grid.shifts[code[l] as usize]);
-                let col = |a: usize| _mm256_setr_pd(s[0][a], s[1][a], s[2][a], s[3][a]);
-                (y0, y1, y2) = (add(y0, col(0)), add(y1, col(1)), add(y2, col(2)));
-            }
+            let y0 = add(x0, mul(v0, dt));
+            let y1 = add(x1, mul(v1, dt));
+            let y2 = add(x2, mul(dt, sub(v2, mul(hg, dt))));
             let (d0, d1, d2) = (sub(y0, r0), sub(y1, r1), sub(y2, r2));
             let (u0, u1, u2) = (sub(v0, w0), sub(v1, w1), sub(sub(v2, mul(g, dt)), w2));
             let dot = |a: [__m256d; 3], b: [__m256d; 3]| {
@@ -279,6 +271,16 @@ impl Batch {
                 *found = (t, j);
             }
         }
+    }
+
+    /// [`Batch::evaluate_any`] with image shifts, compiled for AVX2: four
+    /// candidates per vector instruction in the kernel. The same operations
+    /// in the same order (no fused multiply-add), so the same bits as on any
+    /// other CPU.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn shifted_avx2(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
+        self.evaluate_any::<true>(on, n, found)
     }
 
     /// The gather, kernel and minimum, any CPU.
