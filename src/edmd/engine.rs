@@ -163,7 +163,10 @@
 //! partner's candidates fetched only where its block differs from the
 //! particle's (none when they share a cell, one face when side by side): 2%
 //! fewer instructions, layer 1.024, but gas 0.925, 0.933 and 0.972 in three
-//! rounds; and only the candidates that meet (18.5% of the kernel's lanes in the layer;
+//! rounds; the scans across a seam taken into the same AVX2 pass, their image
+//! shifts put together in registers: 2.5% fewer instructions on the gas, but
+//! layer 0.990, gas 0.970 and 0.972, and going back gained 1.13 on the gas
+//! (twelve pairs); and only the candidates that meet (18.5% of the kernel's lanes in the layer;
 //! 47% of groups of four have none) packed to the front before the square
 //! root and the division, which the profile shows the kernel waiting on
 //! (0.967: the second pass's loads wait on the first's packed stores). The
