@@ -33,6 +33,13 @@ pub trait Calendar {
     fn time(&self, i: usize) -> f64;
 }
 
+/// The subtrees nearest the root that [`Tournament::runner_up`] searches. With
+/// four, the settled Bizon b layer's next event was the runner-up found 86.6%
+/// of the time; with seven the layer ran 1.021 and 1.057 times as fast (two
+/// rounds of eight pairs, one build after the other on one core), the gas
+/// 1.005.
+pub const RIVAL_SUBTREES: u32 = 7;
+
 /// Complete binary tournament tree.
 #[derive(Clone, Debug)]
 pub struct Tournament {
@@ -64,8 +71,8 @@ impl Tournament {
     }
 
     /// A particle with an early time other than the winner's: the earliest
-    /// of the four subtrees the winner beat nearest the root, most often the
-    /// second earliest of all. Its event most often comes next, so the engine
+    /// of the [`RIVAL_SUBTREES`] subtrees the winner beat nearest the root,
+    /// most often the second earliest of all. Its event most often comes next, so the engine
     /// prefetches its records.
     pub fn runner_up(&self) -> usize {
         let w = self.winner[1] as usize;
@@ -73,8 +80,8 @@ impl Tournament {
         let mut best = (f64::INFINITY, w);
         let depth = self.p.trailing_zeros();
         // Only the subtrees beaten nearest the root: for times in no particular
-        // order the runner-up lies in one of them with probability 15/16.
-        node >>= depth.saturating_sub(4);
+        // order the runner-up lies in one of them with probability 127/128.
+        node >>= depth.saturating_sub(RIVAL_SUBTREES);
         while node > 1 {
             let sib = node ^ 1;
             let s = if sib >= self.p {
@@ -278,23 +285,23 @@ mod tests {
     }
 
     #[test]
-    fn runner_up_is_the_second_earliest_with_probability_15_in_16() {
+    fn runner_up_is_the_second_earliest_with_probability_127_in_128() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
         let second = |t: &[f64]| {
             let mut s = t.to_vec();
             s.sort_by(f64::total_cmp);
             s[1]
         };
-        // Up to 16 leaves every beaten subtree is looked at: always exact.
-        for n in [2, 3, 9, 16] {
+        // Up to 128 leaves every beaten subtree is looked at: always exact.
+        for n in [2, 3, 9, 16, 128] {
             for _ in 0..50 {
                 let t: Vec<f64> = (0..n).map(|_| rng.random()).collect();
                 let c = Tournament::from_times(&t);
                 assert_eq!(t[c.runner_up()], second(&t), "n = {n}");
             }
         }
-        // 1,000 leaves: the four subtrees nearest the root hold 960 of the
-        // other 1,023 leaves (0.94); one sigma over 2,000 trials is 0.005.
+        // 1,000 leaves: the seven subtrees nearest the root hold 1,016 of the
+        // other 1,023 leaves (0.993); one sigma over 2,000 trials is 0.002.
         let trials = 2000;
         let mut hits = 0;
         for _ in 0..trials {
@@ -305,7 +312,7 @@ mod tests {
             hits += (t[r] == second(&t)) as usize;
         }
         let rate = hits as f64 / trials as f64;
-        assert!((0.90..0.97).contains(&rate), "hit rate {rate}");
+        assert!((0.985..0.999).contains(&rate), "hit rate {rate}");
     }
 
     #[test]

@@ -155,7 +155,9 @@
 //! (`Tournament::rivals`): layer 1.017 and 1.050, two rounds. A plate search
 //! skipped when the gap stays above a parabola from the plate's tangent at
 //! the present (see `schedule`): 1% fewer instructions, layer 0.966 and
-//! 1.015, two rounds. None changes the trajectories. What did not pay: the
+//! 1.015, two rounds. The runner-up taken over the seven subtrees nearest
+//! the root instead of four (`calendar::RIVAL_SUBTREES`): layer 1.021 and
+//! 1.057, gas 1.005. None changes the trajectories. What did not pay: the
 //! partner's cell records fetched at the start of a pair event (1.010); the
 //! guessed event's partner's records midway, now that both lines of the cold
 //! record are fetched (1.009); a calendar update that carries the subtree
