@@ -72,8 +72,8 @@ impl Tournament {
 
     /// A particle with an early time other than the winner's: the earliest
     /// of the [`RIVAL_SUBTREES`] subtrees the winner beat nearest the root,
-    /// most often the second earliest of all. Its event most often comes next, so the engine
-    /// prefetches its records.
+    /// most often the second earliest of all. Its event most often comes
+    /// next, so the engine prefetches its records.
     pub fn runner_up(&self) -> usize {
         let w = self.winner[1] as usize;
         let mut node = self.p + w;
