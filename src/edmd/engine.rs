@@ -144,37 +144,38 @@
 //! trajectories at the last bit, and with them, chaotically, the settling
 //! test's residual energy (2.2e-3 of the initial, over its bound of 1e-3).
 //!
-//! Session 8, the same way (eight pairs each unless stated). The scan on
-//! AVX2 in one pass in registers (`scan::Batch::fused_avx2`): layer 1.054
-//! (0.95 to 1.28), gas 1.026. A prefetch of a record larger than its
-//! alignment also asks for the line of its last byte (`prefetch`): the
-//! 48-byte cold record lies across two lines for half the indices, and the
-//! spin, read first by the collision, was often on the line not fetched:
-//! layer 1.046 (all pairs above 1.01), gas 1.035. The times the likely next
-//! event's calendar update will compare with, fetched midway
-//! (`Tournament::rivals`): layer 1.017 and 1.050, two rounds. A plate search
-//! skipped when the gap stays above a parabola from the plate's tangent at
-//! the present (see `schedule`): 1% fewer instructions, layer 0.966 and
-//! 1.015, two rounds. The runner-up taken over the seven subtrees nearest
-//! the root instead of four (`calendar::RIVAL_SUBTREES`): layer 1.021 and
-//! 1.057, gas 1.005. None changes the trajectories. What did not pay: the
-//! partner's cell records fetched at the start of a pair event (1.010); the
-//! guessed event's partner's records midway, now that both lines of the cold
-//! record are fetched (1.009); a calendar update that carries the subtree
-//! winner's time up instead of reading both sides (0.896, six pairs); the
-//! partner's candidates fetched only where its block differs from the
-//! particle's (none when they share a cell, one face when side by side): 2%
-//! fewer instructions, layer 1.024, but gas 0.925, 0.933 and 0.972 in three
-//! rounds; the scans across a seam taken into the same AVX2 pass, their image
-//! shifts put together in registers: 2.5% fewer instructions on the gas, but
-//! layer 0.990, gas 0.970 and 0.972, and going back gained 1.13 on the gas
-//! (twelve pairs); and only the candidates that meet (18.5% of the kernel's lanes in the layer;
-//! 47% of groups of four have none) packed to the front before the square
-//! root and the division, which the profile shows the kernel waiting on
-//! (0.967: the second pass's loads wait on the first's packed stores). The
-//! 3/4 power as two square roots, tried again, changes the realisation of
-//! the settling test so that a grain left bouncing on the still plate runs
-//! its event budget out by t = 90 (see the notes on that test).
+//! Session 8, the same way (eight pairs each unless stated). The scan on AVX2
+//! in one pass in registers (`scan::Batch::fused_avx2`): layer 1.054 (0.95 to
+//! 1.28), gas 1.026. A prefetch of a record larger than its alignment also
+//! asks for the line of its last byte (`prefetch`): the 48-byte cold record
+//! lies across two lines for half the indices, and the spin, read first by
+//! the collision, was often on the line not fetched: layer 1.046 (all pairs
+//! above 1.01), gas 1.035. The times the likely next event's calendar update
+//! will compare with, fetched midway (`Tournament::rivals`): layer 1.017 and
+//! 1.050, two rounds. A plate search skipped when the gap stays above a
+//! parabola from the plate's tangent at the present (see `schedule`): 1%
+//! fewer instructions, layer 0.966 and 1.015, two rounds. The runner-up taken
+//! over the seven subtrees nearest the root instead of four
+//! (`calendar::RIVAL_SUBTREES`): layer 1.021 and 1.057, gas 1.005. None
+//! changes the trajectories. What did not pay: the partner's cell records
+//! fetched at the start of a pair event (1.010); the guessed event's
+//! partner's records midway, now that both lines of the cold record are
+//! fetched (1.009); a calendar update that carries the subtree winner's time
+//! up instead of reading both sides (0.896, six pairs); the partner's
+//! candidates fetched only where its block differs from the particle's (none
+//! when they share a cell, one face when side by side): 2% fewer
+//! instructions, layer 1.024, but gas 0.925, 0.933 and 0.972 in three rounds;
+//! the scans across a seam taken into the same AVX2 pass, their image shifts
+//! put together in registers: 2.5% fewer instructions on the gas, but layer
+//! 0.990, gas 0.970 and 0.972, and going back gained 1.13 on the gas (twelve
+//! pairs); and only the candidates that meet (18.5% of the kernel's lanes in
+//! the layer; 47% of groups of four have none) packed to the front before the
+//! square root and the division, which the profile shows the kernel waiting
+//! on (0.967: the second pass's loads wait on the first's packed stores). The
+//! 3/4 power as two square roots, tried again, changes the realisation of the
+//! settling test so that a grain left bouncing on the still plate runs its
+//! event budget out by t = 90 (see the notes on that test). The runner-up
+//! sought over the whole path instead of seven subtrees: 0.996.
 //!
 //! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
 //! builds run side by side on the two cores share the last-level cache and
