@@ -40,6 +40,9 @@ pub trait Calendar {
 /// 1.005.
 pub const RIVAL_SUBTREES: u32 = 7;
 
+/// The levels above the leaf whose nodes [`Tournament::path`] gives.
+const PATH_LEVELS: usize = 6;
+
 /// Complete binary tournament tree.
 #[derive(Clone, Debug)]
 pub struct Tournament {
@@ -100,14 +103,15 @@ impl Tournament {
     /// The nodes an update of particle `i` replays first, nearest the leaf
     /// (the root's end of the path is shared by every update and stays cached).
     pub fn path(&self, i: usize) -> impl Iterator<Item = &u32> {
-        (1..=6).filter_map(move |k| self.winner.get((self.p + i) >> k))
+        (1..=PATH_LEVELS).filter_map(move |k| self.winner.get((self.p + i) >> k))
     }
 
     /// The times an update of particle `i` compares with first: those of the
     /// winners its path meets on the levels [`Tournament::path`] covers
     /// (read from those nodes, so best asked for once they have arrived).
     pub fn rivals(&self, i: usize) -> impl Iterator<Item = &f64> {
-        (1..=7).filter_map(move |k| {
+        // The leaf's own match, then one level above each node of the path.
+        (1..=PATH_LEVELS + 1).filter_map(move |k| {
             let sib = ((self.p + i) >> (k - 1)) ^ 1;
             let w = if sib >= self.p {
                 sib - self.p

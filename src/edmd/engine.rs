@@ -122,7 +122,7 @@
 //! runs: 1.037 (1.00 to 1.36). The likely next event (the runner-up, whose
 //! cell is asked for at the event's start) has its cell records fetched in
 //! the middle of the event, before the scans, and at the event's end, if it
-//! is indeed next, its candidates (`fetch_guess_rows`, `warm_next`): the
+//! is indeed next, its candidates (`fetch_guess_midway`, `warm_next`): the
 //! stale and plate events, which scan at once, then find their candidates
 //! on the way. Layer 1.030 and 1.016 (two rounds of eight pairs), gas 1.068
 //! (six pairs, 1.01 to 1.40). In a profile after that, a fifth of the
@@ -1016,7 +1016,7 @@ impl<S: Spin> Engine<S> {
     /// then lists its candidates from them at its start, without waiting, and
     /// fetches their records while it computes the collision. If the next
     /// event is the one guessed at this event's start, its cell records were
-    /// asked for midway (`fetch_guess_rows`) and its candidates' records are
+    /// asked for midway (`fetch_guess_midway`) and its candidates' records are
     /// fetched now; so are a pair event's partner's records. A cell crossing
     /// scans other cells, so nothing is done for one.
     fn warm_next(&mut self) {
@@ -1062,10 +1062,12 @@ impl<S: Spin> Engine<S> {
         }
     }
 
-    /// Start fetching the cell records of the likely next event's particle
-    /// (its cell, asked for at this event's start, has arrived by now).
+    /// Midway through an event, start fetching for the likely next event's
+    /// particle its cell records (its cell, asked for at this event's start,
+    /// has arrived by now) and the times its calendar update will compare
+    /// with (the nodes of its path, asked for then too).
     #[inline(always)]
-    fn fetch_guess_rows(&self) {
+    fn fetch_guess_midway(&self) {
         let r = self.guess;
         if r < self.p.len() {
             self.cal.rivals(r).for_each(prefetch);
@@ -1108,7 +1110,7 @@ impl<S: Spin> Engine<S> {
                 let j = slot.partner as usize;
                 if self.p[j].tag != slot.pcount {
                     self.stats.stale += 1;
-                    self.fetch_guess_rows();
+                    self.fetch_guess_midway();
                     self.predict(i);
                     return None;
                 }
@@ -1255,7 +1257,7 @@ impl<S: Spin> Engine<S> {
         self.stats.virial += dist * o.jn;
         // The partner's candidates arrive while the particle scans its own.
         self.fetch_candidates(j);
-        self.fetch_guess_rows();
+        self.fetch_guess_midway();
         self.predict(i);
         self.predict(j);
         o
@@ -1291,7 +1293,7 @@ impl<S: Spin> Engine<S> {
         let vp = pl.vz(t);
         let o = self.static_collision(i, [0.0, 0.0, -1.0], [0.0, 0.0, vp]);
         self.stats.plate += 1;
-        self.fetch_guess_rows();
+        self.fetch_guess_midway();
         if o.e == 0.0 {
             // Completely inelastic: the particle takes the plate's velocity exactly.
             self.p[i].v[2] = vp;
