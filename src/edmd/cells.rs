@@ -102,6 +102,9 @@ pub struct Grid {
     /// The same for the 9 cells of each face of the block, by `2 · axis +
     /// side` (side 1: the upper face).
     faces: [[u32; 9]; 6],
+    /// Membership changes so far: a list of members taken at one version
+    /// holds while the version is the same.
+    version: u64,
 }
 
 /// Up to 27 cells: linear index and image-shift code (see [`Grid::shifts`]).
@@ -153,7 +156,14 @@ impl Grid {
             prev: vec![NONE; np],
             at: vec![0; np],
             coord: vec![[0; 3]; np],
+            version: 0,
         }
+    }
+
+    /// Membership changes so far (see the field).
+    #[inline(always)]
+    pub fn version(&self) -> u64 {
+        self.version
     }
 
     /// Linear index of cell coordinates.
@@ -172,6 +182,7 @@ impl Grid {
 
     /// Insert particle `i` into cell `c`.
     pub fn insert(&mut self, i: usize, c: [u32; 3]) {
+        self.version += 1;
         let k = self.index(c);
         let cell = &mut self.cells[k];
         let m = cell.count();
@@ -197,6 +208,7 @@ impl Grid {
     /// goes to the last member held in place, and then to the first on the
     /// overflow list, so that overflow stays the exception.
     pub fn remove(&mut self, i: usize) {
+        self.version += 1;
         let k = self.index(self.coord[i]);
         if self.at[i] == ON_LIST {
             self.unlink(k, i);

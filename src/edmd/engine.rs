@@ -177,6 +177,19 @@
 //! event budget out by t = 90 (see the notes on that test). The runner-up
 //! sought over the whole path instead of seven subtrees: 0.996.
 //!
+//! Session 9. Every full scan of a pair, stale or plate event had listed its
+//! 27 cells twice: once to fetch the candidates' records ahead, once in the
+//! scan. The first list is now kept for the scan (`scan::Batch::keep`,
+//! `scan::Batch::scan_kept`), valid while the grid's membership is
+//! unchanged. By callgrind's count, 0.03 cycles of settled Bizon b (1.23e6
+//! collisions, with the restore) ran 9.27e9 instructions before and 8.41e9
+//! after; one after the other on one core, the layer ran 1.074 times as fast
+//! (eight pairs, 1.05 to 1.15), the gas 1.052 (six pairs, 0.92 to 1.15). The
+//! trajectories are unchanged. What did not pay: the square root and the
+//! division of the contact times in single precision, as a probe of what a
+//! single-precision filter could gain (0.98 on both, with its trajectories
+//! no longer exact): the kernel does not wait on them.
+//!
 //! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
 //! builds run side by side on the two cores share the last-level cache and
 //! the memory, and the ratio is biased: two copies of one binary gave 1.10
@@ -762,9 +775,9 @@ impl<S: Spin> Engine<S> {
             Some(k) => {
                 let probe = self.probe(i);
                 let cells = self.grid.interior_cells(k);
-                let found =
-                    self.batch
-                        .scan::<false>(&self.p, &self.grid, &probe, cells, f64::INFINITY);
+                let found = self
+                    .batch
+                    .scan_kept(i as u32, &self.p, &self.grid, &probe, cells);
                 self.held_of(found, Held::NONE)
             }
             None => {
@@ -1044,7 +1057,7 @@ impl<S: Spin> Engine<S> {
     fn fetch_candidates(&mut self, i: usize) {
         if let Some(k) = self.grid.interior(self.grid.coord[i]) {
             let cells = self.grid.interior_cells(k);
-            for &j in self.batch.members_in_place(&self.grid, cells) {
+            for &j in self.batch.keep(i as u32, &self.grid, cells) {
                 prefetch(&self.p[j as usize]);
             }
         }

@@ -28,6 +28,12 @@
 //! By callgrind's count, 0.01 cycles of the settled Bizon layer of 60,000
 //! (4.5e5 collisions, with the restore) ran 4.10e9 instructions before and
 //! 3.42e9 after, and the gas of 4,000 (5e5 collisions) 4.08e9 and 3.62e9.
+//!
+//! The engine lists a particle's candidates ahead of its full scan, to fetch
+//! their records ([`Batch::keep`]); the list is kept, two at a time (the
+//! particle of the coming event and its partner), and the scan reads it
+//! instead of listing the same cells again ([`Batch::scan_kept`]) while the
+//! grid's membership is unchanged ([`Grid::version`]).
 
 use super::cells::{Grid, INLINE, NONE, any_overflow};
 use super::engine::Particle;
@@ -40,11 +46,30 @@ pub(crate) const BATCH: usize = 64;
 /// spare word, and room for overflow members before a flush.
 const LIST: usize = 128;
 
+/// The list a scan builds for itself; lists `1` and `2` are kept ones.
+const WORK: usize = 0;
+
+/// A candidate list kept from a fetch ([`Batch::keep`]) for the full scan of
+/// the same particle that follows, valid while the grid is unchanged.
+#[derive(Clone, Copy, Debug)]
+struct Kept {
+    /// The particle (`NONE`: nothing kept).
+    who: u32,
+    /// The grid's version when it was listed.
+    version: u64,
+    /// Its length.
+    n: usize,
+}
+
 /// Candidate flights in columns, and the contact times the kernel finds.
 #[derive(Clone, Debug)]
 pub(crate) struct Batch {
-    /// Candidate indices (`list[..n]`) and their image-shift codes.
-    list: [u32; LIST],
+    /// Candidate indices: the scan's own list ([`WORK`]) and two kept ones,
+    /// with the work list's image-shift codes.
+    lists: [[u32; LIST]; 3],
+    kept: [Kept; 2],
+    /// The kept list to write next, unless one is already its particle's.
+    turn: usize,
     code: [u8; LIST],
     x: [[f64; BATCH]; 3],
     v: [[f64; BATCH]; 3],
@@ -78,7 +103,13 @@ pub(crate) struct Probe {
 impl Batch {
     pub(crate) fn new() -> Box<Self> {
         Box::new(Batch {
-            list: [NONE; LIST],
+            lists: [[NONE; LIST]; 3],
+            kept: [Kept {
+                who: NONE,
+                version: 0,
+                n: 0,
+            }; 2],
+            turn: 0,
             code: [13; LIST],
             x: [[0.0; BATCH]; 3],
             v: [[0.0; BATCH]; 3],
@@ -109,33 +140,77 @@ impl Batch {
     ) -> Option<(f64, u32)> {
         let mut found = (f64::INFINITY, NONE);
         let on = Scope { p, grid, probe };
-        let (mut n, flags) = self.collect_into::<SHIFTED>(grid, cells.clone());
+        let (mut n, flags) = self.collect_into::<SHIFTED>(WORK, grid, cells.clone());
         if any_overflow(flags) {
             for (k, code) in cells {
                 grid.for_overflow(k as usize, |j| {
                     if n == LIST {
-                        self.evaluate::<SHIFTED>(&on, n, &mut found);
+                        self.evaluate::<SHIFTED>(&on, WORK, n, &mut found);
                         n = 0;
                     }
-                    self.list[n] = j;
+                    self.lists[WORK][n] = j;
                     self.code[n] = code;
                     n += 1;
                 });
             }
         }
-        self.evaluate::<SHIFTED>(&on, n, &mut found);
+        self.evaluate::<SHIFTED>(&on, WORK, n, &mut found);
         (found.0 < best).then_some(found)
     }
 
-    /// The members that `cells` (none across a seam) hold in place.
+    /// The members that `cells` (none across a seam), the full block of
+    /// particle `who`, hold in place, listed and kept for `who`'s next full
+    /// scan ([`Batch::scan_kept`]) if no cell overflows.
     #[inline(always)]
-    pub(crate) fn members_in_place(
+    pub(crate) fn keep(
         &mut self,
+        who: u32,
         grid: &Grid,
         cells: impl IntoIterator<Item = (u32, u8)>,
     ) -> &[u32] {
-        let (n, _) = self.collect_into::<false>(grid, cells);
-        &self.list[..n]
+        let s = match self.kept.iter().position(|k| k.who == who) {
+            Some(s) => s,
+            None => {
+                self.turn ^= 1;
+                self.turn ^ 1
+            }
+        };
+        let (n, flags) = self.collect_into::<false>(1 + s, grid, cells);
+        let who = if any_overflow(flags) { NONE } else { who };
+        self.kept[s] = Kept {
+            who,
+            version: grid.version(),
+            n,
+        };
+        &self.lists[1 + s][..n]
+    }
+
+    /// [`Batch::scan`] of particle `who`'s full block `cells` (none across a
+    /// seam) with no bound, from the list kept for it if the grid has not
+    /// changed since: the same list, so the same result.
+    #[inline(always)]
+    pub(crate) fn scan_kept(
+        &mut self,
+        who: u32,
+        p: &[Particle],
+        grid: &Grid,
+        probe: &Probe,
+        cells: impl IntoIterator<Item = (u32, u8)> + Clone,
+    ) -> Option<(f64, u32)> {
+        let version = grid.version();
+        match self
+            .kept
+            .iter()
+            .position(|k| k.who == who && k.version == version)
+        {
+            Some(s) => {
+                let mut found = (f64::INFINITY, NONE);
+                let on = Scope { p, grid, probe };
+                self.evaluate::<false>(&on, 1 + s, self.kept[s].n, &mut found);
+                (found.0 < f64::INFINITY).then_some(found)
+            }
+            None => self.scan::<false>(p, grid, probe, cells, f64::INFINITY),
+        }
     }
 
     /// List the members `cells` hold in place; returns how many, and the
@@ -145,6 +220,7 @@ impl Batch {
     #[inline(always)]
     fn collect_into<const SHIFTED: bool>(
         &mut self,
+        which: usize,
         grid: &Grid,
         cells: impl IntoIterator<Item = (u32, u8)>,
     ) -> (usize, u32) {
@@ -152,7 +228,7 @@ impl Batch {
         for (k, code) in cells {
             let cell = grid.cells[k as usize];
             let words = [cell.m[0], cell.m[1], cell.m[2], cell.n];
-            self.list[n..n + INLINE + 1].copy_from_slice(&words);
+            self.lists[which][n..n + INLINE + 1].copy_from_slice(&words);
             if SHIFTED {
                 self.code[n..n + INLINE + 1].copy_from_slice(&[code; INLINE + 1]);
             }
@@ -162,10 +238,16 @@ impl Batch {
         (n, flags)
     }
 
-    /// Run the kernel over `list[..n]`, in chunks of [`BATCH`]; compiled for
-    /// AVX2 when the CPU has it.
+    /// Run the kernel over `lists[which][..n]`, in chunks of [`BATCH`];
+    /// compiled for AVX2 when the CPU has it. Shifts only with [`WORK`].
     #[inline(always)]
-    fn evaluate<const SHIFTED: bool>(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
+    fn evaluate<const SHIFTED: bool>(
+        &mut self,
+        on: &Scope,
+        which: usize,
+        n: usize,
+        found: &mut (f64, u32),
+    ) {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU reports AVX2 (`Batch::new`).
@@ -173,11 +255,11 @@ impl Batch {
                 if SHIFTED {
                     self.shifted_avx2(on, n, found)
                 } else {
-                    self.fused_avx2(on.p, on.probe, n, found)
+                    self.fused_avx2(on.p, on.probe, which, n, found)
                 }
             };
         }
-        self.evaluate_any::<SHIFTED>(on, n, found)
+        self.evaluate_any::<SHIFTED>(on, which, n, found)
     }
 
     /// [`Batch::evaluate_any`] without image shifts, for AVX2, in one pass
@@ -187,7 +269,14 @@ impl Batch {
     /// operations are the kernel's in the same order, so the same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn fused_avx2(&mut self, p: &[Particle], pr: &Probe, n: usize, found: &mut (f64, u32)) {
+    fn fused_avx2(
+        &mut self,
+        p: &[Particle],
+        pr: &Probe,
+        which: usize,
+        n: usize,
+        found: &mut (f64, u32),
+    ) {
         use std::arch::x86_64::*;
         if n == 0 {
             return;
@@ -195,8 +284,9 @@ impl Batch {
         // Pad to whole groups of four with the first candidate: a candidate
         // counted twice leaves the earliest unchanged.
         let groups = n.div_ceil(4);
-        let first = self.list[0];
-        self.list[n..4 * groups].fill(first);
+        let list = &mut self.lists[which];
+        let first = list[0];
+        list[n..4 * groups].fill(first);
         let set = _mm256_set1_pd;
         let (now, g, hg) = (set(pr.now), set(pr.g), set(0.5 * pr.g));
         let (r0, r1, r2) = (set(pr.r[0]), set(pr.r[1]), set(pr.r[2]));
@@ -204,7 +294,7 @@ impl Batch {
         let (prad, zero, inf) = (set(pr.rad), _mm256_setzero_pd(), set(f64::INFINITY));
         let evens = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
         let (mut bt, mut bj) = (inf, _mm256_set1_epi64x(NONE as i64));
-        for idx in self.list[..4 * groups].chunks_exact(4) {
+        for idx in list[..4 * groups].chunks_exact(4) {
             let rec = [0, 1, 2, 3].map(|l| (&p[idx[l] as usize] as *const Particle).cast::<f64>());
             // Columns of words `w` and `w + 1` of the four records: halves of
             // records 0 and 2, and of 1 and 3, interleaved.
@@ -280,18 +370,24 @@ impl Batch {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn shifted_avx2(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
-        self.evaluate_any::<true>(on, n, found)
+        self.evaluate_any::<true>(on, WORK, n, found)
     }
 
     /// The gather, kernel and minimum, any CPU.
     #[inline(always)]
-    fn evaluate_any<const SHIFTED: bool>(&mut self, on: &Scope, n: usize, found: &mut (f64, u32)) {
+    fn evaluate_any<const SHIFTED: bool>(
+        &mut self,
+        on: &Scope,
+        which: usize,
+        n: usize,
+        found: &mut (f64, u32),
+    ) {
         let Scope { p, grid, probe } = *on;
         let mut from = 0;
         while from < n {
             let m = (n - from).min(BATCH);
             for k in 0..m {
-                let j = self.list[from + k];
+                let j = self.lists[which][from + k];
                 let pj = &p[j as usize];
                 for a in 0..3 {
                     self.x[a][k] = pj.r[a];
@@ -306,12 +402,12 @@ impl Batch {
                 self.t[k] = pj.t;
                 self.rad[k] = pj.rad();
             }
-            self.earliest::<SHIFTED>(probe, from, m, found);
+            self.earliest::<SHIFTED>(probe, which, from, m, found);
             from += m;
         }
     }
 
-    /// Contact times of the `n` gathered candidates `list[from..]` with
+    /// Contact times of the `n` gathered candidates `lists[which][from..]` with
     /// `probe` (`+∞` for none), then the earliest, if before `found` (ties:
     /// the lower index), into `found`. The probe's own record, gathered with
     /// its cell, needs no test: the probe is at the present, so its
@@ -320,6 +416,7 @@ impl Batch {
     fn earliest<const SHIFTED: bool>(
         &mut self,
         pr: &Probe,
+        which: usize,
         from: usize,
         n: usize,
         found: &mut (f64, u32),
@@ -359,7 +456,7 @@ impl Batch {
             .fold(f64::INFINITY, |m, &h| if h < m { h } else { m });
         let j = hit
             .iter()
-            .zip(&self.list[from..from + n])
+            .zip(&self.lists[which][from..from + n])
             .fold(NONE, |m, (&h, &j)| if h == t { m.min(j) } else { m });
         if t < found.0 || (t == found.0 && j < found.1) {
             *found = (t, j);
@@ -428,6 +525,64 @@ mod tests {
         // The same grid walled: no cell lies across a seam, and the scan takes
         // the path without image shifts (on AVX2, the fused one).
         kernel_matches_one_at_a_time(false, 12);
+    }
+
+    #[test]
+    fn a_kept_list_serves_the_scan_until_the_grid_changes() {
+        // Particle 0 at the centre of a walled 3×3×3 grid, at rest; particle 1
+        // in a corner cell, moving away; particle 2, added after the list is
+        // kept, heading straight for particle 0.
+        let mut grid = Grid::new([3; 3], [1.0; 3], [0.0; 3], [false; 3], [3.0; 3], 3);
+        let at = |r: [f64; 3], v: [f64; 3]| Particle {
+            r,
+            v,
+            t: 0.0,
+            rad: 0.25,
+            tag: 0,
+        };
+        let p = [
+            at([1.5; 3], [0.0; 3]),
+            at([0.5; 3], [-1.0; 3]),
+            at([2.5, 1.5, 1.5], [-1.0, 0.0, 0.0]),
+        ];
+        grid.insert(0, [1; 3]);
+        grid.insert(1, [0; 3]);
+        let k = grid.index([1; 3]) as u32;
+        let pr = Probe {
+            r: p[0].r,
+            v: p[0].v,
+            rad: p[0].rad(),
+            now: 0.0,
+            g: 0.0,
+        };
+        let corner = [(grid.index([0; 3]) as u32, 13)];
+        for avx2 in [false, Batch::new().avx2] {
+            let mut batch = Batch::new();
+            batch.avx2 = avx2;
+            // Kept while the grid is unchanged: the list serves the scan.
+            assert_eq!(batch.keep(0, &grid, grid.interior_cells(k)), &[1, 0]);
+            assert_eq!(
+                batch.scan_kept(0, &p, &grid, &pr, grid.interior_cells(k)),
+                None
+            );
+            // Particle 2 arrives: the list no longer holds, and is not used.
+            let mut g2 = grid.clone();
+            g2.insert(2, [2, 1, 1]);
+            let found = batch.scan_kept(0, &p, &g2, &pr, g2.interior_cells(k));
+            assert_eq!(found, Some((0.5, 2)), "avx2 {avx2}");
+            // A list kept for another particle neither serves particle 0's
+            // scan nor displaces its list (the scan is told only the corner),
+            // in either order.
+            let mut batch = Batch::new();
+            batch.avx2 = avx2;
+            batch.keep(5, &g2, corner);
+            batch.keep(0, &g2, g2.interior_cells(k));
+            let found = batch.scan_kept(0, &p, &g2, &pr, corner);
+            assert_eq!(found, Some((0.5, 2)), "avx2 {avx2}");
+            batch.keep(5, &g2, corner);
+            let found = batch.scan_kept(0, &p, &g2, &pr, corner);
+            assert_eq!(found, Some((0.5, 2)), "avx2 {avx2}");
+        }
     }
 
     fn kernel_matches_one_at_a_time(periodic: bool, seed: u64) {
