@@ -73,11 +73,12 @@ impl Tournament {
         Tournament { p, times, winner }
     }
 
-    /// A particle with an early time other than the winner's: the earliest
-    /// of the [`RIVAL_SUBTREES`] subtrees the winner beat nearest the root,
-    /// most often the second earliest of all. Its event most often comes
-    /// next, so the engine prefetches its records.
-    pub fn runner_up(&self) -> usize {
+    /// A particle with an early time other than the winner's and `skip`'s
+    /// (`usize::MAX`: none): the earliest of the [`RIVAL_SUBTREES`] subtrees
+    /// the winner beat nearest the root, most often the second earliest of
+    /// all. Its event most often comes next, so the engine prefetches its
+    /// records. A subtree that `skip` wins is searched without it.
+    pub fn runner_up(&self, skip: usize) -> usize {
         let w = self.winner[1] as usize;
         let mut node = self.p + w;
         let mut best = (f64::INFINITY, w);
@@ -87,17 +88,44 @@ impl Tournament {
         node >>= depth.saturating_sub(RIVAL_SUBTREES);
         while node > 1 {
             let sib = node ^ 1;
-            let s = if sib >= self.p {
-                sib - self.p
+            let s = self.winner_of(sib);
+            let rival = if s == skip {
+                self.earliest_without(sib, skip)
             } else {
-                self.winner[sib] as usize
+                (self.times[s], s)
             };
+            if rival.0 < best.0 {
+                best = rival;
+            }
+            node >>= 1;
+        }
+        best.1
+    }
+
+    /// The particle that wins `node`: its own, at a leaf.
+    #[inline(always)]
+    fn winner_of(&self, node: usize) -> usize {
+        if node >= self.p {
+            node - self.p
+        } else {
+            self.winner[node] as usize
+        }
+    }
+
+    /// The earliest particle under `top` other than `skip` (its winner), with
+    /// its time: the earliest of the subtrees `skip` beat below `top` (`+∞`
+    /// if `top` is its leaf).
+    fn earliest_without(&self, top: usize, skip: usize) -> (f64, usize) {
+        let mut node = self.p + skip;
+        let mut best = (f64::INFINITY, skip);
+        while node > top {
+            let s = self.winner_of(node ^ 1);
             if self.times[s] < best.0 {
                 best = (self.times[s], s);
             }
             node >>= 1;
         }
-        best.1
+        best
     }
 
     /// The nodes an update of particle `i` replays first, nearest the leaf
@@ -113,12 +141,7 @@ impl Tournament {
         // The leaf's own match, then one level above each node of the path.
         (1..=PATH_LEVELS + 1).filter_map(move |k| {
             let sib = ((self.p + i) >> (k - 1)) ^ 1;
-            let w = if sib >= self.p {
-                sib - self.p
-            } else {
-                self.winner[sib] as usize
-            };
-            self.times.get(w)
+            self.times.get(self.winner_of(sib))
         })
     }
 }
@@ -301,7 +324,7 @@ mod tests {
             for _ in 0..50 {
                 let t: Vec<f64> = (0..n).map(|_| rng.random()).collect();
                 let c = Tournament::from_times(&t);
-                assert_eq!(t[c.runner_up()], second(&t), "n = {n}");
+                assert_eq!(t[c.runner_up(usize::MAX)], second(&t), "n = {n}");
             }
         }
         // 1,000 leaves: the seven subtrees nearest the root hold 1,016 of the
@@ -311,12 +334,30 @@ mod tests {
         for _ in 0..trials {
             let t: Vec<f64> = (0..1000).map(|_| rng.random()).collect();
             let c = Tournament::from_times(&t);
-            let r = c.runner_up();
+            let r = c.runner_up(usize::MAX);
             assert_ne!(r, c.min().0);
             hits += (t[r] == second(&t)) as usize;
         }
         let rate = hits as f64 / trials as f64;
         assert!((0.985..0.999).contains(&rate), "hit rate {rate}");
+    }
+
+    #[test]
+    fn runner_up_passes_over_the_particle_it_is_told_to_skip() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(10);
+        // Up to 128 leaves every beaten subtree is looked at: with the second
+        // earliest skipped, the third earliest, wherever the two lie.
+        for n in [3, 9, 16, 100, 128] {
+            for _ in 0..50 {
+                let t: Vec<f64> = (0..n).map(|_| rng.random()).collect();
+                let mut order: Vec<usize> = (0..n).collect();
+                order.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
+                let c = Tournament::from_times(&t);
+                assert_eq!(c.runner_up(order[1]), order[2], "n = {n}");
+                // Skipping a particle that is not the runner-up changes nothing.
+                assert_eq!(c.runner_up(order[n - 1]), order[1], "n = {n}");
+            }
+        }
     }
 
     #[test]

@@ -190,6 +190,17 @@
 //! single-precision filter could gain (0.98 on both, with its trajectories
 //! no longer exact): the kernel does not wait on them.
 //!
+//! The guess of the next event (the calendar's runner-up at an event's
+//! start) was right for 93.2% of the layer's events (0.1 cycles, 3.27e6
+//! events), and for 6.0% of the pair events the guess was the partner, which
+//! often holds the same collision and is re-predicted by it. Passed over
+//! (`Tournament::runner_up`'s `skip`), the guess is right for 98.2%; the
+//! layer ran 1.020 and 1.013 times as fast (two rounds of eight pairs), the
+//! gas 0.994 (six pairs, 0.93 to 1.06). Of the misses left, two thirds have
+//! the next event within 512 leaves of the winner, in subtrees the search
+//! leaves out; searching ten subtrees instead of seven gained nothing
+//! (0.990).
+//!
 //! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
 //! builds run side by side on the two cores share the last-level cache and
 //! the memory, and the ratio is biased: two copies of one binary gave 1.10
@@ -998,10 +1009,12 @@ impl<S: Spin> Engine<S> {
 
     /// Start fetching the records the event after this one will most likely
     /// read, the calendar's runner-up's, so that they arrive while this event
-    /// is processed.
+    /// is processed. `partner`: the pair event's other particle (`usize::MAX`
+    /// if none or not known yet), which is passed over: it is often the
+    /// runner-up (it may hold the same collision), and is re-predicted.
     #[inline]
-    fn prefetch_next(&mut self) {
-        let r = self.cal.runner_up();
+    fn prefetch_next(&mut self, partner: usize) {
+        let r = self.cal.runner_up(partner);
         self.guess = r;
         prefetch(&self.p[r]);
         prefetch(&self.q[r]);
@@ -1099,7 +1112,12 @@ impl<S: Spin> Engine<S> {
         }
         self.now = t;
         let fetched_ahead = self.guess == i;
-        self.prefetch_next();
+        // The slot was fetched with the guess; otherwise it is not waited for.
+        let partner = match fetched_ahead {
+            true if self.slot[i].kind == EventKind::Pair => self.slot[i].partner as usize,
+            _ => usize::MAX,
+        };
+        self.prefetch_next(partner);
         let slot = self.slot[i];
         // The candidates of the particle's full scan, whose cells were
         // fetched one event ahead (`warm_next`), unless their records were too.
