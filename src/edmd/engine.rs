@@ -201,6 +201,12 @@
 //! leaves out; searching ten subtrees instead of seven gained nothing
 //! (0.990).
 //!
+//! With the guess that good, the partner's cell records of a guessed pair
+//! event are fetched at the end of the event before (its cell coordinate
+//! midway), for the partner's candidate list: layer 1.015 and 1.028 (two
+//! rounds of eight pairs), gas 1.038 (six pairs). Fetching the partner's
+//! flight, cold record and held pair midway as well gained nothing (1.003).
+//!
 //! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
 //! builds run side by side on the two cores share the last-level cache and
 //! the memory, and the ratio is biased: two copies of one binary gave 1.10
@@ -1043,8 +1049,9 @@ impl<S: Spin> Engine<S> {
     /// fetches their records while it computes the collision. If the next
     /// event is the one guessed at this event's start, its cell records were
     /// asked for midway (`fetch_guess_midway`) and its candidates' records are
-    /// fetched now; so are a pair event's partner's records. A cell crossing
-    /// scans other cells, so nothing is done for one.
+    /// fetched now, with a pair event's partner's cell records (its cell
+    /// coordinate was asked for midway too); so are a pair event's partner's
+    /// records. A cell crossing scans other cells, so nothing is done for one.
     fn warm_next(&mut self) {
         let n = self.cal.min().0;
         let slot = self.slot[n];
@@ -1056,6 +1063,9 @@ impl<S: Spin> Engine<S> {
             let j = slot.partner as usize;
             prefetch(&self.p[j]);
             prefetch(&self.q[j]);
+            if n == self.guess {
+                self.fetch_rows(j);
+            }
         }
         if n == self.guess {
             self.fetch_candidates(n);
@@ -1091,13 +1101,18 @@ impl<S: Spin> Engine<S> {
     /// Midway through an event, start fetching for the likely next event's
     /// particle its cell records (its cell, asked for at this event's start,
     /// has arrived by now) and the times its calendar update will compare
-    /// with (the nodes of its path, asked for then too).
+    /// with (the nodes of its path, asked for then too); and, for a pair
+    /// event, its partner's cell coordinate.
     #[inline(always)]
     fn fetch_guess_midway(&self) {
         let r = self.guess;
         if r < self.p.len() {
             self.cal.rivals(r).for_each(prefetch);
             self.fetch_rows(r);
+            let slot = self.slot[r];
+            if slot.kind == EventKind::Pair {
+                prefetch(&self.grid.coord[slot.partner as usize]);
+            }
         }
     }
 
