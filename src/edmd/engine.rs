@@ -206,6 +206,12 @@
 //! midway), for the partner's candidate list: layer 1.015 and 1.028 (two
 //! rounds of eight pairs), gas 1.038 (six pairs). Fetching the partner's
 //! flight, cold record and held pair midway as well gained nothing (1.003).
+//! Nor did, on the layer: the cold record aligned to a whole line (1.006);
+//! the calendar update without bounds checks, 1.9% fewer instructions but
+//! 0.928 of the speed (eight pairs, all below 1); and the two updates of a
+//! pair event in one walk, which share the path above the node where the
+//! two leaves' paths meet (0.904, six pairs, with 2% more instructions: the
+//! first update had run while the partner's scan did).
 //!
 //! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
 //! builds run side by side on the two cores share the last-level cache and
