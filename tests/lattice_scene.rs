@@ -128,3 +128,29 @@ fn run_writes_tracks_that_fit_reads() {
     assert!(out.join("dispersion.csv").exists());
     std::fs::remove_dir_all(&out).expect("clean up");
 }
+
+#[test]
+fn negative_spring_constants_are_read_as_numbers_and_refused() {
+    // `--k1 -1` is a value, not an unknown flag: the error is the range.
+    let d = common::scratch("lattice-negative");
+    for (args, needle) in [
+        (
+            ["--k1", "-1"],
+            "`lattice.k1` = -1 is out of range: allowed > 0",
+        ),
+        (
+            ["--k2", "-0.1"],
+            "`lattice.k2` = -0.1 is out of range: allowed >= 0",
+        ),
+    ] {
+        let mut all = vec!["lattice", "dispersion"];
+        all.extend(args);
+        let o = common::shaken(&all, &d);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(needle),
+            "{args:?}: {err}"
+        );
+    }
+    std::fs::remove_dir_all(&d).expect("clean up");
+}

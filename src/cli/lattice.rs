@@ -26,16 +26,16 @@ pub enum Cmd {
     /// Analytic branches along [10] and [11] (f = ω/2π; m = a = 1 unless given).
     Dispersion {
         /// Nearest-neighbour spring constant K1.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         k1: f64,
         /// Next-nearest spring constant K2.
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
         k2: f64,
         /// Oscillon mass.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         m: f64,
         /// Lattice constant.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         a: f64,
         /// Points per direction, Γ to the zone edge.
         #[arg(long, default_value_t = 11)]
