@@ -211,7 +211,9 @@
 //! 0.928 of the speed (eight pairs, all below 1); and the two updates of a
 //! pair event in one walk, which share the path above the node where the
 //! two leaves' paths meet (0.904, six pairs, with 2% more instructions: the
-//! first update had run while the partner's scan did).
+//! first update had run while the partner's scan did); the guessed pair
+//! event's partner's calendar path fetched midway (0.995); and re-sorting
+//! the storage every 10 N or 40 N events instead of 20 N (0.959 and 0.980).
 //!
 //! Measuring. This VM's wall clock drifts by up to ±20% within minutes. Two
 //! builds run side by side on the two cores share the last-level cache and
