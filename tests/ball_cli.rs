@@ -88,8 +88,17 @@ fn transitions_json_is_sorted_and_named() {
 #[test]
 fn bad_values_are_explained() {
     let d = scratch("cli-bad");
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["ball", "orbit", "--gamma", "1.0"], "never leaves"),
+        // Negative numbers are values, refused by range, not unknown flags.
+        (
+            &["ball", "orbit", "--gamma", "-3"],
+            "allowed a finite gamma > 1",
+        ),
+        (
+            &["ball", "orbit", "--gamma", "3", "--restitution", "-0.5"],
+            "0 <= restitution < 1",
+        ),
         (
             &["ball", "orbit", "--gamma", "3", "--restitution", "1.2"],
             "0 <= restitution < 1",

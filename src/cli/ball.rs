@@ -19,10 +19,10 @@ pub enum Cmd {
     /// with the located transitions marked).
     Bifurcation {
         /// Lowest Γ (values ≤ 1 have no flights).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         gamma_min: f64,
         /// Highest Γ.
-        #[arg(long, default_value_t = 11.0)]
+        #[arg(long, default_value_t = 11.0, allow_negative_numbers = true)]
         gamma_max: f64,
         /// Number of Γ values.
         #[arg(long, default_value_t = 2000)]
@@ -34,10 +34,10 @@ pub enum Cmd {
         #[arg(long, default_value_t = 64)]
         impacts: usize,
         /// Coefficient of restitution, 0 ≤ e < 1 (0: completely inelastic).
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         restitution: f64,
         /// Landing-angle tolerance of the root finder, radians.
-        #[arg(long, default_value_t = Tolerances::default().root)]
+        #[arg(long, default_value_t = Tolerances::default().root, allow_negative_numbers = true)]
         root_tol: f64,
         /// CSV output: gamma,sample,flight_periods,takeoff_phase,landing_phase,impact_velocity.
         #[arg(long, default_value = "ball-bifurcation.csv")]
@@ -52,13 +52,13 @@ pub enum Cmd {
     /// Locate every transition of the attractor in a Γ range (e = 0), to |ΔΓ| ≤ 1e-9.
     Transitions {
         /// Lowest Γ.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         gamma_min: f64,
         /// Highest Γ.
-        #[arg(long, default_value_t = 11.0)]
+        #[arg(long, default_value_t = 11.0, allow_negative_numbers = true)]
         gamma_max: f64,
         /// Coefficient of restitution; only 0 is supported for transitions.
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         restitution: f64,
         /// Coarse grid points (windows narrower than its spacing are not seen).
         #[arg(long, default_value_t = 2000)]
@@ -70,13 +70,13 @@ pub enum Cmd {
     /// Ball and plate trajectories at one Γ, and the attractor's period and stability.
     Orbit {
         /// Plate acceleration Γ > 1.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         gamma: f64,
         /// Drive cycles drawn.
         #[arg(long, default_value_t = 6)]
         cycles: usize,
         /// Coefficient of restitution, 0 ≤ e < 1.
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         restitution: f64,
         /// CSV of time, ball and plate heights.
         #[arg(long)]

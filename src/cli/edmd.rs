@@ -39,7 +39,7 @@ pub enum Cmd {
         dir: PathBuf,
         /// Average the fields from this cycle on (default: the second half of
         /// the cycles recorded, once the pattern has grown).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         from_cycle: Option<f64>,
         /// Print the result as JSON.
         #[arg(long)]

@@ -29,31 +29,31 @@ pub enum Cmd {
         #[arg(long, allow_hyphen_values = true)]
         epsilon: f64,
         /// Noise strength F (<ηη> = 2F δδ).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         noise: f64,
         /// Critical wavenumber k0.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         k0: f64,
         /// Quadratic coefficient g2.
         #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
         g2: f64,
         /// Cubic coefficient g3.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         g3: f64,
         /// Grid points per side (N × N).
         #[arg(long, default_value_t = 128)]
         n: usize,
         /// Box side in wavelengths 2π/k0.
-        #[arg(long, default_value_t = 32.0)]
+        #[arg(long, default_value_t = 32.0, allow_negative_numbers = true)]
         periods: f64,
         /// Total simulated time.
-        #[arg(long, default_value_t = 2000.0)]
+        #[arg(long, default_value_t = 2000.0, allow_negative_numbers = true)]
         time: f64,
         /// Time discarded before averaging [default: time/5].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         transient: Option<f64>,
         /// Time step (the linear part and the noise are exact for any dt).
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
         dt: f64,
         /// Scheme: etd1, etdrk2, etdrk4.
         #[arg(long, default_value = "etdrk2")]

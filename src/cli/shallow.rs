@@ -24,13 +24,13 @@ pub enum Cmd {
     /// Selected wavelength (fastest Floquet mode at Γ) and onset Γc at one f*.
     Wavelength {
         /// Dimensionless frequency f* = f sqrt(h/g).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         f_star: f64,
         /// Layer depth h/σ (only converts λ to grain diameters).
-        #[arg(long, default_value_t = 5.42)]
+        #[arg(long, default_value_t = 5.42, allow_negative_numbers = true)]
         depth: f64,
         /// Plate acceleration Γ at which the fastest mode is taken.
-        #[arg(long, default_value_t = 3.0)]
+        #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
         gamma: f64,
         /// Print JSON (lambda_over_h, gamma_c, …) instead of text.
         #[arg(long)]
@@ -39,13 +39,13 @@ pub enum Cmd {
     /// Neutral curve Γc(λ) at one f*.
     Neutral {
         /// Dimensionless frequency f*.
-        #[arg(long, default_value_t = 0.44)]
+        #[arg(long, default_value_t = 0.44, allow_negative_numbers = true)]
         f_star: f64,
         /// Wavenumbers on the curve.
         #[arg(long, default_value_t = 120)]
         points: usize,
         /// Largest wavenumber k h.
-        #[arg(long, default_value_t = 8.0)]
+        #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
         k_max: f64,
         /// PNG (or .svg) figure.
         #[arg(long)]
@@ -57,10 +57,10 @@ pub enum Cmd {
     /// λ(f*) for f* = 0.2 … 0.8 against λ/h = 1 + 1.1 f*^−1.32.
     Dispersion {
         /// Plate acceleration Γ at which the fastest mode is taken.
-        #[arg(long, default_value_t = 3.0)]
+        #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
         gamma: f64,
         /// Layer depth h/σ.
-        #[arg(long, default_value_t = 5.42)]
+        #[arg(long, default_value_t = 5.42, allow_negative_numbers = true)]
         depth: f64,
         /// PNG (or .svg) figure.
         #[arg(long)]
