@@ -233,6 +233,18 @@ fn pattern_reads_a_run_and_refuses_a_truncated_field() {
         "{err}"
     );
     assert!(err.contains("truncated"), "{err}");
+    // A run that recorded no height field: the error says what the scene lacks.
+    std::fs::remove_file(&npz).expect("remove");
+    let out = std::process::Command::new(bin)
+        .args(["-q", "edmd", "pattern"])
+        .arg(&dir)
+        .output()
+        .expect("shaken");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("recorded no height fields"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).expect("clean up");
 }
 

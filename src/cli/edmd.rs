@@ -172,6 +172,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
 fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result<()> {
     let sc = load(&dir.join(SCENE_FILE))?;
     let npz = dir.join("height_field.npz");
+    if !npz.exists() {
+        anyhow::bail!(
+            "{} not found: this run recorded no height fields (its scene needs \
+             `height_field = {{ phases = [...], cell = ... }}` under [observe])",
+            npz.display()
+        );
+    }
     let fields = HeightFields::read(&npz).map_err(|e| anyhow::anyhow!(e))?;
     let (sp, from) =
         HeightSpectrum::from_fields(&fields, from_cycle).map_err(|e| anyhow::anyhow!(e))?;
