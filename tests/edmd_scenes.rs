@@ -221,30 +221,24 @@ fn pattern_reads_a_run_and_refuses_a_truncated_field() {
     assert!(dir.join("height_spectrum.png").exists());
     let npz = dir.join("height_field.npz");
     let bytes = std::fs::read(&npz).expect("npz");
+    // The command's error, which it must fail with.
+    let refusal = || {
+        let out = std::process::Command::new(bin)
+            .args(["-q", "edmd", "pattern"])
+            .arg(&dir)
+            .output()
+            .expect("shaken");
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
     std::fs::write(&npz, &bytes[..bytes.len() / 2]).expect("truncate");
-    let out = std::process::Command::new(bin)
-        .args(["-q", "edmd", "pattern"])
-        .arg(&dir)
-        .output()
-        .expect("shaken");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("height_field.npz"),
-        "{err}"
-    );
+    let err = refusal();
+    assert!(err.contains("height_field.npz"), "{err}");
     assert!(err.contains("truncated"), "{err}");
     // A run that recorded no height field: the error says what the scene lacks.
     std::fs::remove_file(&npz).expect("remove");
-    let out = std::process::Command::new(bin)
-        .args(["-q", "edmd", "pattern"])
-        .arg(&dir)
-        .output()
-        .expect("shaken");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("recorded no height fields"),
-        "{err}"
-    );
+    let err = refusal();
+    assert!(err.contains("recorded no height fields"), "{err}");
     std::fs::remove_dir_all(&dir).expect("clean up");
 }
 
