@@ -37,7 +37,8 @@ pub trait Calendar {
 /// four, the settled Bizon b layer's next event was the runner-up found 86.6%
 /// of the time; with seven the layer ran 1.021 and 1.057 times as fast (two
 /// rounds of eight pairs, one build after the other on one core), the gas
-/// 1.005.
+/// 1.005. With seven and the pair event's partner passed over, the guess is
+/// right for 98.2% of the layer's events (see the engine docs).
 pub const RIVAL_SUBTREES: u32 = 7;
 
 /// The levels above the leaf whose nodes [`Tournament::path`] gives.

@@ -171,8 +171,9 @@ impl Batch {
         let s = match self.kept.iter().position(|k| k.who == who) {
             Some(s) => s,
             None => {
+                let s = self.turn;
                 self.turn ^= 1;
-                self.turn ^ 1
+                s
             }
         };
         let (n, flags) = self.collect_into::<false>(1 + s, grid, cells);
