@@ -1136,9 +1136,10 @@ impl<S: Spin> Engine<S> {
         self.now = t;
         let fetched_ahead = self.guess == i;
         // The slot was fetched with the guess; otherwise it is not waited for.
-        let partner = match fetched_ahead {
-            true if self.slot[i].kind == EventKind::Pair => self.slot[i].partner as usize,
-            _ => usize::MAX,
+        let partner = if fetched_ahead && self.slot[i].kind == EventKind::Pair {
+            self.slot[i].partner as usize
+        } else {
+            usize::MAX
         };
         self.prefetch_next(partner);
         let slot = self.slot[i];
