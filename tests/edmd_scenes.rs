@@ -1,7 +1,8 @@
 //! EDMD scenes: the shipped scene files load, bad values are clear errors, and a
 //! run of 2M cycles equals M cycles plus a resume of M, byte for byte.
 
-use shaken::edmd::scene::{EdmdScene, STATE_FILE};
+use shaken::edmd::scene::EdmdScene;
+use shaken::edmd::state::STATE_FILE;
 use shaken::scene::SceneFile;
 use std::path::Path;
 

@@ -5,29 +5,48 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::edmd::bench::{BenchResult, elastic_gas, vibrated};
 use shaken::edmd::pattern::{Dominant, HeightFields, HeightSpectrum, last_field_maps};
-use shaken::edmd::scene::{EdmdScene, SCENE_FILE};
+use shaken::edmd::run_dir;
+use shaken::edmd::scene::{EdmdScene, RunOptions, SCENE_FILE};
 use shaken::output::Provenance;
 use shaken::output::plot::{Figure, Marker, Series};
 use shaken::scene::SceneFile;
 use shaken::shallow::analysis::law_lambda_over_h;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 /// EDMD subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Cmd {
     /// Run an EDMD scene (or resume a run from its output directory).
+    ///
+    /// The run writes `state.bin` and every output recorded so far every few
+    /// minutes (--checkpoint) and at its end. Ctrl-C or SIGTERM finishes the
+    /// current cycle, writes them, and exits non-zero with the command that
+    /// resumes; a second signal ends the process at once, and the last
+    /// checkpoint stays intact. A resumed run makes exactly the events the
+    /// uninterrupted run would have made; its outputs go to files marked
+    /// `-from-CYCLE`.
+    #[command(verbatim_doc_comment)]
     Run {
         /// The scene file (TOML); with --resume, defaults to the saved copy.
         scene: Option<PathBuf>,
-        /// Number of cycles (default: the scene's `run.cycles`).
+        /// Number of cycles (default: the scene's `run.cycles`; with --resume,
+        /// the cycles still missing to reach it).
         #[arg(long)]
         cycles: Option<u64>,
-        /// Output directory.
+        /// Output directory (default: out/<scene name>).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Resume from the `state.bin` in this directory.
         #[arg(long)]
         resume: Option<PathBuf>,
+        /// Minutes of wall time between checkpoints.
+        #[arg(long, default_value_t = 5.0, value_name = "MINUTES")]
+        checkpoint: f64,
+        /// Start afresh in an output directory that holds another run, removing
+        /// that run's files first.
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
     },
     /// The pattern of a finished run: radial spectrum of the top-surface height
     /// field and its dominant wavelength. Reads DIR/height_field.npz (the scene
@@ -85,6 +104,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             cycles,
             out,
             resume,
+            checkpoint,
+            force,
         } => {
             let scene_path = match (&scene, &resume) {
                 (Some(s), _) => s.clone(),
@@ -99,15 +120,49 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     .unwrap_or_else(|| "edmd".into());
                 PathBuf::from("out").join(stem)
             });
-            let cycles = cycles.unwrap_or(sc.cycles());
+            if !(checkpoint.is_finite() && checkpoint > 0.0 && checkpoint <= 1440.0) {
+                bail!("--checkpoint {checkpoint} is out of range: allowed 0 < minutes <= 1440");
+            }
+            let cycles = match (cycles, &resume) {
+                (Some(c), _) => c,
+                (None, None) => sc.cycles(),
+                (None, Some(dir)) => {
+                    let next = run_dir::next_cycle(dir)?;
+                    if next >= sc.cycles() {
+                        eprintln!(
+                            "{} has reached cycle {next}, the scene's run.cycles = {}: \
+                             nothing to run (give --cycles N to run N more)",
+                            dir.display(),
+                            sc.cycles()
+                        );
+                        return Ok(());
+                    }
+                    sc.cycles() - next
+                }
+            };
             if cycles == 0 {
                 bail!("--cycles must be at least 1");
             }
+            if resume.is_none() {
+                run_dir::prepare_fresh(&out, force)?;
+            } else {
+                run_dir::check_writable(&out)?;
+            }
+            shaken::output::interrupt::install().context("installing the signal handlers")?;
             eprintln!("{}", shaken::scene::Job::summary(&sc));
-            let report = sc
-                .run_cycles(cycles, &out, resume.as_deref(), g.quiet)
-                .map_err(|e| anyhow::anyhow!(e))
-                .with_context(|| format!("running {}", scene_path.display()))?;
+            let opts = RunOptions {
+                quiet: g.quiet,
+                checkpoint_every: Duration::from_secs_f64(60.0 * checkpoint),
+            };
+            let report = match sc.run_with(cycles, &out, resume.as_deref(), &opts) {
+                Ok(r) => r,
+                // The interruption says how to resume; it needs no context.
+                Err(e) if shaken::output::interrupt::requested() => bail!(e),
+                Err(e) => {
+                    return Err(anyhow::anyhow!(e))
+                        .with_context(|| format!("running {}", scene_path.display()));
+                }
+            };
             super::print_report(&report);
             Ok(())
         }
@@ -171,15 +226,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
 
 fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result<()> {
     let sc = load(&dir.join(SCENE_FILE))?;
-    let npz = dir.join("height_field.npz");
-    if !npz.exists() {
-        anyhow::bail!(
-            "{} not found: this run recorded no height fields (its scene needs \
-             `height_field = {{ phases = [...], cell = ... }}` under [observe])",
-            npz.display()
-        );
-    }
-    let fields = HeightFields::read(&npz).map_err(|e| anyhow::anyhow!(e))?;
+    let fields = HeightFields::read_run(dir).map_err(|e| anyhow::anyhow!(e))?;
     let (sp, from) =
         HeightSpectrum::from_fields(&fields, from_cycle).map_err(|e| anyhow::anyhow!(e))?;
     let d = sp

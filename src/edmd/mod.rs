@@ -49,8 +49,10 @@ pub mod init;
 pub mod pattern;
 pub mod plate;
 pub mod rules;
+pub mod run_dir;
 mod scan;
 pub mod scene;
+pub mod state;
 
 pub use engine::{Engine, Event, EventKind, Stats};
 pub use rules::{Friction, Omega, Restitution, Spin};
@@ -162,6 +164,9 @@ pub enum EdmdError {
     /// A checkpoint that cannot be read.
     #[error("checkpoint: {0}")]
     Checkpoint(String),
+    /// An output directory that cannot take the run.
+    #[error("{0}")]
+    RunDir(String),
     /// Inconsistent use of the library.
     #[error("internal: {0}")]
     Internal(String),

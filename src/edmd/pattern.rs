@@ -197,6 +197,45 @@ impl HeightFields {
         })
     }
 
+    /// The fields of a run directory and of its resumes, in cycle order:
+    /// `height_field.npz`, then each `height_field-from-CYCLE.npz`, whose fields
+    /// replace any of the earlier segments from that cycle on.
+    pub fn read_run(dir: &Path) -> Result<Self, BoxError> {
+        let parts = super::run_dir::segments(dir, "height_field", "npz")?;
+        let Some(((_, first), rest)) = parts.split_first() else {
+            return Err(format!(
+                "{}: no height_field.npz: this run recorded no height fields (its scene \
+                 needs `height_field = {{ phases = [...], cell = ... }}` under [observe])",
+                dir.display()
+            )
+            .into());
+        };
+        let mut all = HeightFields::read(first)?;
+        for (start, path) in rest {
+            let next = HeightFields::read(path)?;
+            if (next.nx, next.ny) != (all.nx, all.ny) {
+                return Err(format!(
+                    "{}: fields of {} × {} cells after {} × {}",
+                    path.display(),
+                    next.nx,
+                    next.ny,
+                    all.nx,
+                    all.ny
+                )
+                .into());
+            }
+            let keep = all.cycle.iter().take_while(|&&c| c < *start as f64).count();
+            all.cycle.truncate(keep);
+            all.phase.truncate(keep);
+            all.height.truncate(keep * all.nx * all.ny);
+            all.cycle.extend_from_slice(&next.cycle);
+            all.phase.extend_from_slice(&next.phase);
+            all.height.extend_from_slice(&next.height);
+        }
+        all.name = dir.display().to_string();
+        Ok(all)
+    }
+
     /// The `s`-th field, row-major `ny × nx`.
     pub fn field(&self, s: usize) -> &[f64] {
         let n = self.nx * self.ny;

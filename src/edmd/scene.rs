@@ -62,15 +62,16 @@
 use super::init::layer;
 use super::pattern::height_map;
 use super::rules::{Friction, Omega, Restitution, Spin};
+use super::state::{Phase, STATE_FILE, Track, read_state, write_state};
 use super::{Config, EdmdError, Engine, EventKind, ParticleInit, Sides, Vertical};
 use crate::drive::{Drive, layer_depth, particles_for_depth, phase_of_angle};
 use crate::error::{ParamError, require};
 use crate::output::npy::{NpyArray, NpyData, write_npz};
-use crate::output::{Csv, Progress, Provenance, write_atomic};
+use crate::output::{Csv, Progress, Provenance, interrupt, write_atomic};
 use crate::scene::{Job, ModelEntry, RunContext, RunReport, SceneError, SceneFile};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// The EDMD entry in the scene registry.
 pub const ENTRY: ModelEntry = ModelEntry {
@@ -220,6 +221,29 @@ struct SnapSpec {
 
 /// Default relative tolerance of the plate root finder.
 pub const DEFAULT_PLATE_TOL: f64 = 1e-12;
+
+/// How a run checkpoints and reports.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Hide the progress bar.
+    pub quiet: bool,
+    /// Wall time between checkpoints. A checkpoint is taken at the end of the
+    /// first cycle after the interval has passed, and at the end of the run:
+    /// `state.bin` and every output recorded so far, each written atomically.
+    pub checkpoint_every: Duration,
+}
+
+/// Wall time between checkpoints unless told otherwise.
+pub const DEFAULT_CHECKPOINT: Duration = Duration::from_secs(300);
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            quiet: false,
+            checkpoint_every: DEFAULT_CHECKPOINT,
+        }
+    }
+}
 
 /// A validated EDMD scene.
 #[derive(Debug, Clone)]
@@ -550,7 +574,8 @@ impl EdmdScene {
     }
 
     /// Run `cycles` cycles into `out`, fresh or resumed from a `state.bin` in
-    /// `resume`. Returns the report lines and files.
+    /// `resume`, with the default checkpoint interval. Returns the report lines
+    /// and files.
     pub fn run_cycles(
         &self,
         cycles: u64,
@@ -558,10 +583,26 @@ impl EdmdScene {
         resume: Option<&Path>,
         quiet: bool,
     ) -> Result<RunReport, BoxError> {
+        let opts = RunOptions {
+            quiet,
+            ..RunOptions::default()
+        };
+        self.run_with(cycles, out, resume, &opts)
+    }
+
+    /// Run `cycles` cycles into `out` as [`EdmdScene::run_cycles`] does, with
+    /// the checkpoint interval of `opts`.
+    pub fn run_with(
+        &self,
+        cycles: u64,
+        out: &Path,
+        resume: Option<&Path>,
+        opts: &RunOptions,
+    ) -> Result<RunReport, BoxError> {
         if self.config.friction.is_some() {
-            self.run_typed::<Omega>(cycles, out, resume, quiet)
+            self.run_typed::<Omega>(cycles, out, resume, opts)
         } else {
-            self.run_typed::<()>(cycles, out, resume, quiet)
+            self.run_typed::<()>(cycles, out, resume, opts)
         }
     }
 
@@ -575,7 +616,7 @@ impl EdmdScene {
         cycles: u64,
         out: &Path,
         resume: Option<&Path>,
-        quiet: bool,
+        opts: &RunOptions,
     ) -> Result<RunReport, BoxError> {
         let (mut eng, start, track) = match resume {
             None => (self.engine::<S>()?, 0u64, Track::START),
@@ -593,33 +634,63 @@ impl EdmdScene {
             files.push(f);
         }
         let mut obs = Observers::new(self, track);
-        let progress = Progress::new(cycles, "edmd cycles", quiet);
+        let progress = Progress::new(cycles, "edmd cycles", opts.quiet);
         let clock = Instant::now();
         let c0 = eng.stats().collisions();
-        for c in start..start + cycles {
-            obs.cycle(self, &mut eng, c, out, &mut files)?;
-            progress.inc(1);
-            let rate = (eng.stats().collisions() - c0) as f64 / clock.elapsed().as_secs_f64();
-            progress.set_message(format!("{rate:.2e} coll/s"));
-        }
-        progress.finish();
-        let wall = clock.elapsed().as_secs_f64();
         let end = start + cycles;
         let suffix = if start == 0 {
             String::new()
         } else {
             format!("-from-{start:06}")
         };
-        let prov = Provenance::new("EDMD run", self.source.clone())
-            .seed(self.seed())
-            .with("particles", self.particles)
-            .with("cycles", format!("{start}..{end}"))
-            .with("wall_seconds", format!("{wall:.3}"));
-        obs.write(out, &suffix, &prov, &mut files)?;
-        let state = out.join(STATE_FILE);
-        let track = obs.flight.as_ref().map_or(Track::START, |f| f.track);
-        write_atomic(&state, &write_state(&eng, end, track))?;
-        files.push(state);
+        // Everything this segment has recorded, and the state to go on from, as
+        // of the end of `cycle - 1`.
+        let save = |obs: &Observers,
+                    eng: &Engine<S>,
+                    cycle: u64,
+                    files: &mut Vec<PathBuf>|
+         -> Result<(), BoxError> {
+            let wall = clock.elapsed().as_secs_f64();
+            let prov = Provenance::new("EDMD run", self.source.clone())
+                .seed(self.seed())
+                .with("particles", self.particles)
+                .with("cycles", format!("{start}..{cycle}"))
+                .with("wall_seconds", format!("{wall:.3}"));
+            obs.write(out, &suffix, &prov, files)?;
+            let state = out.join(STATE_FILE);
+            let track = obs.flight.as_ref().map_or(Track::START, |f| f.track);
+            write_atomic(&state, &write_state(eng, cycle, track))
+                .map_err(|e| format!("{}: {e}", state.display()))?;
+            files.push(state);
+            Ok(())
+        };
+        let mut saved = Instant::now();
+        for c in start..end {
+            obs.cycle(self, &mut eng, c, out, &mut files)?;
+            progress.inc(1);
+            let rate = (eng.stats().collisions() - c0) as f64 / clock.elapsed().as_secs_f64();
+            progress.set_message(format!("{rate:.2e} coll/s"));
+            let stop = interrupt::requested();
+            if c + 1 < end && (stop || saved.elapsed() >= opts.checkpoint_every) {
+                save(&obs, &eng, c + 1, &mut files)?;
+                saved = Instant::now();
+                if stop {
+                    progress.finish();
+                    return Err(format!(
+                        "interrupted: state and outputs written after cycle {} of {end}; \
+                         resume with `shaken edmd run --resume {}`",
+                        c + 1,
+                        out.display()
+                    )
+                    .into());
+                }
+            }
+        }
+        progress.finish();
+        let wall = clock.elapsed().as_secs_f64();
+        save(&obs, &eng, end, &mut files)?;
+        let mut seen = std::collections::HashSet::new();
+        files.retain(|f| seen.insert(f.clone()));
         let coll = eng.stats().collisions() - c0;
         let mut lines = vec![
             format!(
@@ -668,108 +739,8 @@ impl Job for EdmdScene {
     }
 }
 
-/// File holding the resumable state in an output directory.
-pub const STATE_FILE: &str = "state.bin";
 /// Copy of the scene in an output directory.
 pub const SCENE_FILE: &str = "scene.toml";
-const STATE_MAGIC: &[u8; 8] = b"SHKRUN02";
-
-/// Run state: the next cycle, the flight detector and the engine checkpoint.
-fn write_state<S: Spin>(eng: &Engine<S>, next_cycle: u64, track: Track) -> Vec<u8> {
-    let mut b = STATE_MAGIC.to_vec();
-    b.extend_from_slice(&next_cycle.to_le_bytes());
-    b.extend_from_slice(&track.to_bytes());
-    b.extend_from_slice(&eng.checkpoint());
-    b
-}
-
-/// Inverse of [`write_state`].
-fn read_state<S: Spin>(cfg: Config, bytes: &[u8]) -> Result<(Engine<S>, u64, Track), EdmdError> {
-    if bytes.len() < 57 || &bytes[..8] != STATE_MAGIC {
-        return Err(EdmdError::Checkpoint("not an EDMD run state".into()));
-    }
-    let mut c = [0u8; 8];
-    c.copy_from_slice(&bytes[8..16]);
-    let track = Track::from_bytes(&bytes[16..57])?;
-    Ok((
-        Engine::restore(cfg, &bytes[57..])?,
-        u64::from_le_bytes(c),
-        track,
-    ))
-}
-
-/// What the flight detector has settled on.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Phase {
-    /// No contact run seen yet.
-    Unknown,
-    /// On the plate.
-    Contact,
-    /// In flight since bin `bin` of cycle `cycle`.
-    Flying { cycle: u64, bin: u64 },
-}
-
-/// The flight detector's state at a bin boundary: the settled phase and the
-/// current run of bins that disagree with it (`count` bins from `bin` of `cycle`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Track {
-    phase: Phase,
-    count: u64,
-    cycle: u64,
-    bin: u64,
-}
-
-impl Track {
-    const START: Track = Track {
-        phase: Phase::Unknown,
-        count: 0,
-        cycle: 0,
-        bin: 0,
-    };
-
-    /// Bytes in the run state.
-    fn to_bytes(self) -> [u8; 41] {
-        let (tag, c, k) = match self.phase {
-            Phase::Unknown => (0u8, 0u64, 0u64),
-            Phase::Contact => (1, 0, 0),
-            Phase::Flying { cycle, bin } => (2, cycle, bin),
-        };
-        let mut b = [0u8; 41];
-        b[0] = tag;
-        for (j, x) in [c, k, self.count, self.cycle, self.bin].iter().enumerate() {
-            b[1 + 8 * j..9 + 8 * j].copy_from_slice(&x.to_le_bytes());
-        }
-        b
-    }
-
-    /// Inverse of [`Track::to_bytes`].
-    fn from_bytes(b: &[u8]) -> Result<Track, EdmdError> {
-        let bad = || EdmdError::Checkpoint("bad flight-detector state".into());
-        if b.len() < 41 {
-            return Err(bad());
-        }
-        let u = |j: usize| {
-            let mut x = [0u8; 8];
-            x.copy_from_slice(&b[1 + 8 * j..9 + 8 * j]);
-            u64::from_le_bytes(x)
-        };
-        let phase = match b[0] {
-            0 => Phase::Unknown,
-            1 => Phase::Contact,
-            2 => Phase::Flying {
-                cycle: u(0),
-                bin: u(1),
-            },
-            _ => return Err(bad()),
-        };
-        Ok(Track {
-            phase,
-            count: u(2),
-            cycle: u(3),
-            bin: u(4),
-        })
-    }
-}
 
 /// Flight detection from the plate impulse on the continuous time line.
 struct FlightObs {

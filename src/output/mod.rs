@@ -5,6 +5,7 @@
 //! into place, so a failed or interrupted run never leaves a partial file and
 //! never clobbers an earlier result with half of a new one.
 
+pub mod interrupt;
 pub mod npy;
 pub mod plot;
 mod progress;

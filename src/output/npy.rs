@@ -1,11 +1,13 @@
 //! NPY and NPZ writers for arrays that numpy loads with `allow_pickle=False`,
-//! and a reader of the `float64` members of the archives written here.
+//! and a reader of the `float64` members of NPZ archives.
 //!
 //! NPY format version 1.0: the magic string `\x93NUMPY`, version bytes, a
 //! little-endian `u16` header length, and a Python-literal header dictionary padded
 //! with spaces so that the data start on a 64-byte boundary; then the raw
-//! little-endian data in C order. NPZ is a ZIP archive of `.npy` members; members
-//! are stored uncompressed, which every ZIP reader accepts.
+//! little-endian data in C order. NPZ is a ZIP archive of `.npy` members; the
+//! container is written and read by the `zip` crate, with deflated members as
+//! `numpy.savez_compressed` writes them. `tests/numpy_reads.rs` loads every kind of
+//! array file the models write with numpy itself.
 
 use super::write_atomic;
 use std::io;
@@ -16,6 +18,8 @@ use std::path::Path;
 pub enum NpyData<'a> {
     /// `float64`
     F64(&'a [f64]),
+    /// `float32`
+    F32(&'a [f32]),
     /// `int64`
     I64(&'a [i64]),
     /// `uint64`
@@ -26,6 +30,7 @@ impl NpyData<'_> {
     fn len(&self) -> usize {
         match self {
             NpyData::F64(d) => d.len(),
+            NpyData::F32(d) => d.len(),
             NpyData::I64(d) => d.len(),
             NpyData::U64(d) => d.len(),
         }
@@ -34,6 +39,7 @@ impl NpyData<'_> {
     fn descr(&self) -> &'static str {
         match self {
             NpyData::F64(_) => "<f8",
+            NpyData::F32(_) => "<f4",
             NpyData::I64(_) => "<i8",
             NpyData::U64(_) => "<u8",
         }
@@ -42,6 +48,9 @@ impl NpyData<'_> {
     fn extend_le(&self, out: &mut Vec<u8>) {
         match self {
             NpyData::F64(d) => d
+                .iter()
+                .for_each(|v| out.extend_from_slice(&v.to_le_bytes())),
+            NpyData::F32(d) => d
                 .iter()
                 .for_each(|v| out.extend_from_slice(&v.to_le_bytes())),
             NpyData::I64(d) => d
@@ -113,71 +122,22 @@ pub fn write_npy(path: &Path, shape: &[usize], data: NpyData<'_>) -> io::Result<
     write_atomic(path, &npy_bytes(shape, data)?)
 }
 
-/// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320) as ZIP requires.
-pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            let mask = (crc & 1).wrapping_neg();
-            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
-        }
-    }
-    !crc
-}
-
-/// The bytes of an NPZ archive of `arrays` (stored, not deflated).
+/// The bytes of an NPZ archive of `arrays`: a ZIP archive (written by the `zip`
+/// crate) of deflated `.npy` members, as `numpy.savez_compressed` makes them.
 pub fn npz_bytes(arrays: &[NpyArray<'_>]) -> io::Result<Vec<u8>> {
-    const DOS_DATE_1980_01_01: u16 = 0x21;
-    let mut out = Vec::new();
-    let mut central = Vec::new();
+    use zip::write::SimpleFileOptions;
+    let mut zip = zip::ZipWriter::new(io::Cursor::new(Vec::new()));
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .large_file(false);
     for array in arrays {
         let body = npy_bytes(array.shape, array.data)?;
-        let name = format!("{}.npy", array.name);
-        let size =
-            u32::try_from(body.len()).map_err(|_| invalid("NPZ member over 4 GiB".into()))?;
-        let offset = u32::try_from(out.len()).map_err(|_| invalid("NPZ over 4 GiB".into()))?;
-        let crc = crc32(&body);
-        let name_len =
-            u16::try_from(name.len()).map_err(|_| invalid("member name too long".into()))?;
-        let common = |v: &mut Vec<u8>| {
-            v.extend_from_slice(&20u16.to_le_bytes()); // version needed: 2.0
-            v.extend_from_slice(&0u16.to_le_bytes()); // flags
-            v.extend_from_slice(&0u16.to_le_bytes()); // method: stored
-            v.extend_from_slice(&0u16.to_le_bytes()); // time
-            v.extend_from_slice(&DOS_DATE_1980_01_01.to_le_bytes());
-            v.extend_from_slice(&crc.to_le_bytes());
-            v.extend_from_slice(&size.to_le_bytes());
-            v.extend_from_slice(&size.to_le_bytes());
-            v.extend_from_slice(&name_len.to_le_bytes());
-            v.extend_from_slice(&0u16.to_le_bytes()); // extra field length
-        };
-        out.extend_from_slice(&0x0403_4b50u32.to_le_bytes());
-        common(&mut out);
-        out.extend_from_slice(name.as_bytes());
-        out.extend_from_slice(&body);
-
-        central.extend_from_slice(&0x0201_4b50u32.to_le_bytes());
-        central.extend_from_slice(&20u16.to_le_bytes()); // made by
-        common(&mut central);
-        central.extend_from_slice(&[0u8; 8]); // comment len, disk, internal attrs
-        central.extend_from_slice(&0u32.to_le_bytes()); // external attrs
-        central.extend_from_slice(&offset.to_le_bytes());
-        central.extend_from_slice(name.as_bytes());
+        let options = options.large_file(body.len() >= u32::MAX as usize);
+        zip.start_file(format!("{}.npy", array.name), options)
+            .map_err(io::Error::other)?;
+        io::Write::write_all(&mut zip, &body)?;
     }
-    let entries =
-        u16::try_from(arrays.len()).map_err(|_| invalid("too many NPZ members".into()))?;
-    let cd_offset = u32::try_from(out.len()).map_err(|_| invalid("NPZ over 4 GiB".into()))?;
-    let cd_size = u32::try_from(central.len()).map_err(|_| invalid("NPZ over 4 GiB".into()))?;
-    out.extend_from_slice(&central);
-    out.extend_from_slice(&0x0605_4b50u32.to_le_bytes());
-    out.extend_from_slice(&[0u8; 4]); // disk numbers
-    out.extend_from_slice(&entries.to_le_bytes());
-    out.extend_from_slice(&entries.to_le_bytes());
-    out.extend_from_slice(&cd_size.to_le_bytes());
-    out.extend_from_slice(&cd_offset.to_le_bytes());
-    out.extend_from_slice(&0u16.to_le_bytes());
-    Ok(out)
+    Ok(zip.finish().map_err(io::Error::other)?.into_inner())
 }
 
 /// Writes an NPZ archive atomically.
@@ -198,10 +158,6 @@ pub struct F64Array {
 
 fn le_u16(b: &[u8], at: usize) -> Option<u16> {
     Some(u16::from_le_bytes(b.get(at..at + 2)?.try_into().ok()?))
-}
-
-fn le_u32(b: &[u8], at: usize) -> Option<u32> {
-    Some(u32::from_le_bytes(b.get(at..at + 4)?.try_into().ok()?))
 }
 
 /// Parses one NPY member holding little-endian `float64` in C order.
@@ -253,56 +209,29 @@ fn parse_npy_f64(name: &str, b: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String>
     Ok((shape, data))
 }
 
-/// Reads the `float64` members of an NPZ archive with stored (not deflated)
-/// members, as [`write_npz`] writes them; each member's CRC-32 is checked.
-/// Errors say what is wrong (truncated, compressed, another dtype).
+/// Reads the `float64` members of an NPZ archive (stored or deflated), in the
+/// order they stand in the archive. The ZIP reader checks each member's CRC-32;
+/// errors name the file and say what is wrong (truncated, damaged, another dtype).
 pub fn read_npz_f64(path: &Path) -> io::Result<Vec<F64Array>> {
-    let bytes = std::fs::read(path)?;
     let bad = |m: String| invalid(format!("{}: {m}", path.display()));
-    let mut out = Vec::new();
-    let mut at = 0;
-    while le_u32(&bytes, at) == Some(0x0403_4b50) {
-        let field = |off: usize| le_u16(&bytes, at + off);
-        let (Some(method), Some(name_len), Some(extra_len)) = (field(8), field(26), field(28))
-        else {
-            return Err(bad("truncated ZIP header".into()));
-        };
-        let (Some(crc), Some(size)) = (le_u32(&bytes, at + 14), le_u32(&bytes, at + 18)) else {
-            return Err(bad("truncated ZIP header".into()));
-        };
-        if method != 0 {
-            return Err(bad(format!(
-                "member {} is compressed (method {method}); only stored members are read",
-                out.len()
-            )));
-        }
-        let name_at = at + 30;
-        let data_at = name_at + usize::from(name_len) + usize::from(extra_len);
-        let name = bytes
-            .get(name_at..name_at + usize::from(name_len))
-            .map(|n| {
-                String::from_utf8_lossy(n)
-                    .trim_end_matches(".npy")
-                    .to_string()
-            })
-            .ok_or_else(|| bad("truncated member name".into()))?;
-        let body = bytes
-            .get(data_at..data_at + size as usize)
-            .ok_or_else(|| bad(format!("member `{name}` is truncated")))?;
-        if crc32(body) != crc {
-            return Err(bad(format!("member `{name}` fails its CRC-32 check")));
-        }
-        let (shape, data) = parse_npy_f64(&name, body).map_err(bad)?;
-        out.push(F64Array { name, shape, data });
-        at = data_at + size as usize;
+    let file = std::fs::File::open(path)
+        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+    let mut zip = zip::ZipArchive::new(io::BufReader::new(file))
+        .map_err(|e| bad(format!("not a complete NPZ archive (truncated file?): {e}")))?;
+    if zip.is_empty() {
+        return Err(bad("the archive holds no arrays".into()));
     }
-    // The end record closes the archive and counts its members.
-    let end = bytes.len().saturating_sub(22);
-    let complete = le_u32(&bytes, at) == Some(0x0201_4b50)
-        && le_u32(&bytes, end) == Some(0x0605_4b50)
-        && le_u16(&bytes, end + 10).map(usize::from) == Some(out.len());
-    if !complete || out.is_empty() {
-        return Err(bad("not a complete NPZ archive (truncated file?)".into()));
+    let mut out = Vec::with_capacity(zip.len());
+    for k in 0..zip.len() {
+        let mut member = zip
+            .by_index(k)
+            .map_err(|e| bad(format!("member {k} cannot be read: {e}")))?;
+        let name = member.name().trim_end_matches(".npy").to_string();
+        let mut body = Vec::with_capacity(member.size() as usize);
+        io::Read::read_to_end(&mut member, &mut body)
+            .map_err(|e| bad(format!("member `{name}` is damaged or truncated: {e}")))?;
+        let (shape, data) = parse_npy_f64(&name, &body).map_err(bad)?;
+        out.push(F64Array { name, shape, data });
     }
     Ok(out)
 }
@@ -347,7 +276,7 @@ mod tests {
         flipped[200] ^= 1;
         std::fs::write(&path, &flipped).unwrap();
         let e = read_npz_f64(&path).unwrap_err().to_string();
-        assert!(e.contains("CRC"), "{e}");
+        assert!(e.contains("damaged"), "{e}");
         write_npz(
             &path,
             &[NpyArray {
@@ -360,12 +289,6 @@ mod tests {
         let e = read_npz_f64(&path).unwrap_err().to_string();
         assert!(e.contains("float64"), "{e}");
         std::fs::remove_dir_all(dir).unwrap();
-    }
-
-    #[test]
-    fn crc32_check_value() {
-        // The standard check value of CRC-32/ISO-HDLC.
-        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
     }
 
     #[test]
@@ -391,30 +314,26 @@ mod tests {
     }
 
     #[test]
-    fn npz_directory_points_at_members() {
-        let a = NpyArray {
-            name: "x",
-            shape: &[2],
-            data: NpyData::F64(&[1.0, 2.0]),
-        };
-        let b = NpyArray {
-            name: "t",
-            shape: &[],
-            data: NpyData::F64(&[0.5]),
-        };
-        let bytes = npz_bytes(&[a, b]).unwrap();
+    fn npz_members_are_listed_in_the_central_directory() {
+        let bytes = npz_bytes(&[
+            NpyArray {
+                name: "x",
+                shape: &[2],
+                data: NpyData::F64(&[1.0, 2.0]),
+            },
+            NpyArray {
+                name: "t",
+                shape: &[],
+                data: NpyData::F32(&[0.5]),
+            },
+        ])
+        .unwrap();
         let n = bytes.len();
+        // End of central directory: signature, then two entries on this disk.
         assert_eq!(&bytes[n - 22..n - 18], &0x0605_4b50u32.to_le_bytes());
-        let entries = u16::from_le_bytes([bytes[n - 12], bytes[n - 11]]);
-        assert_eq!(entries, 2);
-        let cd = u32::from_le_bytes(bytes[n - 6..n - 2].try_into().unwrap()) as usize;
-        assert_eq!(&bytes[cd..cd + 4], &0x0201_4b50u32.to_le_bytes());
-        // The first member's stored CRC matches its data.
-        let size = u32::from_le_bytes(bytes[18..22].try_into().unwrap()) as usize;
-        let crc = u32::from_le_bytes(bytes[14..18].try_into().unwrap());
-        let name_len = u16::from_le_bytes([bytes[26], bytes[27]]) as usize;
-        let start = 30 + name_len;
-        assert_eq!(&bytes[30..start], b"x.npy");
-        assert_eq!(crc32(&bytes[start..start + size]), crc);
+        assert_eq!(u16::from_le_bytes([bytes[n - 12], bytes[n - 11]]), 2);
+        let zip = zip::ZipArchive::new(io::Cursor::new(bytes)).unwrap();
+        let names: Vec<&str> = zip.file_names().collect();
+        assert_eq!(names, ["x.npy", "t.npy"]);
     }
 }
