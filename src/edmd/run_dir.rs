@@ -17,6 +17,7 @@ fn err(m: String) -> EdmdError {
 /// Stems of the files a run writes (each followed by `.EXT`, `-from-…` or
 /// `-phase…`).
 const RUN_STEMS: &[&str] = &[
+    "run",
     "flight",
     "com",
     "energies",
@@ -35,7 +36,7 @@ fn is_run_file(name: &str) -> bool {
             name.strip_prefix(s).is_some_and(|rest| {
                 s.ends_with('-') || rest.starts_with('.') || rest.starts_with('-')
             })
-        }) && [".csv", ".npz", ".png", ".svg"]
+        }) && [".csv", ".npz", ".png", ".svg", ".json"]
             .iter()
             .any(|e| name.ends_with(e))
 }

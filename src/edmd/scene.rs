@@ -657,6 +657,19 @@ impl EdmdScene {
                 .with("cycles", format!("{start}..{cycle}"))
                 .with("wall_seconds", format!("{wall:.3}"));
             obs.write(out, &suffix, &prov, files)?;
+            let log = out.join(format!("run{suffix}.json"));
+            let record = serde_json::json!({
+                "version": env!("CARGO_PKG_VERSION"),
+                "scene": self.source,
+                "particles": self.particles,
+                "start_cycle": start,
+                "next_cycle": cycle,
+                "wall_seconds": wall,
+                "collisions": eng.stats().collisions() - c0,
+                "collisions_total": eng.stats().collisions(),
+            });
+            write_atomic(&log, format!("{record:#}\n").as_bytes())?;
+            files.push(log);
             let state = out.join(STATE_FILE);
             let track = obs.flight.as_ref().map_or(Track::START, |f| f.track);
             write_atomic(&state, &write_state(eng, cycle, track))
