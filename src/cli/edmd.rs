@@ -64,6 +64,26 @@ pub enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// A compact reference bundle of a run: scene, provenance, pattern metrics
+    /// over time, the time-averaged spectrum, figures and the final snapshot
+    /// (float32 NPZ), a few MB, for `shaken validate`. Prints the summary.
+    Bundle {
+        /// Output directory of `shaken edmd run` (resumed segments included).
+        dir: PathBuf,
+        /// Directory to write the bundle to.
+        #[arg(long)]
+        to: PathBuf,
+        /// The summary's window starts at this cycle (default: the second half
+        /// of the cycles recorded).
+        #[arg(long)]
+        from_cycle: Option<f64>,
+        /// The commit the binary was built from, for the provenance.
+        #[arg(long)]
+        commit: Option<String>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Collisions per second on the standard cases.
     Bench {
         /// One JSON object per line.
@@ -171,6 +191,69 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             from_cycle,
             json,
         } => pattern(&dir, from_cycle, json, g),
+        Cmd::Bundle {
+            dir,
+            to,
+            from_cycle,
+            commit,
+            json,
+        } => {
+            let (s, cost, files) =
+                shaken::edmd::bundle::bundle(&dir, &to, commit.as_deref(), from_cycle)
+                    .map_err(|e| anyhow::anyhow!(e))?;
+            if json {
+                println!("{}", serde_json::to_string(&s)?);
+            } else {
+                let p = &s.pattern;
+                println!(
+                    "Γ = {}, f* = {}, h = {:.3} σ: {} cycles, {:.0} s, {} collisions ({:.3e}/s)",
+                    s.gamma,
+                    s.f_star,
+                    s.depth,
+                    cost.cycles,
+                    cost.wall_seconds,
+                    cost.collisions,
+                    cost.collisions_per_second
+                );
+                println!(
+                    "{} fields at phase {:.2} from cycle {}: {}, period {}, λ/h = {:.3} \
+                     ({:.3}..{:.3}; law {:.3})",
+                    p.samples,
+                    p.phase,
+                    p.from_cycle,
+                    p.kind.name(),
+                    p.period.map_or("none".into(), |n| format!("{n} cycles")),
+                    s.lambda_over_h,
+                    s.lambda_over_h_range[0],
+                    s.lambda_over_h_range[1],
+                    s.law_lambda_over_h
+                );
+                println!(
+                    "peak/mean {:.1}, rms {:.3} σ, Q2 {:.2} Q4 {:.2} Q6 {:.2}, correlation 1/2/4 \
+                     cycles apart {:+.2} {:+.2} {:+.2}; saturated from cycle {} ({})",
+                    p.dominant.contrast,
+                    p.rms,
+                    p.q[0],
+                    p.q[1],
+                    p.q[2],
+                    p.corr[0],
+                    p.corr[1],
+                    p.corr[2],
+                    p.saturation_cycle.map_or("never".into(), |c| c.to_string()),
+                    if p.stationary {
+                        "stationary in the window"
+                    } else {
+                        "NOT stationary in the window"
+                    }
+                );
+            }
+            if !g.quiet {
+                for f in &files {
+                    eprintln!("wrote {}", f.display());
+                }
+            }
+            Ok(())
+        }
         Cmd::Bench { json, quick, case } => {
             let print = |r: &BenchResult| -> Result<()> {
                 if json {

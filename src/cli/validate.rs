@@ -3,12 +3,30 @@
 use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
-use shaken::validate::{ball, shallow};
+use shaken::validate::{ball, figure1, shallow};
 use std::path::PathBuf;
 
 /// Validation subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Cmd {
+    /// The seven patterns of Bizon et al.'s Figure 1 on the bundled full-size
+    /// EDMD runs: kind, period and wavelength against the published ones, PASS
+    /// or FAIL per panel; exits non-zero on a FAIL or a case not bundled.
+    ///
+    /// Criterion per panel: the measured kind is the published one; so is the
+    /// period (the pattern's, from band-limited correlations 1, 2, 4 cycles
+    /// apart; for a flat layer the period of its flights); and, for the f/2
+    /// patterns, the law λ/h = 1 + 1.1 f*^-1.32 lies within the box's resolution
+    /// of the measured wavelength (f/4 panels: printed, not judged).
+    #[command(verbatim_doc_comment)]
+    Figure1 {
+        /// One JSON object per panel, one per line.
+        #[arg(long)]
+        json: bool,
+        /// Directory of the bundles (default: models/reference/figure1).
+        #[arg(long)]
+        reference: Option<PathBuf>,
+    },
     /// The layer's take-off phase and flight time against the inelastic ball.
     Ball {
         /// Print the rows as JSON.
@@ -39,6 +57,15 @@ pub enum Cmd {
 /// Runs a validation subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
+        Cmd::Figure1 { json, reference } => {
+            let rows = figure1::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+            print_figure1(&rows, json)?;
+            let failed = rows.iter().filter(|r| !r.pass).count();
+            if failed > 0 {
+                anyhow::bail!("figure1: {failed} of {} panels FAIL", rows.len());
+            }
+            Ok(())
+        }
         Cmd::Shallow { json, reference } => {
             let c = shallow::compare(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
             if json {
@@ -141,4 +168,59 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
+    if json {
+        for r in rows {
+            println!("{}", serde_json::to_string(r)?);
+        }
+        return Ok(());
+    }
+    println!(
+        "{:<4} {:>5} {:>5} {:>6} {:<32} {:<10} {:>6} {:>6} {:>11} {:>6}  verdict",
+        "case", "Γ", "f*", "cycles", "published", "measured", "period", "λ/h", "resolution", "law"
+    );
+    for r in rows {
+        let p = &r.panel;
+        let period = r
+            .measured_period
+            .map_or("none".to_string(), |n| n.to_string());
+        let (lh, range) = match (r.lambda_over_h, r.lambda_over_h_range) {
+            (Some(v), Some([lo, hi])) => (format!("{v:.3}"), format!("{lo:.2}..{hi:.2}")),
+            _ => ("-".into(), "-".into()),
+        };
+        let law = if r.lambda_judged {
+            format!("{:.3}", r.law_lambda_over_h)
+        } else {
+            format!("({:.2})", r.law_lambda_over_h)
+        };
+        println!(
+            "{:<4} {:>5} {:>5} {:>6} {:<32} {:<10} {:>6} {:>6} {:>11} {:>6}  {}",
+            p.case,
+            p.gamma,
+            p.f_star,
+            r.cycles.map_or("-".into(), |c| c.to_string()),
+            if p.pattern == "flat" {
+                format!("{}, layer period {}", p.described, p.period)
+            } else {
+                format!("{}, f/{}", p.described, p.period)
+            },
+            r.measured_pattern.as_deref().unwrap_or("-"),
+            period,
+            lh,
+            range,
+            law,
+            if r.pass {
+                "PASS".to_string()
+            } else {
+                format!("FAIL: {}", r.failures.join("; "))
+            }
+        );
+    }
+    println!(
+        "criterion: measured kind and period = published; for f/2 panels the law \
+         1 + 1.1 f*^-1.32 within the box's resolution of λ/h (law in parentheses: not judged)"
+    );
+    Ok(())
 }

@@ -41,11 +41,13 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bench;
+pub mod bundle;
 pub mod calendar;
 pub mod cells;
 pub mod checkpoint;
 pub mod engine;
 pub mod init;
+pub mod metrics;
 pub mod pattern;
 pub mod plate;
 pub mod rules;

@@ -54,7 +54,7 @@ pub struct HeightSpectrum {
 }
 
 /// The dominant wavelength read off a spectrum.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Dominant {
     /// `k*`, 1/σ.
     pub k: f64,
@@ -81,7 +81,13 @@ fn finite_mean(field: &[f64]) -> f64 {
 /// Fourier modes (FFT order, unnormalised) of a field with its mean removed
 /// (non-finite cells at the mean), on an `l[0] × l[1]` box, with every mode
 /// outside `band[0] ≤ |k| < band[1]` set to zero.
-fn band_modes(field: &[f64], nx: usize, ny: usize, l: [f64; 2], band: [f64; 2]) -> Vec<Complex64> {
+pub(super) fn band_modes(
+    field: &[f64],
+    nx: usize,
+    ny: usize,
+    l: [f64; 2],
+    band: [f64; 2],
+) -> Vec<Complex64> {
     let mean = finite_mean(field);
     let mut modes: Vec<Complex64> = field
         .iter()
@@ -108,7 +114,7 @@ fn band_modes(field: &[f64], nx: usize, ny: usize, l: [f64; 2], band: [f64; 2]) 
 }
 
 /// Correlation of two band-limited fields from their modes (Parseval).
-fn mode_correlation(a: &[Complex64], b: &[Complex64]) -> f64 {
+pub(super) fn mode_correlation(a: &[Complex64], b: &[Complex64]) -> f64 {
     let ab: f64 = a.iter().zip(b).map(|(x, y)| (x * y.conj()).re).sum();
     let aa: f64 = a.iter().map(|x| x.norm_sqr()).sum();
     let bb: f64 = b.iter().map(|x| x.norm_sqr()).sum();
@@ -195,6 +201,34 @@ impl HeightFields {
             phase: phase.data,
             name: path.display().to_string(),
         })
+    }
+
+    /// Fields from their parts: `height` holds `cycle.len()` row-major
+    /// `ny × nx` fields on an `l[0] × l[1]` box, recorded at `cycle` and `phase`.
+    pub fn from_parts(
+        nx: usize,
+        ny: usize,
+        l: [f64; 2],
+        height: Vec<f64>,
+        cycle: Vec<f64>,
+        phase: Vec<f64>,
+    ) -> Self {
+        assert_eq!(height.len(), nx * ny * cycle.len(), "height-field parts");
+        assert_eq!(phase.len(), cycle.len(), "height-field parts");
+        HeightFields {
+            nx,
+            ny,
+            l,
+            height,
+            cycle,
+            phase,
+            name: "height fields".into(),
+        }
+    }
+
+    /// Where the fields came from, for messages.
+    pub fn name(&self) -> &str {
+        &self.name
     }
 
     /// The fields of a run directory and of its resumes, in cycle order:

@@ -245,6 +245,23 @@ impl Default for RunOptions {
     }
 }
 
+/// The particles of a saved run state.
+#[derive(Debug, Clone)]
+pub struct SavedState {
+    /// The cycle the state resumes at.
+    pub next_cycle: u64,
+    /// Engine time of the state.
+    pub time: f64,
+    /// Plate height then.
+    pub plate_z: f64,
+    /// Collisions made since the run's start.
+    pub collisions: u64,
+    /// Centres, in the particles' original order.
+    pub positions: Vec<[f64; 3]>,
+    /// Diameters, in the same order.
+    pub diameters: Vec<f64>,
+}
+
 /// A validated EDMD scene.
 #[derive(Debug, Clone)]
 pub struct EdmdScene {
@@ -606,6 +623,40 @@ impl EdmdScene {
         }
     }
 
+    /// The particles of the run state in `dir` (a `state.bin` written under
+    /// this scene), in their original order.
+    pub fn saved_state(&self, dir: &Path) -> Result<SavedState, BoxError> {
+        if self.config.friction.is_some() {
+            self.saved_typed::<Omega>(dir)
+        } else {
+            self.saved_typed::<()>(dir)
+        }
+    }
+
+    fn saved_typed<S: Spin>(&self, dir: &Path) -> Result<SavedState, BoxError> {
+        let path = dir.join(STATE_FILE);
+        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let (eng, next_cycle, _) =
+            read_state::<S>(self.config, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        let n = eng.len();
+        let t = eng.time();
+        let mut positions = vec![[0.0; 3]; n];
+        let mut diameters = vec![0.0; n];
+        for i in 0..n {
+            let k = eng.id(i);
+            positions[k] = eng.state_at(i, t).0;
+            diameters[k] = eng.diameter(i);
+        }
+        Ok(SavedState {
+            next_cycle,
+            time: t,
+            plate_z: eng.plate_at(t).0,
+            collisions: eng.stats().collisions(),
+            positions,
+            diameters,
+        })
+    }
+
     /// Build a fresh engine for the scene.
     pub fn engine<S: Spin>(&self) -> Result<Engine<S>, EdmdError> {
         Engine::<S>::new(self.config, &self.initial_particles(), 0.0)
@@ -621,9 +672,10 @@ impl EdmdScene {
         let (mut eng, start, track) = match resume {
             None => (self.engine::<S>()?, 0u64, Track::START),
             Some(dir) => {
-                let bytes = std::fs::read(dir.join(STATE_FILE))
-                    .map_err(|e| format!("{}: {e}", dir.join(STATE_FILE).display()))?;
-                read_state::<S>(self.config, &bytes)?
+                let path = dir.join(STATE_FILE);
+                let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                read_state::<S>(self.config, &bytes)
+                    .map_err(|e| format!("{}: {e}", path.display()))?
             }
         };
         std::fs::create_dir_all(out)?;

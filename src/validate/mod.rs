@@ -2,8 +2,12 @@
 //!
 //! - [`ball`]: the layer's flights (take-off phase, flight time) in a small,
 //!   pattern-free box against the completely inelastic ball.
+//! - [`figure1`]: the seven patterns of Bizon et al.'s Figure 1 on the bundled
+//!   full-size EDMD runs, against the published kinds and periods and the
+//!   wavelength law.
 //! - [`shallow`]: the dominant wavelength and period of the pattern of a
 //!   full-size layer against the shallow-layer model and the dispersion law.
 
 pub mod ball;
+pub mod figure1;
 pub mod shallow;
