@@ -101,7 +101,9 @@ fn killed_runs_resume_to_the_uninterrupted_state() {
     let fields = |dir: &str| shaken::edmd::pattern::HeightFields::read_run(&d.join(dir)).unwrap();
     let (a, b) = (fields("full"), fields("part"));
     assert_eq!(a.cycle, b.cycle);
-    assert!((0..a.cycle.len()).all(|s| a.field(s) == b.field(s)));
+    // Bit for bit (empty cells are NaN, which `==` would call different).
+    let bits = |f: &[f64]| f.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert!((0..a.cycle.len()).all(|s| bits(a.field(s)) == bits(b.field(s))));
     std::fs::remove_dir_all(d).unwrap();
 }
 

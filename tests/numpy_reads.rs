@@ -1,6 +1,6 @@
 //! numpy itself loads every kind of array file the models write: the EDMD height
 //! fields and snapshots, Swift–Hohenberg's field archive and 2D spectrum, the
-//! shallow layer's field archive. Our own reader passing is no evidence; this test
+//! shallow layer's field archive, and the final snapshot of an EDMD bundle. Our own reader passing is no evidence; this test
 //! needs python3 with numpy (`.ci/run` installs it when missing).
 
 mod common;
@@ -115,7 +115,10 @@ snapshots = { every = 1 }
     std::fs::write(d.join("edmd.toml"), edmd).unwrap();
     let o = shaken(&["-q", "edmd", "run", "edmd.toml", "--out", "e"], &d);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = shaken(&["-q", "edmd", "bundle", "e", "--to", "bundle"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let files = [
+        "bundle/snapshot.npz",
         "out/sh-preonset-field.npz",
         "out/sh-preonset-s2d.npy",
         "out/shallow-pattern.npz",
@@ -145,5 +148,10 @@ snapshots = { every = 1 }
         "{snap}"
     );
     assert!(line("s2d.npy").contains(":float64:32x32"), "{listing}");
+    let bundled = line("bundle/snapshot.npz");
+    assert!(
+        bundled.contains("positions:float32:") && bundled.contains("diameters:float32:"),
+        "{bundled}"
+    );
     std::fs::remove_dir_all(d).unwrap();
 }

@@ -117,14 +117,21 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 for f in ball::regenerate(dir, g.quiet).map_err(|e| anyhow::anyhow!(e))? {
                     eprintln!("wrote {}", f.display());
                 }
+                let f = ball::regenerate_doubling(dir, g.quiet).map_err(|e| anyhow::anyhow!(e))?;
+                eprintln!("wrote {}", f.display());
             }
             let rows = ball::compare(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&rows)?);
+                let d = ball::doubling_of(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+                let v = serde_json::json!({ "rows": rows, "doubling": d });
+                println!("{}", serde_json::to_string_pretty(&v)?);
+                if rows.iter().any(|r| !r.pass) {
+                    anyhow::bail!("ball: a row FAILs");
+                }
                 return Ok(());
             }
             println!(
-                "{:>5} {:>6} {:>4} {:>7} {:>15} {:>6} {:>15} {:>6} {:>8} {:>11}",
+                "{:>5} {:>6} {:>4} {:>7} {:>15} {:>6} {:>15} {:>6} {:>8} {:>11}  verdict",
                 "Γ",
                 "period",
                 "rank",
@@ -138,7 +145,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             );
             for r in &rows {
                 println!(
-                    "{:>5.2} {:>6} {:>4} {:>7} {:>7.3} ± {:<5.3} {:>6.3} {:>7.3} ± {:<5.3} {:>6.3} {:>+8.3} {:>6.2}/{:.2}",
+                    "{:>5.2} {:>6} {:>4} {:>7} {:>7.3} ± {:<5.3} {:>6.3} {:>7.3} ± {:<5.3} {:>6.3} {:>+8.3} {:>6.2}/{:.2}  {}",
                     r.gamma,
                     if r.ball_period_cycles > 0 {
                         r.ball_period_cycles.to_string()
@@ -156,6 +163,11 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     r.layer_flight - r.ball_flight,
                     r.layer_flights_per_cycle,
                     r.ball_flights_per_cycle,
+                    if r.pass {
+                        "PASS".to_string()
+                    } else {
+                        format!("FAIL: {}", r.failures.join("; "))
+                    }
                 );
             }
             println!(
@@ -165,6 +177,37 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                  sorted by flight time; flights/cyc: layer/ball",
                 ball::TRANSIENT
             );
+            println!(
+                "criterion: same flights per cycle (±{}), for two flights per period {:.0}% of \
+                 consecutive flights alternating; take-off {:+.2}..{:+.2} and flight {:+.2}..{:+.2} \
+                 cycles from the ball's (the layer dilates: the seed's MD at Γ = 3 leaves 0.10 \
+                 later and flies 0.20 shorter; bounds twice that, a few standard errors the other way)",
+                ball::RATE_TOLERANCE,
+                100.0 * ball::ALTERNATION,
+                -ball::TAKEOFF_EARLIER,
+                ball::TAKEOFF_LATER,
+                -ball::FLIGHT_SHORTER,
+                ball::FLIGHT_LONGER
+            );
+            let d = ball::doubling_of(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+            let (first, last) = (
+                d.points.first().map_or(f64::NAN, |p| p.gamma),
+                d.points.last().map_or(f64::NAN, |p| p.gamma),
+            );
+            println!(
+                "layer's period doubling (reported, not judged): Γ_pd = {:.3} ± {:.3} from the gap \
+                 between consecutive flights, gap² linear in Γ where the gap is {} cycles or more \
+                 (sweep {first:.2}..{last:.2}; period one up to Γ = {:.2}); the ball's is {:.4}",
+                d.gamma_pd,
+                d.gamma_pd_err,
+                ball::DOUBLING_GAP,
+                d.last_single,
+                d.ball_gamma_pd
+            );
+            let failed = rows.iter().filter(|r| !r.pass).count();
+            if failed > 0 {
+                anyhow::bail!("ball: {failed} of {} rows FAIL", rows.len());
+            }
             Ok(())
         }
     }
