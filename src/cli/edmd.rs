@@ -47,6 +47,12 @@ pub enum Cmd {
         /// that run's files first.
         #[arg(long, conflicts_with = "resume")]
         force: bool,
+        /// Start from the final particles of the run in this directory (same
+        /// particle count) instead of the scene's fresh layer, under this
+        /// scene's drive and effects: a sweep that continues in Γ, up or down.
+        /// The state is taken at a cycle's start, where the plate is at z = 0.
+        #[arg(long, conflicts_with = "resume", value_name = "DIR")]
+        initial: Option<PathBuf>,
     },
     /// The pattern of a finished run: radial spectrum of the top-surface height
     /// field and its dominant wavelength. Reads DIR/height_field.npz (the scene
@@ -126,6 +132,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             resume,
             checkpoint,
             force,
+            initial,
         } => {
             let scene_path = match (&scene, &resume) {
                 (Some(s), _) => s.clone(),
@@ -163,6 +170,17 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             if cycles == 0 {
                 bail!("--cycles must be at least 1");
             }
+            let initial = match &initial {
+                Some(dir) => {
+                    let from = load(&dir.join(SCENE_FILE))?;
+                    Some(
+                        from.saved_state(dir)
+                            .map_err(|e| anyhow::anyhow!(e))?
+                            .particles(),
+                    )
+                }
+                None => None,
+            };
             if resume.is_none() {
                 run_dir::prepare_fresh(&out, force)?;
             } else {
@@ -173,6 +191,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let opts = RunOptions {
                 quiet: g.quiet,
                 checkpoint_every: Duration::from_secs_f64(60.0 * checkpoint),
+                initial,
             };
             let report = match sc.run_with(cycles, &out, resume.as_deref(), &opts) {
                 Ok(r) => r,

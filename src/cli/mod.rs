@@ -46,9 +46,13 @@ pub enum Command {
     /// Event-driven MD of the layer: run scenes, resume runs, benchmarks.
     #[command(subcommand)]
     Edmd(edmd::Cmd),
-    /// Cross-validate reduced models against the bundled EDMD reference runs.
-    #[command(subcommand)]
-    Validate(validate::Cmd),
+    /// Cross-validate reduced models against the bundled EDMD reference runs;
+    /// with no subcommand, every validation, one line each.
+    Validate {
+        /// Which validation (default: all of them).
+        #[command(subcommand)]
+        cmd: Option<validate::Cmd>,
+    },
     /// Oscillon lattice: masses on springs, dispersion, melting, fits of peak tracks.
     #[command(subcommand)]
     Lattice(lattice::Cmd),
@@ -126,7 +130,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sh(cmd) => sh::run(cmd, g),
         Command::Cost(cmd) => cost::run(cmd, g),
         Command::Edmd(cmd) => edmd::run(cmd, g),
-        Command::Validate(cmd) => validate::run(cmd, g),
+        Command::Validate { cmd: Some(cmd) } => validate::run(cmd, g),
+        Command::Validate { cmd: None } => validate::run_all(),
     }
 }
 

@@ -267,3 +267,55 @@ fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
     );
     Ok(())
 }
+
+/// Every validation on its bundled reference, one line each; fails if any does.
+pub fn run_all() -> Result<()> {
+    let mut failed = Vec::new();
+    let rows = ball::compare(None).map_err(|e| anyhow::anyhow!(e))?;
+    let pass = rows.iter().filter(|r| r.pass).count();
+    let d = ball::doubling_of(None).map_err(|e| anyhow::anyhow!(e))?;
+    println!(
+        "ball      {}  {pass}/{} rows (orbit, take-off, flight time); the layer doubles at \
+         Γ = {:.3} ± {:.3}, the ball at {:.4}",
+        if pass == rows.len() { "PASS" } else { "FAIL" },
+        rows.len(),
+        d.gamma_pd,
+        d.gamma_pd_err,
+        d.ball_gamma_pd
+    );
+    if pass < rows.len() {
+        failed.push("ball");
+    }
+    let panels = figure1::validate(None).map_err(|e| anyhow::anyhow!(e))?;
+    let pass = panels.iter().filter(|r| r.pass).count();
+    let missing = panels.iter().filter(|r| !r.bundled).count();
+    println!(
+        "figure1   {}  {pass}/{} panels (kind, period, λ/h){}",
+        if pass == panels.len() { "PASS" } else { "FAIL" },
+        panels.len(),
+        if missing > 0 {
+            format!("; {missing} not bundled yet")
+        } else {
+            String::new()
+        }
+    );
+    if pass < panels.len() {
+        failed.push("figure1");
+    }
+    let c = shallow::compare(None).map_err(|e| anyhow::anyhow!(e))?;
+    println!(
+        "shallow   (reported, no verdict yet)  λ/h {:.3} against EDMD {:.3} ({:.3}..{:.3}); \
+         onset Γc = {:.2}",
+        c.shallow_lambda_over_h,
+        c.edmd_lambda_over_h,
+        c.edmd_lambda_over_h_range[0],
+        c.edmd_lambda_over_h_range[1],
+        c.shallow_gamma_c
+    );
+    println!("sh        (no EDMD reference yet)");
+    println!("lattice   (no EDMD reference yet)");
+    if !failed.is_empty() {
+        anyhow::bail!("validation failed: {}", failed.join(", "));
+    }
+    Ok(())
+}

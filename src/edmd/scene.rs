@@ -231,6 +231,9 @@ pub struct RunOptions {
     /// first cycle after the interval has passed, and at the end of the run:
     /// `state.bin` and every output recorded so far, each written atomically.
     pub checkpoint_every: Duration,
+    /// Particles to start a fresh run from instead of the scene's initial
+    /// layer (the end of another run, for sweeps that continue in Γ).
+    pub initial: Option<Vec<ParticleInit>>,
 }
 
 /// Wall time between checkpoints unless told otherwise.
@@ -241,6 +244,7 @@ impl Default for RunOptions {
         RunOptions {
             quiet: false,
             checkpoint_every: DEFAULT_CHECKPOINT,
+            initial: None,
         }
     }
 }
@@ -258,8 +262,26 @@ pub struct SavedState {
     pub collisions: u64,
     /// Centres, in the particles' original order.
     pub positions: Vec<[f64; 3]>,
+    /// Velocities, in the same order.
+    pub velocities: Vec<[f64; 3]>,
+    /// Angular velocities (zero for smooth spheres), in the same order.
+    pub spins: Vec<[f64; 3]>,
     /// Diameters, in the same order.
     pub diameters: Vec<f64>,
+}
+
+impl SavedState {
+    /// The particles as an initial condition for another run.
+    pub fn particles(&self) -> Vec<ParticleInit> {
+        (0..self.diameters.len())
+            .map(|k| ParticleInit {
+                r: self.positions[k],
+                v: self.velocities[k],
+                w: self.spins[k],
+                diameter: self.diameters[k],
+            })
+            .collect()
+    }
 }
 
 /// A validated EDMD scene.
@@ -641,10 +663,12 @@ impl EdmdScene {
         let n = eng.len();
         let t = eng.time();
         let mut positions = vec![[0.0; 3]; n];
+        let mut velocities = vec![[0.0; 3]; n];
+        let mut spins = vec![[0.0; 3]; n];
         let mut diameters = vec![0.0; n];
         for i in 0..n {
             let k = eng.id(i);
-            positions[k] = eng.state_at(i, t).0;
+            (positions[k], velocities[k], spins[k]) = eng.state_at(i, t);
             diameters[k] = eng.diameter(i);
         }
         Ok(SavedState {
@@ -653,6 +677,8 @@ impl EdmdScene {
             plate_z: eng.plate_at(t).0,
             collisions: eng.stats().collisions(),
             positions,
+            velocities,
+            spins,
             diameters,
         })
     }
@@ -670,7 +696,21 @@ impl EdmdScene {
         opts: &RunOptions,
     ) -> Result<RunReport, BoxError> {
         let (mut eng, start, track) = match resume {
-            None => (self.engine::<S>()?, 0u64, Track::START),
+            None => {
+                let eng = match &opts.initial {
+                    Some(p) if p.len() != self.particles => {
+                        return Err(format!(
+                            "the initial state has {} particles, the scene {}",
+                            p.len(),
+                            self.particles
+                        )
+                        .into());
+                    }
+                    Some(p) => Engine::<S>::new(self.config, p, 0.0)?,
+                    None => self.engine::<S>()?,
+                };
+                (eng, 0u64, Track::START)
+            }
             Some(dir) => {
                 let path = dir.join(STATE_FILE);
                 let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
