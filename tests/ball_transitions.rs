@@ -75,7 +75,8 @@ fn period(a: &Attractor) -> Option<(usize, u64, bool)> {
 
 /// Brute force: long simulations from rest on either side of each transition in
 /// [1, 5] show a different attractor. At the soft landing the ball meets the plate
-/// where the gap's curvature changes sign (the take-off phase), so the gap has a
+/// where the gap's curvature changes sign on the plate's way down,
+/// `θb = π − arcsin(1/Γ)` (not the take-off phase `arcsin(1/Γ)`), so the gap has a
 /// triple zero there: `G ≈ αΔΓ + G'''(τ − τ*)³/6` puts the contact at
 /// `τ − τ* ∝ ΔΓ^(1/3)` and the impact speed `G' ∝ ΔΓ^(2/3)`, not the `ΔΓ^(1/2)` of
 /// an ordinary grazing contact.

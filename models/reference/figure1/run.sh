@@ -23,6 +23,5 @@ if [ -f "$dir/state.bin" ]; then
 else
   "$shaken" -q edmd run "$scene" --out "$dir"
 fi
-if "$shaken" edmd bundle --help >/dev/null 2>&1; then
-  "$shaken" edmd bundle "$dir" --to "models/reference/figure1/$case"
-fi
+"$shaken" edmd bundle "$dir" --to "models/reference/figure1/$case" \
+  --commit "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
