@@ -6,31 +6,21 @@
 
 mod common;
 
-use common::{scratch, shaken};
+use common::{scratch, shaken, small_edmd_scene};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const SCENE: &str = r#"
-model = "edmd"
-[drive]
-gamma = 3.0
-f_star = 0.4
-[layer]
-box = [8.0, 8.0]
-depth = 4.0
-sides = "periodic"
-[effects]
-friction = { mu = 0.5, beta0 = 0.35 }
-restitution = { e0 = 0.7, law = "bizon" }
-contact_time = { tc = 1e-4 }
-[run]
-cycles = 24
-seed = 5
-[observe]
-flight = { bins = 100 }
-height_field = { phases = [0.0], cell = 1.0 }
-"#;
+/// The scene of these tests with `cycles` cycles.
+fn scene(cycles: u64) -> String {
+    small_edmd_scene(
+        8.0,
+        4.0,
+        cycles,
+        5,
+        "flight = { bins = 100 }\nheight_field = { phases = [0.0], cell = 1.0 }",
+    )
+}
 
 /// A checkpoint after every cycle (0.1 ms of wall time between checkpoints).
 const EVERY_CYCLE: &str = "0.0000017";
@@ -57,7 +47,7 @@ fn next(x: &mut u64) -> u64 {
 #[test]
 fn killed_runs_resume_to_the_uninterrupted_state() {
     let d = scratch("faults-kill");
-    std::fs::write(d.join("scene.toml"), SCENE).unwrap();
+    std::fs::write(d.join("scene.toml"), scene(24)).unwrap();
     let start = Instant::now();
     let o = shaken(&run_args("full", false), &d);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -110,11 +100,7 @@ fn killed_runs_resume_to_the_uninterrupted_state() {
 #[test]
 fn sigint_writes_the_state_and_says_how_to_resume() {
     let d = scratch("faults-int");
-    std::fs::write(
-        d.join("scene.toml"),
-        SCENE.replace("cycles = 24", "cycles = 400"),
-    )
-    .unwrap();
+    std::fs::write(d.join("scene.toml"), scene(400)).unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_shaken"))
         .args(["-q", "edmd", "run", "scene.toml", "--out", "r"])
         .current_dir(&d)
@@ -159,11 +145,7 @@ fn refusal(d: &Path, bytes: &[u8]) -> String {
 #[test]
 fn damaged_states_are_refused_and_runs_are_not_overwritten() {
     let d = scratch("faults-damage");
-    std::fs::write(
-        d.join("scene.toml"),
-        SCENE.replace("cycles = 24", "cycles = 2"),
-    )
-    .unwrap();
+    std::fs::write(d.join("scene.toml"), scene(2)).unwrap();
     let o = shaken(&["-q", "edmd", "run", "scene.toml", "--out", "bad"], &d);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let good = std::fs::read(d.join("bad/state.bin")).unwrap();

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{scratch, shaken};
+use common::{scratch, shaken, small_edmd_scene};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -92,26 +92,13 @@ fn numpy_loads_every_array_file_the_models_write() {
             ],
         ),
     );
-    let edmd = r#"
-model = "edmd"
-[drive]
-gamma = 3.0
-f_star = 0.4
-[layer]
-box = [6.0, 6.0]
-depth = 3.0
-sides = "periodic"
-[effects]
-friction = { mu = 0.5, beta0 = 0.35 }
-restitution = { e0 = 0.7, law = "bizon" }
-contact_time = { tc = 1e-4 }
-[run]
-cycles = 2
-seed = 3
-[observe]
-height_field = { phases = [0.0, 0.5], cell = 1.0 }
-snapshots = { every = 1 }
-"#;
+    let edmd = small_edmd_scene(
+        6.0,
+        3.0,
+        2,
+        3,
+        "height_field = { phases = [0.0, 0.5], cell = 1.0 }\nsnapshots = { every = 1 }",
+    );
     std::fs::write(d.join("edmd.toml"), edmd).unwrap();
     let o = shaken(&["-q", "edmd", "run", "edmd.toml", "--out", "e"], &d);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -655,11 +655,16 @@ impl EdmdScene {
         }
     }
 
-    fn saved_typed<S: Spin>(&self, dir: &Path) -> Result<SavedState, BoxError> {
+    /// The engine, next cycle and flight detector of the `state.bin` in `dir`;
+    /// errors name the file.
+    fn load_state<S: Spin>(&self, dir: &Path) -> Result<(Engine<S>, u64, Track), BoxError> {
         let path = dir.join(STATE_FILE);
         let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let (eng, next_cycle, _) =
-            read_state::<S>(self.config, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(read_state::<S>(self.config, &bytes).map_err(|e| format!("{}: {e}", path.display()))?)
+    }
+
+    fn saved_typed<S: Spin>(&self, dir: &Path) -> Result<SavedState, BoxError> {
+        let (eng, next_cycle, _) = self.load_state::<S>(dir)?;
         let n = eng.len();
         let t = eng.time();
         let mut positions = vec![[0.0; 3]; n];
@@ -711,12 +716,7 @@ impl EdmdScene {
                 };
                 (eng, 0u64, Track::START)
             }
-            Some(dir) => {
-                let path = dir.join(STATE_FILE);
-                let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-                read_state::<S>(self.config, &bytes)
-                    .map_err(|e| format!("{}: {e}", path.display()))?
-            }
+            Some(dir) => self.load_state::<S>(dir)?,
         };
         std::fs::create_dir_all(out)?;
         let mut files = Vec::new();

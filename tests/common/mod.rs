@@ -30,3 +30,30 @@ pub fn scratch(name: &str) -> PathBuf {
 pub fn scene(text: &str) -> Result<Box<dyn Job>, SceneError> {
     SceneFile::from_text(Path::new("test.toml"), text.to_string())?.build()
 }
+
+/// A small frictional EDMD scene (Bizon's restitution law, contact time 1e-4,
+/// Γ = 3, f* = 0.4, periodic) of `side × side` σ and depth `depth` σ, with the
+/// given `[observe]` lines.
+pub fn small_edmd_scene(side: f64, depth: f64, cycles: u64, seed: u64, observe: &str) -> String {
+    format!(
+        r#"
+model = "edmd"
+[drive]
+gamma = 3.0
+f_star = 0.4
+[layer]
+box = [{side:?}, {side:?}]
+depth = {depth:?}
+sides = "periodic"
+[effects]
+friction = {{ mu = 0.5, beta0 = 0.35 }}
+restitution = {{ e0 = 0.7, law = "bizon" }}
+contact_time = {{ tc = 1e-4 }}
+[run]
+cycles = {cycles}
+seed = {seed}
+[observe]
+{observe}
+"#
+    )
+}
