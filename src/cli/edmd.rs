@@ -260,9 +260,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     p.corr[2],
                     p.saturation_cycle.map_or("never".into(), |c| c.to_string()),
                     if p.stationary {
-                        "stationary in the window"
+                        "stationary in the window".to_string()
                     } else {
-                        "NOT stationary in the window"
+                        format!(
+                            "NOT stationary in the window: Q2/Q4/Q6 drift {:+.2} {:+.2} {:+.2} \
+                             between its halves",
+                            p.order_drift[0], p.order_drift[1], p.order_drift[2]
+                        )
                     }
                 );
             }

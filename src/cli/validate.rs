@@ -249,7 +249,9 @@ fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
             } else {
                 format!("{}, f/{}", p.described, p.period)
             },
-            r.measured_pattern.as_deref().unwrap_or("-"),
+            r.measured_pattern.as_deref().map_or("-".to_string(), |m| {
+                format!("{m}{}", if r.stationary == Some(false) { "*" } else { "" })
+            }),
             period,
             lh,
             range,
@@ -265,6 +267,12 @@ fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
         "criterion: measured kind and period = published; for f/2 panels the law \
          1 + 1.1 f*^-1.32 within the box's resolution of λ/h (law in parentheses: not judged)"
     );
+    if rows.iter().any(|r| r.stationary == Some(false)) {
+        println!(
+            "* not stationary over the second half of the run: its rms still growing, or \
+             a mean Q2/Q4/Q6 changing by more than 0.1 between the window's halves"
+        );
+    }
     Ok(())
 }
 

@@ -52,6 +52,9 @@ pub const ORDER: f64 = 0.5;
 /// Relative band around the window mean that the rms must stay in to count as
 /// saturated.
 pub const SATURATED: f64 = 0.15;
+/// Largest change of a mean `Q` between the window's two halves for the
+/// pattern to count as stationary.
+pub const DRIFT: f64 = 0.1;
 /// Lags (cycles) of the period correlations.
 pub const LAGS: [u32; 3] = [1, 2, 4];
 
@@ -128,7 +131,11 @@ pub struct Summary {
     pub kind: PatternKind,
     /// First cycle from which the rms stays saturated (`None`: never).
     pub saturation_cycle: Option<f64>,
-    /// Whether saturation came before the window.
+    /// Mean `[Q2, Q4, Q6]` over the window's second half minus its first half:
+    /// a pattern still changing its symmetry drifts.
+    pub order_drift: [f64; 3],
+    /// Whether saturation came before the window and no `Q` drifted by more
+    /// than [`DRIFT`].
     pub stationary: bool,
 }
 
@@ -421,6 +428,11 @@ pub fn summarize(
     } else {
         PatternKind::Disordered
     };
+    let half = window.len() / 2;
+    let mean_q = |part: &[&FieldMetrics], j: usize| {
+        part.iter().map(|m| m.q[j]).sum::<f64>() / part.len().max(1) as f64
+    };
+    let order_drift = [0, 1, 2].map(|j| mean_q(&window[half..], j) - mean_q(&window[..half], j));
     let cycles: Vec<f64> = at_phase.iter().map(|m| m.cycle).collect();
     let rms_series: Vec<f64> = at_phase.iter().map(|m| m.rms).collect();
     let saturation_cycle = saturation(&cycles, &rms_series, rms);
@@ -438,7 +450,9 @@ pub fn summarize(
             period,
             kind,
             saturation_cycle,
-            stationary: saturation_cycle.is_some_and(|c| c <= from),
+            order_drift,
+            stationary: saturation_cycle.is_some_and(|c| c <= from)
+                && order_drift.iter().all(|d| d.abs() <= DRIFT),
         },
         all,
     ))
