@@ -35,41 +35,67 @@ fn validate_ball_gives_a_verdict_and_the_layers_doubling() {
 #[test]
 fn validate_figure1_judges_each_panel_and_fails_on_a_wrong_or_missing_one() {
     let d = scratch("validate-fig1");
-    let bundled =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/reference/figure1/a");
-    let case = d.join("ref/a");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let case = d.join("ref/cd");
     std::fs::create_dir_all(&case).unwrap();
     for f in ["summary.json", "provenance.json"] {
-        std::fs::copy(bundled.join(f), case.join(f)).unwrap();
+        std::fs::copy(
+            root.join("models/reference/figure1/cd").join(f),
+            case.join(f),
+        )
+        .unwrap();
     }
-    let o = shaken(&["validate", "figure1", "--reference", "ref", "--json"], &d);
+    let text = std::fs::read_to_string(case.join("summary.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let run = |v: &serde_json::Value| {
+        std::fs::write(case.join("summary.json"), v.to_string()).unwrap();
+        shaken(&["validate", "figure1", "--reference", "ref", "--json"], &d)
+    };
+    // A bundle that measures what the paper shows passes its panel: hexagons at
+    // f/2, the law inside the wavelength's resolution.
+    v["pattern"]["kind"] = "hexagons".into();
+    v["pattern"]["period"] = 2.into();
+    v["lambda_over_h_range"] = serde_json::json!([4.5, 5.5]);
+    let o = run(&v);
     assert!(!o.status.success(), "six panels are missing here");
     let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert_eq!(rows.len(), 7);
-    assert_eq!(rows[0]["panel"]["case"], "a");
-    assert_eq!(rows[0]["pass"], true, "{}", rows[0]);
+    let cd = rows.iter().find(|r| r["panel"]["case"] == "cd").unwrap();
+    assert_eq!(cd["pass"], true, "{cd}");
     assert!(
-        rows[1..]
-            .iter()
+        rows.iter()
+            .filter(|r| r["panel"]["case"] != "cd")
             .all(|r| r["bundled"] == false && r["pass"] == false)
     );
-    // The same bundle claiming stripes fails panel a, and says why.
-    let text = std::fs::read_to_string(case.join("summary.json")).unwrap();
-    std::fs::write(
-        case.join("summary.json"),
-        text.replace("\"squares\"", "\"stripes\""),
-    )
-    .unwrap();
-    let o = shaken(&["validate", "figure1", "--reference", "ref"], &d);
+    // Each wrong measurement fails the panel and says why.
+    for (key, value, why) in [
+        (
+            "kind",
+            serde_json::json!("squares"),
+            "pattern squares, published hexagons",
+        ),
+        (
+            "period",
+            serde_json::json!(4),
+            "period 4 cycles, published 2 cycles",
+        ),
+    ] {
+        let mut w = v.clone();
+        w["pattern"][key] = value;
+        std::fs::write(case.join("summary.json"), w.to_string()).unwrap();
+        let o = shaken(&["validate", "figure1", "--reference", "ref"], &d);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(!o.status.success());
+        assert!(out.contains(why), "{why}: {out}");
+        assert!(out.contains("criterion:"), "{out}");
+    }
+    let mut w = v.clone();
+    w["lambda_over_h_range"] = serde_json::json!([3.8, 4.8]);
+    let o = run(&w);
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(!o.status.success());
-    assert!(
-        out.contains("FAIL: pattern stripes, published squares"),
-        "{out}"
-    );
-    assert!(out.contains("criterion:"), "{out}");
+    assert!(out.contains("outside the measured 3.800..4.800"), "{out}");
     std::fs::remove_dir_all(d).unwrap();
 }

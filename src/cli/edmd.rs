@@ -86,6 +86,10 @@ pub enum Cmd {
         /// The commit the binary was built from, for the provenance.
         #[arg(long)]
         commit: Option<String>,
+        /// Only the scene, provenance, summary, metrics and spectrum: no
+        /// figures and no snapshot (for sweeps of many runs).
+        #[arg(long)]
+        tables_only: bool,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
@@ -215,10 +219,11 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             to,
             from_cycle,
             commit,
+            tables_only,
             json,
         } => {
             let (s, cost, files) =
-                shaken::edmd::bundle::bundle(&dir, &to, commit.as_deref(), from_cycle)
+                shaken::edmd::bundle::bundle(&dir, &to, commit.as_deref(), from_cycle, tables_only)
                     .map_err(|e| anyhow::anyhow!(e))?;
             if json {
                 println!("{}", serde_json::to_string(&s)?);

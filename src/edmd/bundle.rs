@@ -170,12 +170,14 @@ fn metrics_figure(all: &[FieldMetrics], s: &Summary) -> Figure {
 
 /// Writes the bundle of the run in `dir` to `dest` (module docs); `commit`
 /// names the source the binary was built from, `from_cycle` the start of the
-/// summary's window. Returns the summary and the files written.
+/// summary's window; `tables_only` leaves out the figures and the snapshot (for
+/// sweeps of many runs). Returns the summary and the files written.
 pub fn bundle(
     dir: &Path,
     dest: &Path,
     commit: Option<&str>,
     from_cycle: Option<f64>,
+    tables_only: bool,
 ) -> Result<(BundleSummary, RunCost, Vec<PathBuf>), BoxError> {
     let scene_path = dir.join(SCENE_FILE);
     let file = SceneFile::read(&scene_path)?;
@@ -253,6 +255,9 @@ pub fn bundle(
         .with("from_cycle", summary.from_cycle),
     )?;
     files.push(spectrum);
+    if tables_only {
+        return Ok((out, cost, files));
+    }
     let mut fig = Figure::new(
         format!(
             "height spectrum, {} fields at phase {:.2}",

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# The onset of patterns with and without friction (Moon, Swift & Swinney 2004:
+# about 2.5 with friction, about 1.9 for smooth grains): Γ swept up and then
+# down at f* = 0.4, continuing each Γ from the final state of the one before
+# (`shaken edmd run --initial`), so that hysteresis shows.
+#
+#   models/reference/onset/sweep.sh FRICTION [SIDE CYCLES]
+#
+# FRICTION is `rough` (μ = 0.5, β0 = 0.35) or `smooth` (μ = 0, no rotation).
+# SIDE is the box side in σ (default 50: 15,000 grains at h = 5.42σ, several
+# wavelengths), CYCLES the cycles per Γ (default 40: the bundle's summary reads
+# the second half). Runs go to $RUNS/onset/FRICTION/{up,down}/GAMMA (default
+# RUNS=runs); each finished Γ is bundled to
+# models/reference/onset/FRICTION/{up,down}/GAMMA (scene, provenance, summary,
+# metrics and spectrum). Calling the script again resumes: finished Γ are skipped, an
+# interrupted one is resumed. SHAKEN names the binary (default
+# target/release/shaken).
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+friction=${1:?usage: $0 rough|smooth [SIDE CYCLES]}
+side=${2:-50}
+cycles=${3:-40}
+shaken=${SHAKEN:-target/release/shaken}
+runs=${RUNS:-runs}/onset/$friction
+case $friction in
+  rough) effects='friction = { mu = 0.5, beta0 = 0.35 }' ;;
+  smooth) effects='' ;;
+  *) echo "FRICTION is rough or smooth, not $friction" >&2; exit 2 ;;
+esac
+particles=$(python3 -c "print(round(60000 * ($side / 100.0) ** 2))")
+up=(1.6 1.7 1.8 1.9 2.0 2.1 2.2 2.3 2.4 2.5 2.6 2.7 2.8 2.9 3.0)
+down=(2.9 2.8 2.7 2.6 2.5 2.4 2.3 2.2 2.1 2.0 1.9 1.8 1.7 1.6)
+prev=""
+for leg in up down; do
+  if [ $leg = up ]; then gammas=("${up[@]}"); else gammas=("${down[@]}"); fi
+  for g in "${gammas[@]}"; do
+    dir=$runs/$leg/$g
+    bundle=models/reference/onset/$friction/$leg/$g
+    mkdir -p "$dir"
+    cat > "$dir.toml" <<SCENE
+# Onset sweep ($friction, $leg): Γ = $g, f* = 0.4, ${side}σ box, h = 5.42σ.
+model = "edmd"
+
+[drive]
+gamma = $g
+f_star = 0.4
+
+[layer]
+box = [$side.0, $side.0]
+particles = $particles
+sides = "periodic"
+
+[effects]
+$effects
+restitution = { e0 = 0.7, law = "bizon" }
+polydispersity = { width = 0.01 }
+contact_time = { tc = 1e-4 }
+
+[run]
+cycles = $cycles
+seed = 2004
+
+[observe]
+flight = { bins = 200 }
+height_field = { phases = [0.0, 0.5], cell = 1.0 }
+SCENE
+    if [ -f "$bundle/summary.json" ]; then
+      :
+    elif [ -f "$dir/state.bin" ]; then
+      "$shaken" -q edmd run --resume "$dir"
+    elif [ -z "$prev" ]; then
+      "$shaken" -q edmd run "$dir.toml" --out "$dir" --force
+    else
+      "$shaken" -q edmd run "$dir.toml" --out "$dir" --force --initial "$prev"
+    fi
+    if [ ! -f "$bundle/summary.json" ]; then
+      "$shaken" -q edmd bundle "$dir" --to "$bundle" --tables-only \
+        --commit "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+    fi
+    prev=$dir
+  done
+done
