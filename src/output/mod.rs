@@ -96,12 +96,31 @@ impl Provenance {
 }
 
 /// A CSV table built in memory and written atomically. Numbers are written with
-/// Rust's shortest round-trip formatting, so reading them back is exact.
+/// Rust's shortest round-trip formatting, so reading them back is exact. Fields
+/// go through the `csv` crate: one holding a comma, a quote, a line break or the
+/// comment character `#` is quoted (as RFC 4180 has it), so a reader that skips
+/// `#` comment lines, such as `pandas.read_csv(path, comment='#')`, sees every
+/// row as wide as the header.
 #[derive(Debug, Clone)]
 pub struct Csv {
     columns: Vec<String>,
-    body: String,
+    body: Vec<u8>,
     rows: usize,
+}
+
+/// Appends one record to `out`, quoting the fields that need it.
+fn write_record<I, S>(out: &mut Vec<u8>, fields: I)
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<[u8]>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .comment(Some(b'#'))
+        .buffer_capacity(256)
+        .from_writer(out);
+    // Writing into a `Vec` cannot fail.
+    let _ = w.write_record(fields);
+    let _ = w.flush();
 }
 
 impl Csv {
@@ -109,7 +128,7 @@ impl Csv {
     pub fn new<S: AsRef<str>>(columns: &[S]) -> Self {
         Self {
             columns: columns.iter().map(|c| c.as_ref().to_string()).collect(),
-            body: String::new(),
+            body: Vec::new(),
             rows: 0,
         }
     }
@@ -117,26 +136,14 @@ impl Csv {
     /// Appends a row of numbers. Panics if the width is wrong (a programming error).
     pub fn push(&mut self, row: &[f64]) {
         assert_eq!(row.len(), self.columns.len(), "CSV row width");
-        for (i, v) in row.iter().enumerate() {
-            if i > 0 {
-                self.body.push(',');
-            }
-            let _ = write!(self.body, "{v}");
-        }
-        self.body.push('\n');
+        write_record(&mut self.body, row.iter().map(f64::to_string));
         self.rows += 1;
     }
 
-    /// Appends a row of already formatted fields.
+    /// Appends a row of already formatted fields (quoted where they need it).
     pub fn push_fields<S: AsRef<str>>(&mut self, row: &[S]) {
         assert_eq!(row.len(), self.columns.len(), "CSV row width");
-        for (i, v) in row.iter().enumerate() {
-            if i > 0 {
-                self.body.push(',');
-            }
-            self.body.push_str(v.as_ref());
-        }
-        self.body.push('\n');
+        write_record(&mut self.body, row.iter().map(|f| f.as_ref().as_bytes()));
         self.rows += 1;
     }
 
@@ -152,11 +159,12 @@ impl Csv {
 
     /// The whole file: provenance comment lines, the column row, the data.
     pub fn render(&self, provenance: &Provenance) -> String {
-        let mut s = provenance.header();
-        s.push_str(&self.columns.join(","));
-        s.push('\n');
-        s.push_str(&self.body);
-        s
+        let mut bytes = provenance.header().into_bytes();
+        write_record(&mut bytes, &self.columns);
+        bytes.extend_from_slice(&self.body);
+        // Every piece is UTF-8: the header and fields are `str`, and the writer
+        // adds only ASCII quotes, commas and line ends.
+        String::from_utf8_lossy(&bytes).into_owned()
     }
 
     /// Writes the table atomically to `path`.
@@ -214,43 +222,61 @@ impl Table {
         Self::parse(&text, &path.display().to_string())
     }
 
-    /// Parses CSV text; `name` is used in error messages.
+    /// Parses CSV text; `name` is used in error messages. Fields may be quoted
+    /// (as [`Csv`] writes those that need it); blank lines and lines starting
+    /// with `#` are skipped.
     pub fn parse(text: &str, name: &str) -> Result<Self, TableError> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-        let (_, header) = lines.next().ok_or_else(|| TableError::NoHeader {
+        let bad = |line: u64, message: String| TableError::Bad {
             path: name.to_string(),
-        })?;
-        let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+            line: line as usize,
+            message,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut columns: Option<Vec<String>> = None;
         let mut rows = Vec::new();
-        for (i, line) in lines {
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            if fields.len() != columns.len() {
-                return Err(TableError::Bad {
-                    path: name.to_string(),
-                    line: i + 1,
-                    message: format!(
+        for record in reader.records() {
+            let record = record.map_err(|e| {
+                let line = e.position().map_or(0, csv::Position::line);
+                bad(line, e.to_string())
+            })?;
+            let line = record.position().map_or(0, csv::Position::line);
+            // A line of spaces, or a comment indented past the first column.
+            let first = record.get(0).unwrap_or("");
+            if (record.len() == 1 && first.is_empty()) || first.starts_with('#') {
+                continue;
+            }
+            let Some(columns) = &columns else {
+                columns = Some(record.iter().map(str::to_string).collect());
+                continue;
+            };
+            if record.len() != columns.len() {
+                return Err(bad(
+                    line,
+                    format!(
                         "{} fields, the header has {} ({}); the file may be truncated",
-                        fields.len(),
+                        record.len(),
                         columns.len(),
                         columns.join(",")
                     ),
-                });
+                ));
             }
-            let row = fields
+            let row = record
                 .iter()
                 .map(|f| {
-                    f.parse::<f64>().map_err(|_| TableError::Bad {
-                        path: name.to_string(),
-                        line: i + 1,
-                        message: format!("`{f}` is not a number"),
-                    })
+                    f.parse::<f64>()
+                        .map_err(|_| bad(line, format!("`{f}` is not a number")))
                 })
                 .collect::<Result<Vec<f64>, _>>()?;
             rows.push(row);
         }
+        let columns = columns.ok_or_else(|| TableError::NoHeader {
+            path: name.to_string(),
+        })?;
         Ok(Self { columns, rows })
     }
 
@@ -289,6 +315,31 @@ mod tests {
         assert_eq!(table.columns, vec!["a", "b"]);
         assert_eq!(table.rows[0], vec![0.1, 1.0 / 3.0]);
         assert_eq!(table.rows[1], vec![-2.5e-300, 7.0]);
+    }
+
+    #[test]
+    fn fields_with_commas_quotes_and_hashes_are_quoted() {
+        let mut csv = Csv::new(&["curve", "note", "x"]);
+        csv.push_fields(&["plate_tol (7σ box, 30 cycles)", "say \"hi\"", "1"]);
+        csv.push_fields(&["two\nlines", "n#3", "2"]);
+        let text = csv.render(&Provenance::new("t", "s"));
+        let body: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+        assert_eq!(body[0], "curve,note,x");
+        assert_eq!(
+            body[1],
+            "\"plate_tol (7σ box, 30 cycles)\",\"say \"\"hi\"\"\",1"
+        );
+        assert!(text.contains("\"two\nlines\",\"n#3\",2\n"), "{text}");
+    }
+
+    #[test]
+    fn reader_takes_quoted_fields() {
+        let text = "# made by hand\n\n\"k\",\"S, total\"\n  # indented note\n\"1.5\", 2\n3,4\n";
+        let t = Table::parse(text, "q.csv").unwrap();
+        assert_eq!(t.columns, vec!["k", "S, total"]);
+        assert_eq!(t.rows, vec![vec![1.5, 2.0], vec![3.0, 4.0]]);
+        let err = Table::parse("a,b\n\"1,2\n", "open.csv").unwrap_err();
+        assert!(err.to_string().contains("open.csv, line 2"), "{err}");
     }
 
     #[test]
