@@ -110,9 +110,14 @@ fn same_seed_same_bytes() {
     assert!(t.rows.iter().all(|r| r[1] > 0.0 && r[2] > 0.0));
     let text = std::fs::read_to_string(a.join("s.csv")).unwrap();
     assert!(text.contains("# seed: 3") && text.contains("# epsilon: -0.1"));
-    // NPZ holds 2 snapshots of 32 × 32 plus their times.
-    let npz = std::fs::read(a.join("f.npz")).unwrap();
-    assert!(npz.len() > 2 * 32 * 32 * 8);
+    // NPZ holds 2 snapshots of 32 × 32 plus their times (deflated, so its size
+    // says little: read it back).
+    let npz = shaken::output::npy::read_npz_f64(&a.join("f.npz")).unwrap();
+    let shapes: Vec<(&str, &[usize])> = npz
+        .iter()
+        .map(|m| (m.name.as_str(), m.shape.as_slice()))
+        .collect();
+    assert_eq!(shapes, [("field", &[2, 32, 32][..]), ("time", &[2][..])]);
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 100);
