@@ -245,6 +245,14 @@ impl Job for BifurcationJob {
         )
     }
 
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png, &self.svg]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
+    }
+
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let progress = Progress::new(self.sweep.steps as u64, "bifurcation", ctx.quiet);
         let d = diagram(&self.sweep, self.tol, &progress)?;
@@ -432,6 +440,14 @@ impl Job for OrbitJob {
         )
     }
 
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png, &self.svg]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
+    }
+
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let attractor = find_attractor(self.params, self.tol, SearchOptions::default())?;
         let mut report = RunReport::default();
@@ -553,6 +569,14 @@ impl Job for TransitionsJob {
             "ball transitions for gamma in {}..{}",
             self.opts.gamma_min, self.opts.gamma_max
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.json, &self.csv]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {

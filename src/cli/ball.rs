@@ -129,6 +129,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 png: Some(png),
                 svg,
             };
+            ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
         Cmd::Transitions {
@@ -189,6 +190,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 png: Some(png),
                 svg: None,
             };
+            ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
     }

@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::Subcommand;
 use shaken::cost::{self, Point};
 use shaken::output::plot::{Figure, Series};
-use shaken::output::{Csv, Progress, Provenance};
+use shaken::output::{Csv, Progress, Provenance, check_output_files};
 use std::path::{Path, PathBuf};
 
 /// Cost subcommands.
@@ -141,6 +141,12 @@ pub fn report(
 
 /// Runs a cost subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
+    let (Cmd::Ball { png, csv, .. }
+    | Cmd::Shallow { png, csv, .. }
+    | Cmd::Edmd { png, csv, .. }
+    | Cmd::Lattice { png, csv, .. }
+    | Cmd::Sh { png, csv, .. }) = &cmd;
+    check_output_files([Some(png.as_path()), csv.as_deref()])?;
     match cmd {
         Cmd::Ball { json, png, csv } => {
             let progress =

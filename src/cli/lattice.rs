@@ -8,7 +8,7 @@ use shaken::lattice::dispersion::{Direction, branch, zone_path};
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::scene::{MeltJob, dispersion_figure};
 use shaken::output::plot::{Figure, Series};
-use shaken::output::{Csv, Provenance};
+use shaken::output::{Csv, Provenance, check_output_files};
 use shaken::scene::{RunContext, SceneFile};
 use std::path::{Path, PathBuf};
 
@@ -113,6 +113,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             if points < 2 {
                 bail!("`--points` = {points}: allowed >= 2");
             }
+            check_output_files([png.as_deref(), csv.as_deref()])?;
             println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());
             if zone {
                 println!(
@@ -204,6 +205,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 out_dir: PathBuf::from("."),
                 quiet: g.quiet,
             };
+            ctx.check_outputs(&job)?;
             let (result, report) = job.execute(&ctx).map_err(|e| anyhow::anyhow!(e))?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&result)?);
@@ -213,6 +215,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             Ok(())
         }
         Cmd::Fit { peaks, json, png } => {
+            check_output_files([png.as_deref()])?;
             let text = std::fs::read_to_string(&peaks)
                 .with_context(|| format!("reading {}", peaks.display()))?;
             let rows = parse_tracks(&text).with_context(|| peaks.display().to_string())?;

@@ -93,8 +93,14 @@ pub fn run(cli: Cli) -> Result<()> {
                 .iter()
                 .map(|s| SceneFile::read(s))
                 .collect::<Result<Vec<_>, _>>()?;
+            let ctx = RunContext {
+                out_dir: out.clone(),
+                quiet: g.quiet,
+            };
             for f in &files {
-                f.build()?;
+                let job = f.build()?;
+                ctx.check_outputs(job.as_ref())
+                    .with_context(|| format!("cannot write the outputs of {}", f.path.display()))?;
             }
             for f in &files {
                 run_scene(f, out.clone(), g.quiet)?;
@@ -144,9 +150,12 @@ pub fn print_report(report: &RunReport) {
 /// report on stdout; relative output paths resolve against `out_dir`.
 pub fn run_scene(file: &SceneFile, out_dir: PathBuf, quiet: bool) -> Result<()> {
     let job = file.build()?;
+    let ctx = RunContext { out_dir, quiet };
+    ctx.check_outputs(job.as_ref())
+        .with_context(|| format!("cannot write the outputs of {}", file.path.display()))?;
     eprintln!("{}", job.summary());
     let report = job
-        .run(&RunContext { out_dir, quiet })
+        .run(&ctx)
         .map_err(|e| anyhow::anyhow!(e))
         .with_context(|| format!("running {}", file.path.display()))?;
     print_report(&report);

@@ -3,6 +3,7 @@
 use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
+use shaken::output::check_output_file;
 use shaken::output::plot::{Figure, Series};
 use shaken::scene::{RunContext, SceneFile};
 use shaken::swift_hohenberg::fit::{FitForm, MeasuredSpectrum, fit_spectrum};
@@ -163,11 +164,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     ..Outputs::default()
                 },
             };
-            let out = job.compute(g.quiet).map_err(|e| anyhow::anyhow!(e))?;
             let ctx = RunContext {
                 out_dir: PathBuf::from("."),
                 quiet: g.quiet,
             };
+            ctx.check_outputs(&job)?;
+            let out = job.compute(g.quiet).map_err(|e| anyhow::anyhow!(e))?;
             let files = job.write(&out, &ctx).map_err(|e| anyhow::anyhow!(e))?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&out.summary)?);
@@ -186,6 +188,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             png,
             json,
         } => {
+            check_output_file(&png)?;
             let data = MeasuredSpectrum::read(&spectrum)
                 .with_context(|| format!("reading {}", spectrum.display()))?;
             let form = match (form.as_str(), epsilon) {

@@ -3,7 +3,7 @@
 use super::Global;
 use anyhow::{Result, bail};
 use clap::Subcommand;
-use shaken::output::Provenance;
+use shaken::output::{Provenance, check_output_files};
 use shaken::scene::SceneFile;
 use shaken::shallow::scene::{DispersionJob, dispersion_outputs, neutral_csv, neutral_figure};
 use shaken::shallow::{Params, analysis};
@@ -126,6 +126,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 ..Params::default()
             };
             p.validate()?;
+            check_output_files([png.as_deref(), csv.as_deref()])?;
             let curve = analysis::neutral(&p, k_max, points)?;
             println!(
                 "{:>10} {:>12} {:>10} {:>12}",
@@ -167,6 +168,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 ..Params::default()
             };
             params.validate()?;
+            check_output_files([png.as_deref(), csv.as_deref()])?;
             let job = DispersionJob {
                 params,
                 depth,

@@ -412,6 +412,19 @@ impl Job for RunJob {
         )
     }
 
+    fn outputs(&self) -> Vec<PathBuf> {
+        let o = &self.output;
+        let dispersion =
+            [&o.dispersion, &o.png].map(|p| p.as_ref().filter(|_| self.record.dispersion));
+        let peaks = o.peaks.as_ref().filter(|_| self.record.tracks);
+        [o.frames.as_ref(), o.lindemann_png.as_ref(), peaks]
+            .into_iter()
+            .chain(dispersion)
+            .flatten()
+            .cloned()
+            .collect()
+    }
+
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let bar = Progress::new(1000, "lattice", ctx.quiet);
         let mut done = 0u64;
@@ -779,6 +792,14 @@ impl Job for MeltJob {
             g1 = self.sweep.friction.gamma_per_mu,
             q = self.sweep.friction.noise
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {

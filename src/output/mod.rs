@@ -17,8 +17,14 @@ use std::io;
 use std::path::Path;
 
 /// Writes `bytes` to `path` atomically: a temporary sibling file is written,
-/// flushed and renamed over `path`. Missing parent directories are created.
+/// flushed and renamed over `path`. Missing parent directories are created. The
+/// error names `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic_unnamed(path, bytes)
+        .map_err(|e| io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display())))
+}
+
+fn write_atomic_unnamed(path: &Path, bytes: &[u8]) -> io::Result<()> {
     use std::io::Write as _;
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)?;
@@ -40,6 +46,86 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Checks, before any work is done, that a file can be written at `path`: it is
+/// not a directory, and its directory exists and takes new files or can be
+/// created (see [`check_output_dir`]). The error names `path`.
+pub fn check_output_file(path: &Path) -> io::Result<()> {
+    let named =
+        |e: io::Error| io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()));
+    if path.is_dir() {
+        return Err(named(io::Error::new(
+            io::ErrorKind::IsADirectory,
+            "it is a directory; give a file name",
+        )));
+    }
+    if path.file_name().is_none() {
+        return Err(named(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "the path has no file name",
+        )));
+    }
+    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(dir) => check_output_dir(dir).map_err(named),
+        None => check_output_dir(Path::new(".")).map_err(named),
+    }
+}
+
+/// Checks, before any work is done, that files can be written in `dir`: it is a
+/// directory that takes new files, or it is missing and its nearest existing
+/// ancestor is a directory that does (so it can be created). The test creates
+/// and removes an empty file, which also catches read-only mounts and the
+/// pseudo-filesystems (`/proc`) where permission bits say nothing. The error
+/// names `dir` and, when it is missing, the ancestor that refused.
+pub fn check_output_dir(dir: &Path) -> io::Result<()> {
+    let mut existing = dir;
+    while !existing.exists() {
+        match existing.parent() {
+            Some(p) if !p.as_os_str().is_empty() => existing = p,
+            _ => {
+                existing = Path::new(".");
+                break;
+            }
+        }
+    }
+    let context = |e: io::Error| {
+        let what = if existing == dir {
+            format!("cannot write in {}", dir.display())
+        } else {
+            format!(
+                "{} does not exist and cannot be created in {}",
+                dir.display(),
+                existing.display()
+            )
+        };
+        io::Error::new(e.kind(), format!("{what}: {e}"))
+    };
+    if !existing.is_dir() {
+        let file = format!("{} is a file, not a directory", existing.display());
+        let message = if existing == dir {
+            file
+        } else {
+            format!("cannot create {}: {file}", dir.display())
+        };
+        return Err(io::Error::new(io::ErrorKind::NotADirectory, message));
+    }
+    let probe = existing.join(format!(".shaken-write-test-{}", std::process::id()));
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(_) => std::fs::remove_file(&probe).map_err(context),
+        // Left by an earlier run of this process id: the directory took it.
+        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Ok(()),
+        Err(e) => Err(context(e)),
+    }
+}
+
+/// [`check_output_file`] for each path given; `None`s are skipped.
+pub fn check_output_files<'a>(paths: impl IntoIterator<Item = Option<&'a Path>>) -> io::Result<()> {
+    paths.into_iter().flatten().try_for_each(check_output_file)
 }
 
 /// Where a result came from: recorded at the top of every CSV file.
@@ -352,6 +438,40 @@ mod tests {
         );
         assert!(Table::parse("k,S\n1,x\n", "f").is_err());
         assert!(Table::parse("# only a comment\n", "f").is_err());
+    }
+
+    #[test]
+    fn output_checks_name_the_path_and_catch_unwritable_places() {
+        let dir = std::env::temp_dir().join(format!("shaken-check-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // A missing directory under a writable one can be created: fine, and
+        // nothing is created by the check.
+        check_output_file(&dir.join("new/sub/x.csv")).unwrap();
+        check_output_dir(&dir.join("new")).unwrap();
+        assert!(!dir.join("new").exists());
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+        // A file where a directory should be.
+        std::fs::write(dir.join("plain"), b"x").unwrap();
+        let err = check_output_file(&dir.join("plain/x.csv")).unwrap_err();
+        let text = err.to_string();
+        assert!(
+            text.contains("plain/x.csv") && text.contains("plain is a file, not a directory"),
+            "{text}"
+        );
+        // A directory where a file should be.
+        let err = check_output_file(&dir).unwrap_err().to_string();
+        assert!(err.contains("is a directory"), "{err}");
+        // A pseudo-filesystem that takes no new files.
+        if Path::new("/proc/self").exists() {
+            let err = check_output_file(Path::new("/proc/x/o.png")).unwrap_err();
+            assert!(err.to_string().contains("/proc/x/o.png"), "{err}");
+            let err = write_atomic(Path::new("/proc/x/o.png"), b"").unwrap_err();
+            assert!(
+                err.to_string().contains("cannot write /proc/x/o.png"),
+                "{err}"
+            );
+        }
+        std::fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]

@@ -63,6 +63,17 @@ impl RunContext {
         }
     }
 
+    /// Checks, before the run, that `job` can write every file it will
+    /// ([`Job::outputs`], resolved with [`RunContext::path`]) and that
+    /// `out_dir` takes new files, so that a bad path fails at once, naming
+    /// itself, instead of after the work and beside the files already written.
+    pub fn check_outputs(&self, job: &dyn Job) -> std::io::Result<()> {
+        crate::output::check_output_dir(&self.out_dir)?;
+        job.outputs()
+            .iter()
+            .try_for_each(|p| crate::output::check_output_file(&self.path(p)))
+    }
+
     /// Saves `fig` to each path given (PNG or SVG by extension, resolved with
     /// [`RunContext::path`]) and appends the paths written to `files`.
     pub fn save_figure(
@@ -98,6 +109,13 @@ pub trait Job: Send + Sync {
     fn summary(&self) -> String;
     /// Runs the scene.
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError>;
+    /// The files the run will write, as the scene gives them (relative paths
+    /// resolve against [`RunContext::out_dir`]); checked before the run by
+    /// [`RunContext::check_outputs`]. A job that writes a run directory of its
+    /// own leaves this empty.
+    fn outputs(&self) -> Vec<PathBuf> {
+        Vec::new()
+    }
 }
 
 /// A scene file read from disk, its `model` key looked up.

@@ -351,6 +351,14 @@ impl Job for SimulateJob {
         )
     }
 
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.npz, &self.png, &self.svg]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
+    }
+
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let cycle = Cycle::new(&self.params)?;
         let (k_lin, mu) = linear::most_unstable(&cycle, analysis::K_MAX);
@@ -583,6 +591,14 @@ impl Job for NeutralJob {
         )
     }
 
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png, &self.svg]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
+    }
+
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let curve = self.curve()?;
         let mut report = RunReport::default();
@@ -723,6 +739,14 @@ impl Job for DispersionJob {
             self.f_stars.first().copied().unwrap_or(f64::NAN),
             self.f_stars.last().copied().unwrap_or(f64::NAN)
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png, &self.svg]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {

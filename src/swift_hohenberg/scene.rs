@@ -501,6 +501,23 @@ impl Job for ShJob {
         )
     }
 
+    fn outputs(&self) -> Vec<PathBuf> {
+        let o = &self.outputs;
+        [
+            &o.csv,
+            &o.png,
+            &o.svg,
+            &o.field_npz,
+            &o.field_png,
+            &o.spectrum_npy,
+            &o.json,
+        ]
+        .into_iter()
+        .flatten()
+        .cloned()
+        .collect()
+    }
+
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let out = self.compute(ctx.quiet)?;
         let mut report = RunReport::default();
