@@ -82,6 +82,21 @@ pub enum SolverError {
     /// An unknown scheme name.
     #[error("`scheme` = {0:?} is not a scheme: allowed etd1, etdrk2, etdrk4")]
     Scheme(String),
+    /// The field stopped being a number (or grew past what `f64` holds) during
+    /// a run.
+    #[error(
+        "the run diverged: rms(psi) = {rms:e} at t = {time} (step {step}); the explicit nonlinear step is unstable at dt = {dt}: take a smaller dt, and check that g3 or gs saturates the growth"
+    )]
+    Diverged {
+        /// Root-mean-square of ψ when the divergence was seen.
+        rms: f64,
+        /// Simulated time then.
+        time: f64,
+        /// Steps taken then.
+        step: u64,
+        /// The time step of the run.
+        dt: f64,
+    },
     /// An array of the wrong length.
     #[error("array has {got} values, the grid needs {want}")]
     Shape {

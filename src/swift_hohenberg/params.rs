@@ -3,7 +3,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::SolverError;
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, require_within};
+
+/// Largest magnitude of `k0`, `g2`, `g3`, `gs` and the noise strength `F`.
+pub const MAX_COEFFICIENT: f64 = 100.0;
 
 /// Which way the linear operator and the noise are written.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -57,47 +60,42 @@ impl Params {
 
     /// Checks every value and returns the coefficients of the equation the solver integrates.
     pub fn coefficients(&self) -> Result<Coefficients, SolverError> {
-        let finite = |key: &str, v: f64| check(key, v, "a finite number", v.is_finite());
-        finite("epsilon", self.epsilon)?;
+        // The equation is an expansion about onset in units where its
+        // coefficients are of order one: ε is a small distance from onset, the
+        // others are bounded well past any use of the model.
+        require_within(
+            "epsilon",
+            self.epsilon,
+            -1.0,
+            1.0,
+            " (the distance from onset of an expansion about onset; it holds for |epsilon| << 1)",
+        )?;
+        let coefficient = " (a coefficient of order one)";
         check(
             "k0",
             self.k0,
-            "a finite number > 0",
-            self.k0.is_finite() && self.k0 > 0.0,
+            "0 < k0 <= 100",
+            self.k0 > 0.0 && self.k0 <= MAX_COEFFICIENT,
         )?;
-        finite("g2", self.g2)?;
-        check(
-            "g3",
-            self.g3,
-            "a finite number >= 0",
-            self.g3.is_finite() && self.g3 >= 0.0,
+        require_within(
+            "g2",
+            self.g2,
+            -MAX_COEFFICIENT,
+            MAX_COEFFICIENT,
+            coefficient,
         )?;
-        check(
-            "gs",
-            self.gs,
-            "a finite number >= 0",
-            self.gs.is_finite() && self.gs >= 0.0,
-        )?;
-        check(
-            "noise",
-            self.noise,
-            "a finite number >= 0",
-            self.noise.is_finite() && self.noise >= 0.0,
-        )?;
+        require_within("g3", self.g3, 0.0, MAX_COEFFICIENT, coefficient)?;
+        require_within("gs", self.gs, 0.0, MAX_COEFFICIENT, coefficient)?;
+        require_within("noise", self.noise, 0.0, MAX_COEFFICIENT, coefficient)?;
         let (c, inv_tau) = match self.form {
             Form::Standard => (1.0, 1.0),
             Form::Goldman { xi0, tau0 } => {
-                check(
-                    "xi0",
-                    xi0,
-                    "a finite number > 0",
-                    xi0.is_finite() && xi0 > 0.0,
-                )?;
+                check("xi0", xi0, "0 < xi0 <= 1000", xi0 > 0.0 && xi0 <= 1000.0)?;
                 check(
                     "tau0",
                     tau0,
-                    "a finite number > 0",
-                    tau0.is_finite() && tau0 > 0.0,
+                    "0 < tau0 <= 1000",
+                    tau0 > 0.0 && tau0 <= 1000.0,
                 )?;
                 (xi0 * xi0 / (4.0 * self.k0 * self.k0 * tau0), 1.0 / tau0)
             }
@@ -230,8 +228,8 @@ impl Numerics {
         check(
             "dt",
             self.dt,
-            "a finite number > 0",
-            self.dt.is_finite() && self.dt > 0.0,
+            "0 < dt <= 100",
+            self.dt > 0.0 && self.dt <= 100.0,
         )
     }
 }

@@ -6,10 +6,10 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::observe::{SpectrumAverage, shell_width};
-use super::{Grid, Numerics, Params, Solver, SolverError};
+use super::{Grid, Numerics, Params, Scheme, Solver, SolverError};
 use crate::analysis::order::Orientation;
 use crate::analysis::peak::find_peak;
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, require_memory};
 use crate::output::Progress;
 
 /// What to run.
@@ -34,6 +34,12 @@ pub struct RunSpec {
     /// Field snapshots kept, evenly spaced over the run, the last at the end.
     pub snapshots: usize,
 }
+
+/// Longest simulated time of a run (model time units).
+pub const MAX_TIME: f64 = 1e7;
+
+/// Most steps of a run.
+pub const MAX_STEPS: f64 = 1e9;
 
 /// Number of batches for the batch-means standard error of the spectrum.
 pub const BATCHES: usize = 10;
@@ -83,8 +89,17 @@ impl RunSpec {
         require(
             "time",
             self.time,
-            "a finite number > 0",
-            self.time.is_finite() && self.time > 0.0,
+            "0 < time <= 1e7",
+            self.time > 0.0 && self.time <= MAX_TIME,
+        )?;
+        require(
+            "time",
+            self.time,
+            &format!(
+                "time/dt <= {MAX_STEPS:e} steps (dt = {})",
+                crate::error::short(self.numerics.dt)
+            ),
+            self.time / self.numerics.dt <= MAX_STEPS,
         )?;
         require(
             "transient",
@@ -105,9 +120,18 @@ impl RunSpec {
         require(
             "initial_amplitude",
             self.initial_amplitude,
-            "a finite number >= 0",
-            self.initial_amplitude.is_finite() && self.initial_amplitude >= 0.0,
+            "0 <= initial_amplitude <= 100",
+            self.initial_amplitude >= 0.0 && self.initial_amplitude <= 100.0,
         )?;
+        let p = &self.params;
+        if p.epsilon > 0.0 && p.g3 == 0.0 && p.gs == 0.0 {
+            return Err(ParamError::Inconsistent(format!(
+                "epsilon = {} > 0 with g3 = 0 and gs = 0: no nonlinearity saturates the growth, so the modes near k0 grow as exp(epsilon t) without bound (a factor e^{:.0} over the run) and there is no stationary spectrum; set g3 > 0 (or gs > 0), or epsilon <= 0",
+                p.epsilon,
+                p.epsilon * self.time
+            ))
+            .into());
+        }
         if self.params.noise == 0.0 && self.initial_amplitude == 0.0 {
             return Err(ParamError::Inconsistent(
                 "no noise and initial_amplitude = 0: psi stays 0; turn on noise or set an initial amplitude".into(),
@@ -122,7 +146,34 @@ impl RunSpec {
             }
             .into());
         }
+        require_memory(
+            &format!(
+                "a {n} x {n} run with {} snapshots",
+                self.snapshots,
+                n = self.n
+            ),
+            self.memory_bytes(),
+            "use a smaller n or fewer snapshots",
+        )?;
         Ok(())
+    }
+
+    /// What the run will hold, in bytes, by the sizes of its arrays: per Fourier
+    /// mode the growth rates, the scheme's coefficients, the noise amplitudes,
+    /// the state and stage buffers, the transform's and the nonlinear term's
+    /// work arrays and the spectrum averages; and every field snapshot.
+    pub fn memory_bytes(&self) -> f64 {
+        let n = self.n as f64;
+        let modes = n * (n / 2.0 + 1.0);
+        let linear = self.params.g2 == 0.0 && self.params.g3 == 0.0 && self.params.gs == 0.0;
+        let (coefficients, stages) = match (self.numerics.scheme, linear) {
+            (Scheme::Etd1, l) => (2.0, if l { 0.0 } else { 1.0 }),
+            (Scheme::Etdrk2, l) => (3.0, if l { 0.0 } else { 3.0 }),
+            (Scheme::Etdrk4, l) => (6.0, if l { 0.0 } else { 7.0 }),
+        };
+        let nonlinear = if linear { 0.0 } else { 80.0 };
+        let per_mode = 8.0 * (2.0 + coefficients) + 16.0 * (1.0 + stages) + 80.0 + nonlinear;
+        modes * per_mode + self.snapshots as f64 * n * n * 8.0
     }
 }
 
@@ -210,6 +261,9 @@ pub fn run(spec: &RunSpec, progress: &Progress) -> Result<RunOutput, SolverError
         {
             snapshots.push((solver.time(), solver.field()));
         }
+        if step % 64 == 0 || step == steps {
+            check_finite(&solver, spec.numerics.dt)?;
+        }
         if step % 64 == 0 {
             progress.inc(64);
         }
@@ -271,6 +325,22 @@ pub fn run(spec: &RunSpec, progress: &Progress) -> Result<RunOutput, SolverError
         snapshots,
         summary,
     })
+}
+
+/// Stops a run whose field is no longer a finite number, or so large that its
+/// structure factor `|ψ̂|²` would overflow.
+fn check_finite(solver: &Solver, dt: f64) -> Result<(), SolverError> {
+    let rms = solver.rms();
+    if (rms * rms).is_finite() {
+        Ok(())
+    } else {
+        Err(SolverError::Diverged {
+            rms,
+            time: solver.time(),
+            step: solver.steps(),
+            dt,
+        })
+    }
 }
 
 /// Unfolds a half-plane per-mode array into the full `ny × nx` plane with the
