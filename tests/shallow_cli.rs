@@ -175,3 +175,32 @@ fn shipped_scenes_are_valid() {
     }
     assert!(n >= 3);
 }
+
+#[test]
+fn wavelength_below_onset_is_refused_with_gamma_c() {
+    let d = scratch("shallow-below");
+    let o = shaken(
+        &[
+            "shallow",
+            "wavelength",
+            "--f-star",
+            "0.44",
+            "--gamma",
+            "1.5",
+        ],
+        &d,
+    );
+    let (out, err) = text(&o);
+    assert!(!o.status.success(), "exit 0 below onset: {out}");
+    assert!(!out.contains("NaN"), "{out}");
+    assert!(
+        err.contains("below the model's onset gamma_c = 1.8") && err.contains("no wavelength"),
+        "{err}"
+    );
+    // Above onset the text names the pattern period plainly.
+    let o = shaken(&["shallow", "wavelength", "--f-star", "0.44"], &d);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("pattern period 2 cycles (f/2)"), "{out}");
+    assert!(!out.contains("Some("), "{out}");
+}

@@ -6,7 +6,7 @@ use clap::Subcommand;
 use shaken::output::{Provenance, check_output_files};
 use shaken::scene::SceneFile;
 use shaken::shallow::scene::{DispersionJob, dispersion_outputs, neutral_csv, neutral_figure};
-use shaken::shallow::{Params, analysis};
+use shaken::shallow::{Params, analysis, linear};
 use std::f64::consts::TAU;
 use std::path::PathBuf;
 
@@ -98,13 +98,16 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 f_star,
                 ..Params::default()
             };
-            let w = analysis::wavelength(&p, depth)?;
+            let w = analysis::selected_wavelength(&p, depth)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&w)?);
             } else {
                 println!(
-                    "f* = {f_star}, gamma = {gamma}: lambda/h = {:.4} ({:.2} sigma at h = {depth} sigma), growth {:.4} per cycle, pattern period {:?} cycles",
-                    w.lambda_over_h, w.lambda_sigma, w.growth_per_cycle, w.pattern_period
+                    "f* = {f_star}, gamma = {gamma}: lambda/h = {:.4} ({:.2} sigma at h = {depth} sigma), growth {:.4} per cycle, pattern period {}",
+                    w.lambda_over_h,
+                    w.lambda_sigma,
+                    w.growth_per_cycle,
+                    linear::describe_pattern_period(w.pattern_period)
                 );
                 println!(
                     "onset: gamma_c = {:.4}, lambda_c/h = {:.4}; Umbanhowar-Swinney lambda/h = {:.4}",

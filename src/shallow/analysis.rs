@@ -49,7 +49,12 @@ pub struct Wavelength {
 
 /// Wavelength and onset at `p` (Γ = `p.gamma` for the fastest mode).
 pub fn wavelength(p: &Params, depth: f64) -> Result<Wavelength, ShallowError> {
-    crate::error::require("depth", depth, "depth > 0 (grain diameters)", depth > 0.0)?;
+    crate::error::require(
+        "depth",
+        depth,
+        "0 < depth <= 1000 (grain diameters)",
+        depth > 0.0 && depth <= 1000.0,
+    )?;
     let cycle = Cycle::new(p)?;
     let (k, mu) = linear::most_unstable(&cycle, K_MAX);
     let unstable = mu.modulus() > 1.0;
@@ -68,6 +73,26 @@ pub fn wavelength(p: &Params, depth: f64) -> Result<Wavelength, ShallowError> {
         gamma_c: onset.map_or(f64::NAN, |o| o.gamma_c),
         lambda_c_over_h: onset.map_or(f64::NAN, |o| TAU / o.k_c),
         law_lambda_over_h: law_lambda_over_h(p.f_star),
+    })
+}
+
+/// [`wavelength`], refusing a Γ below onset, where every mode decays and no
+/// wavelength is selected ([`ShallowError::BelowOnset`] gives Γc).
+pub fn selected_wavelength(p: &Params, depth: f64) -> Result<Wavelength, ShallowError> {
+    let w = wavelength(p, depth)?;
+    if w.lambda_over_h.is_finite() {
+        return Ok(w);
+    }
+    let onset = if w.gamma_c.is_finite() {
+        format!("gamma_c = {:.4}", w.gamma_c)
+    } else {
+        format!("(no onset found up to gamma = {})", linear::GAMMA_MAX)
+    };
+    Err(ShallowError::BelowOnset {
+        gamma: p.gamma,
+        f_star: p.f_star,
+        onset,
+        modulus: w.multiplier_re.hypot(w.multiplier_im),
     })
 }
 

@@ -73,6 +73,16 @@ impl Multiplier {
     }
 }
 
+/// A pattern period for messages: `2 cycles (f/2)`, `1 cycle (f)`, or that a
+/// complex multiplier locks no standing wave to the drive.
+pub fn describe_pattern_period(period: Option<u64>) -> String {
+    match period {
+        Some(1) => "1 cycle (f)".to_string(),
+        Some(p) => format!("{p} cycles (f/{p})"),
+        None => "none (complex multiplier: no standing wave locked to the drive)".to_string(),
+    }
+}
+
 fn dominant(m: &Mat2) -> Multiplier {
     let tr = m[0][0] + m[1][1];
     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];

@@ -162,6 +162,20 @@ pub enum ShallowError {
     /// A parameter outside its allowed range.
     #[error(transparent)]
     Param(#[from] crate::error::ParamError),
+    /// Every mode decays at this Γ: no wavelength is selected.
+    #[error(
+        "gamma = {gamma} is below the model's onset {onset} at f* = {f_star}: every mode decays (largest Floquet multiplier modulus {modulus:.4} < 1), so no wavelength is selected; take gamma above the onset"
+    )]
+    BelowOnset {
+        /// Γ given.
+        gamma: f64,
+        /// f* given.
+        f_star: f64,
+        /// `gamma_c = …`, or that the neutral curve has no minimum in the scan.
+        onset: String,
+        /// `|μ|` of the least stable mode.
+        modulus: f64,
+    },
     /// Neutral-curve search started inside the unstable region.
     #[error("mode k = {k} is already unstable at gamma = {gamma}")]
     UnstableAtStart {

@@ -403,11 +403,11 @@ impl Job for SimulateJob {
         let mut report = RunReport::default();
         let lam_lin = TAU / k_lin;
         report.lines.push(format!(
-            "Floquet: fastest mode lambda/h = {lam_lin:.4} ({:.2} sigma), multiplier {:.4} per {} cycle(s), pattern period {:?} cycles",
+            "Floquet: fastest mode lambda/h = {lam_lin:.4} ({:.2} sigma), multiplier {:.4} per {} cycle(s), pattern period {}",
             lam_lin * self.depth,
             mu.re,
             mu.period,
-            mu.pattern_period()
+            linear::describe_pattern_period(mu.pattern_period())
         ));
         let rms =
             (f.h.iter().map(|h| (h - 1.0) * (h - 1.0)).sum::<f64>() / f.h.len() as f64).sqrt();
