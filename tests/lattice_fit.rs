@@ -144,8 +144,12 @@ fn bad_input_names_the_line() {
     assert!(err.to_string().contains("time,id,x,y"), "{err}");
     let err = parse_tracks("0,1,2\n").expect_err("short row");
     assert!(err.to_string().contains("line 1"), "{err}");
-    // Rows with NaN coordinates are missing detections, not errors.
-    assert_eq!(parse_tracks("0,1,nan,2\n0,2,1,2\n").expect("nan").len(), 1);
+    // A NaN position is refused with its line: leave the row out instead.
+    let err = parse_tracks("0,2,1,2\n0,1,nan,2\n").expect_err("nan");
+    assert!(
+        err.to_string().contains("line 2") && err.to_string().contains("not finite"),
+        "{err}"
+    );
     let err = fit_tracks(&parse_tracks("0,1,0,0\n1,1,0,0\n").expect("parse")).expect_err("tiny");
     assert!(err.to_string().contains("frames"), "{err}");
 }
@@ -182,5 +186,64 @@ fn fit_on_a_window_of_a_larger_lattice() {
         "{} ± {}",
         report.f_bz,
         report.f_bz_err
+    );
+}
+
+/// Rows that would spoil the fit without a word are refused, naming them: a
+/// second row for one peak in one frame, and a peak that jumps by more than a
+/// lattice constant from one frame to the next (a misdetection), which unchecked
+/// doubled the Lindemann ratio or threw f_BZ and K2/K1 off.
+#[test]
+fn duplicate_and_jumping_rows_are_refused_by_name() {
+    let p = LatticeParams { n: 8, ..params() };
+    let r = tracks(
+        &p,
+        &RunSpec {
+            duration: 400.0,
+            ..spec(5)
+        },
+    );
+    let rows: Vec<String> = r
+        .tracks
+        .iter()
+        .enumerate()
+        .flat_map(|(f, frame)| {
+            frame
+                .iter()
+                .enumerate()
+                .map(move |(id, pos)| format!("{f},{id},{},{}", pos[0], pos[1]))
+        })
+        .collect();
+    let csv = |rows: &[String]| format!("time,id,x,y\n{}\n", rows.join("\n"));
+    fit_tracks(&parse_tracks(&csv(&rows)).expect("parse")).expect("clean tracks fit");
+
+    let mut jump = rows.clone();
+    let at = jump
+        .iter()
+        .position(|l| l.starts_with("10,5,"))
+        .expect("row");
+    let f: Vec<&str> = jump[at].split(',').collect();
+    let x: f64 = f[2].parse().expect("x");
+    jump[at] = format!("10,5,{},{}", x + 50.0, f[3]);
+    let err = fit_tracks(&parse_tracks(&csv(&jump)).expect("parse")).expect_err("jump");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("id 5 moves")
+            && msg.contains("time 9 and 10")
+            && msg.contains("lattice constant"),
+        "{msg}"
+    );
+
+    let mut twice = rows.clone();
+    let dup = twice
+        .iter()
+        .find(|l| l.starts_with("3,7,"))
+        .expect("row")
+        .clone();
+    twice.push(dup);
+    let err = fit_tracks(&parse_tracks(&csv(&twice)).expect("parse")).expect_err("duplicate");
+    assert!(
+        err.to_string().contains("id 7 has two rows at time 3"),
+        "{err}"
     );
 }

@@ -35,8 +35,9 @@ pub struct TrackRow {
 }
 
 /// Parse CSV text with rows `time,id,x,y`. Blank lines, `#` comments and a header
-/// line naming the columns are skipped; rows with a non-finite coordinate are skipped
-/// (a missing detection); anything else that does not parse is an error naming the line.
+/// line naming the columns are skipped; anything else that does not parse, and a
+/// row with a non-finite time or position (leave out a peak that was not
+/// detected instead), is an error naming the line.
 pub fn parse_tracks(text: &str) -> Result<Vec<TrackRow>, LatticeError> {
     let mut rows = Vec::new();
     let mut header_allowed = true;
@@ -90,9 +91,18 @@ pub fn parse_tracks(text: &str) -> Result<Vec<TrackRow>, LatticeError> {
                 message: format!("time `{}` is not finite", fields[0]),
             });
         }
-        if x.is_finite() && y.is_finite() {
-            rows.push(TrackRow { time, id, x, y });
+        for (name, v, k) in [("x", x, 2), ("y", y, 3)] {
+            if !v.is_finite() {
+                return Err(LatticeError::Input {
+                    line: i + 1,
+                    message: format!(
+                        "{name} `{}` is not finite: every row needs a finite position (leave out the row of a peak that was not detected)",
+                        fields[k]
+                    ),
+                });
+            }
         }
+        rows.push(TrackRow { time, id, x, y });
     }
     Ok(rows)
 }
@@ -141,6 +151,75 @@ type Track = Vec<(usize, [f64; 2])>;
 const MIN_SITES: usize = 16;
 const MIN_FRAMES: usize = 32;
 
+/// Median over points of the distance to the nearest other point.
+fn median_nearest(points: &[[f64; 2]]) -> f64 {
+    let mut nearest: Vec<f64> = (0..points.len())
+        .map(|i| {
+            (0..points.len())
+                .filter(|&j| j != i)
+                .map(|j| (points[i][0] - points[j][0]).hypot(points[i][1] - points[j][1]))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    nearest.sort_by(f64::total_cmp);
+    nearest[nearest.len() / 2]
+}
+
+/// Refuses a track that moves more than a lattice constant from one frame to
+/// the next: a peak oscillates about its site by a small fraction of `a`, so
+/// such a jump is a misdetection or two ids swapped, and one of them would
+/// dominate the mean site, the spectrum and the Lindemann ratio. The lattice
+/// constant here is the median nearest-neighbour distance of the ids' median
+/// positions, which a few bad rows do not move. The earliest jump is named.
+fn check_jumps(
+    tracks: &BTreeMap<u64, Vec<(usize, f64, f64)>>,
+    time_of: &BTreeMap<usize, f64>,
+) -> Result<(), LatticeError> {
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let centres: Vec<[f64; 2]> = tracks
+        .values()
+        .map(|v| {
+            [
+                median(v.iter().map(|p| p.1).collect()),
+                median(v.iter().map(|p| p.2).collect()),
+            ]
+        })
+        .collect();
+    let a = median_nearest(&centres);
+    let mut jumps = tracks.iter().flat_map(|(id, v)| {
+        v.windows(2)
+            .filter(|w| w[1].0 == w[0].0 + 1)
+            .map(move |w| (w[0].0, *id, (w[1].1 - w[0].1).hypot(w[1].2 - w[0].2)))
+            .filter(|j| !(j.2 <= a))
+    });
+    let Some(first) = jumps.next() else {
+        return Ok(());
+    };
+    let (count, (frame, id, d)) = jumps.fold((1usize, first), |(n, best), j| {
+        (
+            n + 1,
+            if (j.0, j.1) < (best.0, best.1) {
+                j
+            } else {
+                best
+            },
+        )
+    });
+    let more = match count {
+        1 => String::new(),
+        2 => " (and 1 more such jump)".to_string(),
+        n => format!(" (and {} more such jumps)", n - 1),
+    };
+    Err(LatticeError::Fit(format!(
+        "id {id} moves {d:.4} between its rows at time {} and {}, more than the lattice constant ({a:.4}){more}: a peak moves far less than that from one frame to the next, so the row is a misdetection or two ids are swapped; fix or remove it",
+        time_of[&frame],
+        time_of[&(frame + 1)],
+    )))
+}
+
 /// Analyse peak tracks (see the module docs).
 pub fn fit_tracks(rows: &[TrackRow]) -> Result<FitReport, LatticeError> {
     // Frames.
@@ -167,6 +246,11 @@ pub fn fit_tracks(rows: &[TrackRow]) -> Result<FitReport, LatticeError> {
         Ok(x.round() as usize)
     };
     let frames = frame_of(times[times.len() - 1])? + 1;
+    // The time of each frame as the input writes it, for messages.
+    let time_of = times
+        .iter()
+        .map(|&t| Ok((frame_of(t)?, t)))
+        .collect::<Result<BTreeMap<usize, f64>, LatticeError>>()?;
 
     // Tracks per id.
     let mut tracks: BTreeMap<u64, Vec<(usize, f64, f64)>> = BTreeMap::new();
@@ -176,6 +260,15 @@ pub fn fit_tracks(rows: &[TrackRow]) -> Result<FitReport, LatticeError> {
             .or_default()
             .push((frame_of(r.time)?, r.x, r.y));
     }
+    for (id, track) in &mut tracks {
+        track.sort_by_key(|p| p.0);
+        if let Some(w) = track.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(LatticeError::Fit(format!(
+                "id {id} has two rows at time {}: a peak has one position per frame; remove the duplicate",
+                time_of[&w[0].0]
+            )));
+        }
+    }
     let total_ids = tracks.len();
     tracks.retain(|_, v| 2 * v.len() >= frames);
     if tracks.len() < MIN_SITES {
@@ -184,6 +277,7 @@ pub fn fit_tracks(rows: &[TrackRow]) -> Result<FitReport, LatticeError> {
             tracks.len()
         )));
     }
+    check_jumps(&tracks, &time_of)?;
     let ids: Vec<u64> = tracks.keys().copied().collect();
     let means: Vec<[f64; 2]> = ids
         .iter()
