@@ -121,8 +121,10 @@ pub fn require_memory(what: &str, bytes: f64, fix: &str) -> Result<(), ParamErro
 
 fn short_gib(bytes: f64) -> String {
     let g = bytes / GIB;
-    if g < 1e4 {
+    if g < 10.0 {
         format!("{g:.1}")
+    } else if g < 1e4 {
+        format!("{g:.0}")
     } else {
         format!("{g:.1e}")
     }
@@ -163,7 +165,7 @@ mod tests {
         let err = require_memory("the trajectory", 24.0 * GIB, "draw fewer cycles").unwrap_err();
         let text = err.to_string();
         assert!(
-            text.contains("about 24.0 GiB") && text.contains("limit of 4.0 GiB"),
+            text.contains("about 24 GiB") && text.contains("limit of 4.0 GiB"),
             "{text}"
         );
         assert!(require_memory("a table", 1e6, "").is_ok());

@@ -39,6 +39,10 @@ pub use sim::{Ball, ChatterMode, Flight, Outcome, Tolerances};
 use crate::error::{ParamError, require};
 use thiserror::Error;
 
+/// Largest plate acceleration Γ accepted: vibrated layers are driven at a few g,
+/// and at Γ = 100 a flight already lasts about 30 drive periods.
+pub const MAX_GAMMA: f64 = 100.0;
+
 /// The two physical parameters of the ball.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BallParams {
@@ -61,8 +65,8 @@ impl BallParams {
         require(
             "gamma",
             self.gamma,
-            "a finite gamma >= 0",
-            self.gamma >= 0.0 && self.gamma.is_finite(),
+            "a finite gamma >= 0, at most 100",
+            (0.0..=MAX_GAMMA).contains(&self.gamma),
         )
     }
 
@@ -71,8 +75,8 @@ impl BallParams {
         require(
             "gamma",
             self.gamma,
-            "a finite gamma > 1 (at gamma <= 1 the plate never accelerates down faster than g, so the ball never leaves it)",
-            self.gamma > 1.0 && self.gamma.is_finite(),
+            "a finite gamma > 1, at most 100 (at gamma <= 1 the plate never accelerates down faster than g, so the ball never leaves it)",
+            self.gamma > 1.0 && self.gamma <= MAX_GAMMA,
         )?;
         self.validate()
     }

@@ -34,7 +34,7 @@ use super::sim::{Ball, Tolerances};
 use super::sweep::{CSV_COLUMNS, SweepOptions, diagram};
 use super::transitions::{Transition, TransitionOptions, describe, locate, refine};
 use super::{BallError, BallParams};
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, require_count, require_memory};
 use crate::output::plot::{Figure, Marker, Series};
 use crate::output::{Csv, Progress, Provenance};
 use crate::scene::{BoxError, Job, ModelEntry, RunContext, RunReport, SceneError, SceneFile};
@@ -129,6 +129,23 @@ pub fn check_root_tol(tol: f64) -> Result<(), ParamError> {
     )
 }
 
+/// Bytes an orbit drawing holds per drive cycle: about 200 trajectory rows, each
+/// three numbers, its CSV row (built, then rendered into the file's text) and
+/// two figure points.
+const ORBIT_BYTES_PER_CYCLE: f64 = 200.0 * (2.0 * 24.0 + 2.0 * 60.0 + 32.0);
+
+/// Checks the number of cycles an orbit draws: what the trajectory will hold
+/// first (refused above [`crate::error::MEMORY_LIMIT`] with the estimate), then
+/// 1 to 100000 cycles.
+pub fn check_orbit_cycles(cycles: usize) -> Result<(), ParamError> {
+    require_memory(
+        &format!("the trajectory of {cycles} cycles"),
+        cycles as f64 * ORBIT_BYTES_PER_CYCLE,
+        "draw fewer cycles",
+    )?;
+    require_count("cycles", cycles as u64, 1, 100_000, " (cycles drawn)")
+}
+
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let spec: SceneSpec = file.parse()?;
     let source = file.file();
@@ -179,6 +196,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             };
             params.validate_flying().map_err(|p| file.param_error(p))?;
             let cycles = spec.run.impacts.unwrap_or(6);
+            check_orbit_cycles(cycles).map_err(|p| file.param_error(p))?;
             Box::new(OrbitJob {
                 params,
                 cycles,

@@ -6,8 +6,8 @@
 
 use super::orbit::{Attractor, SearchOptions, classify_flights};
 use super::sim::{Ball, Tolerances};
-use super::{BallError, BallParams};
-use crate::error::{ParamError, require, require_at_least};
+use super::{BallError, BallParams, MAX_GAMMA};
+use crate::error::{ParamError, require, require_count, require_memory, short};
 use crate::output::Progress;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
@@ -54,16 +54,23 @@ pub(crate) fn check_gamma_range(
     require(
         "gamma_min",
         gamma_min,
-        "a finite gamma_min >= 0",
-        gamma_min >= 0.0 && gamma_min.is_finite(),
+        "a finite gamma_min >= 0, at most 100",
+        (0.0..=MAX_GAMMA).contains(&gamma_min),
     )?;
     require(
         "gamma_max",
         gamma_max,
-        &format!("gamma_max > gamma_min = {gamma_min} and gamma_max > 1{note}"),
-        gamma_max > gamma_min && gamma_max > 1.0 && gamma_max.is_finite(),
+        &format!(
+            "gamma_max > gamma_min = {} and gamma_max > 1, at most 100{note}",
+            short(gamma_min)
+        ),
+        gamma_max > gamma_min && gamma_max > 1.0 && gamma_max <= MAX_GAMMA,
     )
 }
+
+/// Bytes a bifurcation diagram holds per recorded flight: the sample, its CSV
+/// row (built, then rendered into the file's text) and its point in the figure.
+const BYTES_PER_SAMPLE: f64 = 48.0 + 2.0 * 110.0 + 16.0;
 
 impl SweepOptions {
     /// Checks the range and counts.
@@ -73,8 +80,18 @@ impl SweepOptions {
             self.gamma_max,
             " (the ball flies only for gamma > 1)",
         )?;
-        require_at_least("steps", self.steps as u64, 2)?;
-        require_at_least("impacts", self.impacts as u64, 1)?;
+        require_count("steps", self.steps as u64, 2, 1_000_000, "")?;
+        require_count("transient", self.transient as u64, 0, 1_000_000, " flights")?;
+        require_count("impacts", self.impacts as u64, 1, 100_000, " flights")?;
+        let samples = self.steps as f64 * self.impacts as f64;
+        require_memory(
+            &format!(
+                "a diagram of {} Γ values × {} flights",
+                self.steps, self.impacts
+            ),
+            samples * BYTES_PER_SAMPLE,
+            "record fewer flights (impacts) or fewer Γ values (steps)",
+        )?;
         BallParams {
             gamma: self.gamma_max,
             restitution: self.restitution,

@@ -27,7 +27,7 @@ use super::orbit::{
 use super::sim::Tolerances;
 use super::sweep::check_gamma_range;
 use super::{BallError, BallParams};
-use crate::error::{ParamError, require, require_at_least};
+use crate::error::{ParamError, require, require_count};
 use crate::output::Progress;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
@@ -93,7 +93,7 @@ impl TransitionOptions {
     /// Checks the range.
     pub fn validate(&self) -> Result<(), ParamError> {
         check_gamma_range(self.gamma_min, self.gamma_max, "")?;
-        require_at_least("grid", self.grid as u64, 2)?;
+        require_count("grid", self.grid as u64, 2, 1_000_000, " points")?;
         require(
             "precision",
             self.precision,

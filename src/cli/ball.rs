@@ -4,7 +4,7 @@ use super::{Global, print_report};
 use anyhow::{Result, bail};
 use clap::Subcommand;
 use shaken::ball::scene::{
-    BifurcationJob, OrbitJob, TransitionsJob, check_root_tol, transitions_table,
+    BifurcationJob, OrbitJob, TransitionsJob, check_orbit_cycles, check_root_tol, transitions_table,
 };
 use shaken::ball::sweep::SweepOptions;
 use shaken::ball::transitions::TransitionOptions;
@@ -181,6 +181,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
         } => {
             let params = BallParams { gamma, restitution };
             params.validate_flying()?;
+            check_orbit_cycles(cycles)?;
             let job = OrbitJob {
                 params,
                 cycles,
