@@ -110,8 +110,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 modulation: None,
             };
             p.validate()?;
-            if points < 2 {
-                bail!("`--points` = {points}: allowed >= 2");
+            if !(2..=100_000).contains(&points) {
+                bail!("`--points` = {points}: allowed 2 <= points <= 100000");
             }
             check_output_files([png.as_deref(), csv.as_deref()])?;
             println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());

@@ -79,33 +79,33 @@ impl FrictionMap {
 
     /// Check every field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        require(
-            "friction.gamma_floor",
-            self.gamma_floor,
-            "> 0",
-            self.gamma_floor > 0.0 && self.gamma_floor.is_finite(),
-        )?;
-        require(
-            "friction.gamma_per_mu",
-            self.gamma_per_mu,
-            ">= 0",
-            self.gamma_per_mu >= 0.0 && self.gamma_per_mu.is_finite(),
-        )?;
-        require(
-            "friction.noise",
-            self.noise,
-            "> 0",
-            self.noise > 0.0 && self.noise.is_finite(),
-        )
+        positive("friction.gamma_floor", self.gamma_floor)?;
+        non_negative("friction.gamma_per_mu", self.gamma_per_mu)?;
+        positive("friction.noise", self.noise)
     }
 }
+
+/// Largest value of any dimensional lattice parameter (length, mass, spring
+/// constant, rate, temperature): the model's units are chosen so that the
+/// lattice constant, the mass and `f_BZ` are of order one.
+pub const MAX_SCALE: f64 = 1e6;
 
 fn positive(key: &str, value: f64) -> Result<(), ParamError> {
     require(
         key,
         value,
-        "> 0 and finite",
-        value > 0.0 && value.is_finite(),
+        "> 0, at most 1e6",
+        value > 0.0 && value <= MAX_SCALE,
+    )
+}
+
+/// Checks `0 <= value <= 1e6` ([`MAX_SCALE`]).
+pub(crate) fn non_negative(key: &str, value: f64) -> Result<(), ParamError> {
+    require(
+        key,
+        value,
+        ">= 0, at most 1e6",
+        (0.0..=MAX_SCALE).contains(&value),
     )
 }
 
@@ -121,19 +121,9 @@ impl LatticeParams {
         positive("lattice.a", self.a)?;
         positive("lattice.m", self.m)?;
         positive("lattice.k1", self.k1)?;
-        require(
-            "lattice.k2",
-            self.k2,
-            ">= 0 and finite",
-            self.k2 >= 0.0 && self.k2.is_finite(),
-        )?;
+        non_negative("lattice.k2", self.k2)?;
         if let Some(beta) = self.beta {
-            require(
-                "anharmonic.beta",
-                beta,
-                ">= 0 and finite",
-                beta >= 0.0 && beta.is_finite(),
-            )?;
+            non_negative("anharmonic.beta", beta)?;
         }
         if let Some(m) = self.modulation {
             require(
@@ -162,17 +152,7 @@ impl LatticeParams {
 impl Langevin {
     /// Check both fields.
     pub fn validate(&self) -> Result<(), ParamError> {
-        require(
-            "langevin.gamma",
-            self.gamma,
-            ">= 0 and finite",
-            self.gamma >= 0.0 && self.gamma.is_finite(),
-        )?;
-        require(
-            "langevin.temperature",
-            self.temperature,
-            ">= 0 and finite",
-            self.temperature >= 0.0 && self.temperature.is_finite(),
-        )
+        non_negative("langevin.gamma", self.gamma)?;
+        non_negative("langevin.temperature", self.temperature)
     }
 }

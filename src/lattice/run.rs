@@ -4,9 +4,10 @@ use serde::Serialize;
 
 use super::dispersion::Direction;
 use super::melt::{bragg_and_ring, defect_count};
+use super::params::non_negative;
 use super::spectrum::{MeasuredPoint, ModeRecorder, ProbeGroup, measure_groups, probe_groups};
 use super::{Langevin, Lattice, LatticeError, LatticeParams, rng};
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, require_memory};
 
 /// How to run the lattice.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -83,8 +84,8 @@ impl RunSpec {
         require(
             "run.equilibrate",
             self.equilibrate,
-            ">= 0 and finite",
-            self.equilibrate >= 0.0 && self.equilibrate.is_finite(),
+            ">= 0 and at most 1e8 steps",
+            self.equilibrate >= 0.0 && self.equilibrate / self.dt <= 1e8,
         )?;
         require(
             "run.duration",
@@ -95,8 +96,38 @@ impl RunSpec {
         require(
             "run.sample_every",
             self.sample_every as f64,
-            "an integer >= 1",
-            self.sample_every >= 1,
+            "an integer from 1 to the run's steps",
+            self.sample_every >= 1
+                && self.sample_every as f64 <= (self.duration / self.dt).max(1.0),
+        )
+    }
+
+    /// What a run of `p` recording `record` will hold, in bytes: the lattice's
+    /// state, and per frame its summary, the positions of every site and their
+    /// rows in the peaks CSV (tracks), and the probed modes (dispersion).
+    pub fn memory_bytes(&self, p: &LatticeParams, record: Record) -> f64 {
+        let sites = (p.n * p.n) as f64;
+        let frames = ((self.duration / self.dt).round().max(1.0) / self.sample_every as f64).ceil();
+        let mut per_frame = 200.0;
+        if record.tracks {
+            per_frame += sites * (16.0 + 2.0 * 60.0);
+        }
+        if record.dispersion {
+            per_frame += 8.0 * p.n as f64 * 16.0;
+        }
+        sites * 100.0 + frames * per_frame
+    }
+
+    /// Refuses a run whose [`RunSpec::memory_bytes`] is above the limit.
+    pub fn check_memory(&self, p: &LatticeParams, record: Record) -> Result<(), ParamError> {
+        require_memory(
+            &format!(
+                "a {n} x {n} lattice run recording {} frames",
+                ((self.duration / self.dt).round().max(1.0) / self.sample_every as f64).ceil(),
+                n = p.n
+            ),
+            self.memory_bytes(p, record),
+            "sample less often (run.sample_every), run shorter, or use a smaller lattice",
         )
     }
 }
@@ -116,12 +147,8 @@ pub fn run(
     if let Some(b) = bath {
         b.validate()?;
     }
-    require(
-        "initial_temperature",
-        initial_temperature,
-        ">= 0 and finite",
-        initial_temperature >= 0.0 && initial_temperature.is_finite(),
-    )?;
+    non_negative("initial_temperature", initial_temperature)?;
+    spec.check_memory(params, record)?;
     let mut rng = rng(spec.seed, 0);
     let mut lattice = Lattice::new(*params);
     let start_t = bath.map_or(initial_temperature, |b| b.temperature);

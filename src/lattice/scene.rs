@@ -46,6 +46,7 @@ use std::path::PathBuf;
 
 use super::dispersion::{Direction, branch, lindemann_analytic};
 use super::melt::{LINDEMANN_MELT, MeltResult, MeltSweep};
+use super::params::non_negative;
 use super::run::{Record, RunResult, RunSpec, run};
 use super::spectrum::fit_dispersion;
 use super::{FrictionMap, Langevin, LatticeParams, Modulation};
@@ -225,8 +226,8 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             require(
                 "lattice.f_bz",
                 f,
-                "> 0 and finite",
-                f > 0.0 && f.is_finite(),
+                "0 < f_bz <= 1000",
+                f > 0.0 && f <= 1000.0,
             )
             .map_err(perr)?;
             l.m * (std::f64::consts::PI * f).powi(2)
@@ -307,13 +308,13 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                     )));
                 }
             };
-            require(
-                "run.initial_temperature",
-                initial_temperature,
-                ">= 0 and finite",
-                initial_temperature >= 0.0 && initial_temperature.is_finite(),
-            )
-            .map_err(perr)?;
+            non_negative("run.initial_temperature", initial_temperature).map_err(perr)?;
+            let record = Record {
+                dispersion: spec.observe.dispersion,
+                structure: spec.observe.structure,
+                tracks: spec.observe.tracks,
+            };
+            run_spec.check_memory(&params, record).map_err(perr)?;
             if spec.output.csv.is_some() {
                 return Err(perr(ParamError::Inconsistent(
                     "`output.csv` is the sweep table of `job = \"melt\"`; a run writes `frames`, `dispersion`, `peaks`".into(),
@@ -324,11 +325,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 bath,
                 initial_temperature,
                 spec: run_spec,
-                record: Record {
-                    dispersion: spec.observe.dispersion,
-                    structure: spec.observe.structure,
-                    tracks: spec.observe.tracks,
-                },
+                record,
                 output: spec.output,
                 source,
             }))
