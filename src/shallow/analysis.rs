@@ -9,6 +9,9 @@ use std::f64::consts::TAU;
 /// Largest wavenumber searched (units 1/h₀): λ down to 2π/20 ≈ 0.3 h₀.
 pub const K_MAX: f64 = 20.0;
 
+/// Most wavenumbers on a neutral curve.
+pub const MAX_POINTS: usize = 10_000;
+
 /// Γ resolution of the coarse scan before bisection in neutral-curve searches.
 pub const D_GAMMA: f64 = 0.02;
 
@@ -130,7 +133,7 @@ pub fn neutral(
     k_max: f64,
     n: usize,
 ) -> Result<Vec<linear::NeutralPoint>, ShallowError> {
-    crate::error::require_at_least("points", n as u64, 2)?;
+    crate::error::require_count("points", n as u64, 2, MAX_POINTS as u64, "")?;
     crate::error::require(
         "k_max",
         k_max,

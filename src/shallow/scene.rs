@@ -15,12 +15,13 @@
 //! `neutral` writes the neutral curve Γc(k) at the scene's f*; `dispersion`
 //! writes λ(f*) at the scene's Γ for f* = 0.2 … 0.8 against Umbanhowar–Swinney.
 
+use super::analysis::MAX_POINTS;
 use super::analysis::{self, Wavelength};
 use super::linear::NeutralPoint;
 use super::scheme::Field;
 use super::sim::{self, Layer, Numerics};
 use super::{Cycle, Params, linear};
-use crate::error::{ParamError, require, require_at_least};
+use crate::error::{ParamError, require, require_at_least, require_count};
 use crate::output::npy::{NpyArray, NpyData, write_npz};
 use crate::output::plot::{ColorMap, Figure, Heatmap, Series};
 use crate::output::{Csv, Progress, Provenance};
@@ -154,7 +155,13 @@ struct OutputSpec {
 /// Checks the numerics knobs.
 pub fn check_numerics(n: &Numerics) -> Result<(), ParamError> {
     require("cfl", n.cfl, "0 < cfl <= 0.5", n.cfl > 0.0 && n.cfl <= 0.5)?;
-    require_at_least("min_steps", n.min_steps as u64, 10)
+    require_count(
+        "min_steps",
+        n.min_steps as u64,
+        10,
+        1_000_000,
+        " steps per cycle",
+    )
 }
 
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
@@ -176,8 +183,8 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     require(
         "layer.depth",
         depth,
-        "depth > 0 (grain diameters)",
-        depth > 0.0,
+        "0 < depth <= 1000 (grain diameters)",
+        depth > 0.0 && depth <= 1000.0,
     )
     .map_err(err)?;
     let source = file.file();
@@ -222,7 +229,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 .map_err(err)?;
             }
             let cycles = spec.run.cycles.unwrap_or(40);
-            require_at_least("run.cycles", cycles, 2).map_err(err)?;
+            require_count("run.cycles", cycles, 2, 1_000_000, "").map_err(err)?;
             let (nx, ny) = (l.cells[0], *l.cells.get(1).unwrap_or(&1));
             let (lx, ly) = (l.size[0], *l.size.get(1).unwrap_or(&1.0));
             Box::new(SimulateJob {
@@ -246,7 +253,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
         JobKind::Neutral => {
             let points = spec.run.points.unwrap_or(120);
             let k_max = spec.run.k_max.unwrap_or(8.0);
-            require_at_least("run.points", points as u64, 2).map_err(err)?;
+            require_count("run.points", points as u64, 2, MAX_POINTS as u64, "").map_err(err)?;
             require(
                 "run.k_max",
                 k_max,
