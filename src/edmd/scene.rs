@@ -65,7 +65,7 @@ use super::rules::{Friction, Omega, Restitution, Spin};
 use super::state::{Phase, STATE_FILE, Track, read_state, write_state};
 use super::{Config, EdmdError, Engine, EventKind, ParticleInit, Sides, Vertical};
 use crate::drive::{Drive, layer_depth, particles_for_depth, phase_of_angle};
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, require_memory, require_within, short};
 use crate::output::npy::{NpyArray, NpyData, write_npz};
 use crate::output::{Csv, Progress, Provenance, interrupt, write_atomic};
 use crate::scene::{Job, ModelEntry, RunContext, RunReport, SceneError, SceneFile};
@@ -277,6 +277,22 @@ impl EdmdScene {
         let spec: SceneSpec = file.parse()?;
         let d = &spec.drive;
         let drive = Drive::new(d.gamma, d.f_star).map_err(|e| p(file, e))?;
+        require_within(
+            "drive.gamma",
+            d.gamma,
+            0.0,
+            100.0,
+            " (plate accelerations of vibrated layers are a few g)",
+        )
+        .map_err(|e| p(file, e))?;
+        require_within(
+            "drive.f_star",
+            d.f_star,
+            0.01,
+            10.0,
+            " (f* = f sqrt(h/g) of vibrated layers is of order one)",
+        )
+        .map_err(|e| p(file, e))?;
         let l = &spec.layer;
         for (k, &x) in l.size.iter().enumerate() {
             require(
@@ -523,6 +539,30 @@ impl EdmdScene {
                 ParamError::Inconsistent(format!("engine configuration: {x}")),
             )
         })?;
+        // What the run will hold: the engine's cell grid (cells of at least one
+        // diameter up to the lid, or the cell top above the plate's lowest
+        // point), its per-particle records (13 MB for 60,000 grains, see
+        // `crate::memory`), and every height field the observer keeps.
+        let top = l.lid.unwrap_or(2.0 * depth + 2.0 * amplitude + 4.0);
+        let cells = l.size[0].floor() * l.size[1].floor() * (top + amplitude).ceil().max(1.0);
+        let fields = o.height_field.as_ref().map_or(0.0, |h| {
+            let per = (l.size[0] / h.cell).floor().max(1.0) * (l.size[1] / h.cell).floor().max(1.0);
+            per * h.phases.len() as f64 * run.cycles as f64
+        });
+        require_memory(
+            &format!(
+                "an EDMD run of {n} particles in {cells:.2e} cells ({:.0} sigma high){}",
+                top + amplitude,
+                if fields > 0.0 {
+                    format!(" keeping {} height-field values", short(fields))
+                } else {
+                    String::new()
+                }
+            ),
+            cells * 20.0 + n as f64 * 220.0 + fields * 8.0,
+            "lower gamma or raise f_star (the plate amplitude A = gamma/omega^2 sets the grid's height), use a smaller box or fewer particles, or record fewer height fields",
+        )
+        .map_err(|x| p(file, x))?;
         Ok(EdmdScene {
             text: file.text.clone(),
             source: file.file(),
