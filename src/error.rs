@@ -19,14 +19,16 @@ pub enum ParamError {
         allowed: String,
     },
     /// A run that would allocate more memory than [`MEMORY_LIMIT`].
-    #[error("{what} would take about {estimate} of memory, above the limit of {limit}; {fix}")]
+    #[error(
+        "{what} would take about {} GiB of memory, above the limit of {} GiB; {fix}",
+        short_gib(*.bytes),
+        short_gib(MEMORY_LIMIT)
+    )]
     TooLarge {
         /// What would hold the memory.
         what: String,
-        /// The estimate, formatted.
-        estimate: String,
-        /// The limit, formatted.
-        limit: String,
+        /// The estimate in bytes.
+        bytes: f64,
         /// What to lower.
         fix: String,
     },
@@ -112,8 +114,7 @@ pub fn require_memory(what: &str, bytes: f64, fix: &str) -> Result<(), ParamErro
     } else {
         Err(ParamError::TooLarge {
             what: what.to_string(),
-            estimate: format!("{} GiB", short_gib(bytes)),
-            limit: format!("{} GiB", short_gib(MEMORY_LIMIT)),
+            bytes,
             fix: fix.to_string(),
         })
     }

@@ -193,7 +193,7 @@ fn check_jumps(
         v.windows(2)
             .filter(|w| w[1].0 == w[0].0 + 1)
             .map(move |w| (w[0].0, *id, (w[1].1 - w[0].1).hypot(w[1].2 - w[0].2)))
-            .filter(|j| !(j.2 <= a))
+            .filter(|j| j.2 > a || j.2.is_nan())
     });
     let Some(first) = jumps.next() else {
         return Ok(());
