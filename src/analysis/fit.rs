@@ -190,7 +190,7 @@ pub fn fit_curve<M: CurveModel>(
         .with_patience(400)
         .minimize(problem);
     if !report.termination.was_successful() {
-        return Err(FitError::NotConverged(format!("{:?}", report.termination)));
+        return Err(FitError::NotConverged(termination(&report.termination)));
     }
     let (Some(r), Some(j)) = (problem.residuals(), problem.jacobian()) else {
         return Err(FitError::NotConverged(
@@ -217,6 +217,24 @@ pub fn fit_curve<M: CurveModel>(
         dof,
         evaluations: report.number_of_evaluations,
     })
+}
+
+/// Why the minimiser stopped, in words.
+fn termination(t: &levenberg_marquardt::TerminationReason) -> String {
+    use levenberg_marquardt::TerminationReason as T;
+    match t {
+        T::User(what) | T::Numerical(what) => {
+            format!("the model or its Jacobian became non-finite ({what})")
+        }
+        T::LostPatience => "too many function evaluations without converging".into(),
+        T::NoImprovementPossible(what) => {
+            format!("no further improvement possible at machine precision ({what})")
+        }
+        T::NoParameters => "no parameters to fit".into(),
+        T::NoResiduals => "no data points".into(),
+        T::WrongDimensions(what) => format!("inconsistent sizes ({what})"),
+        T::ResidualsZero | T::Orthogonal | T::Converged { .. } => "converged".into(),
+    }
 }
 
 #[cfg(test)]

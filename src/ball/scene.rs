@@ -91,7 +91,7 @@ struct EffectsSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { e = 0.5 }")]
 struct RestitutionSpec {
     e: f64,
 }

@@ -10,7 +10,10 @@ pub const MAX_N: usize = 1024;
 /// Sinusoidal modulation of all spring constants, `K → K (1 + ε sin(2π f_mod t))`: the
 /// analogue of modulating the drive at the lattice frequency.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table like { amplitude = 0.1, frequency = 0.2 }"
+)]
 pub struct Modulation {
     /// Relative amplitude ε, `0 ≤ ε < 1`.
     pub amplitude: f64,

@@ -110,19 +110,22 @@ struct EffectsSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { k2 = 0.5 }")]
 struct K2Spec {
     k2: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { beta = 1.0 }")]
 struct AnharmonicSpec {
     beta: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table like { gamma = 0.01, temperature = 1e-3 } or { gamma_floor = 0.05, gamma_per_mu = 1.0, noise = 0.02, mu = 0.3 }"
+)]
 struct LangevinSpec {
     gamma: Option<f64>,
     temperature: Option<f64>,

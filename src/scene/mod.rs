@@ -197,6 +197,52 @@ pub enum SceneError {
     },
 }
 
+/// Rewrites the Rust type names in a deserialiser's message as what a scene
+/// writer types: `expected f64` becomes `expected a number`, `expected usize` a
+/// whole number, `expected struct RestitutionSpec` a table, and the value found
+/// is named plainly (`the number 0.7`). Schema types that say what they expect
+/// themselves (`#[serde(expecting = …)]`) pass through unchanged.
+pub fn plain_types(message: &str) -> String {
+    let mut out = message
+        .replace("expected f64", "expected a number")
+        .replace("expected f32", "expected a number")
+        .replace("expected a sequence", "expected an array [ ... ]")
+        .replace("invalid type: string", "invalid type: the string");
+    for int in ["usize", "u64", "u32", "u16", "u8"] {
+        out = out.replace(
+            &format!("expected {int}"),
+            "expected a whole number >= 0 (no decimal point)",
+        );
+    }
+    for int in ["i64", "i32"] {
+        out = out.replace(&format!("expected {int}"), "expected a whole number");
+    }
+    // `expected struct Name`: the name is the schema's, not the scene's.
+    while let Some(at) = out.find("expected struct ") {
+        let name = &out[at + "expected struct ".len()..];
+        let len = name
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(name.len());
+        let end = at + "expected struct ".len() + len;
+        out.replace_range(at..end, "expected a table { key = value, ... }");
+    }
+    // ``floating point `0.7` `` and ``integer `3` ``: the value as written.
+    for (rust, plain) in [
+        ("floating point `", "the number "),
+        ("integer `", "the number "),
+    ] {
+        while let Some(at) = out.find(rust) {
+            let start = at + rust.len();
+            let Some(len) = out[start..].find('`') else {
+                break;
+            };
+            let value = out[start..start + len].to_string();
+            out.replace_range(at..start + len + 1, &format!("{plain}{value}"));
+        }
+    }
+    out
+}
+
 fn list(items: &[&str]) -> String {
     if items.is_empty() {
         "no effects".to_string()
@@ -242,7 +288,7 @@ impl SceneFile {
     pub fn parse<T: DeserializeOwned>(&self) -> Result<T, SceneError> {
         toml::from_str(&self.text).map_err(|e| SceneError::Parse {
             file: self.file(),
-            message: e.to_string(),
+            message: plain_types(&e.to_string()),
         })
     }
 
@@ -317,4 +363,30 @@ impl SceneFile {
 /// Reads, checks and builds the scene at `path`.
 pub fn load(path: &Path) -> Result<Box<dyn Job>, SceneError> {
     SceneFile::read(path)?.build()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rust_type_names_become_what_a_scene_writer_types() {
+        let m = plain_types(
+            "invalid type: floating point `0.7`, expected struct RestitutionSpec\ninvalid type: string \"3\", expected f64\ninvalid type: floating point `2.5`, expected usize",
+        );
+        assert!(
+            !m.contains("struct") && !m.contains("f64") && !m.contains("usize"),
+            "{m}"
+        );
+        assert!(
+            m.contains("the number 0.7, expected a table { key = value, ... }"),
+            "{m}"
+        );
+        assert!(m.contains("the string \"3\", expected a number"), "{m}");
+        assert!(
+            m.contains("the number 2.5, expected a whole number >= 0"),
+            "{m}"
+        );
+        assert_eq!(plain_types("unknown field `gama`"), "unknown field `gama`");
+    }
 }

@@ -122,7 +122,7 @@ struct EffectsSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { amplitude = 0.01 }")]
 struct NoiseSpec {
     amplitude: f64,
 }

@@ -28,7 +28,10 @@ pub enum SpectrumFitError {
     #[error(transparent)]
     Table(#[from] TableError),
     /// A required column is missing.
-    #[error("column `{0}` is missing: the header has {1:?} (need k and S, optionally S_err)")]
+    #[error(
+        "column `{0}` is missing: the header has {header} (need k and S, optionally S_err)",
+        header = .1.join(",")
+    )]
     MissingColumn(&'static str, Vec<String>),
     /// A row holds an unusable value.
     #[error("data row {row}: {what}")]

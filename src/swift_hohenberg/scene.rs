@@ -111,25 +111,25 @@ struct EffectsSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { strength = 0.01 }")]
 struct NoiseSpec {
     strength: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { g2 = 0.5 }")]
 struct QuadraticSpec {
     g2: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { gs = 1.0 }")]
 struct SquareSpec {
     gs: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "an empty table, dealiasing = {}")]
 struct DealiasSpec {}
 
 #[derive(Debug, Deserialize)]
