@@ -1,8 +1,10 @@
 //! Fitting measured peak tracks: rows `time,id,x,y` (a peak's position in a frame; ids
 //! follow a peak from frame to frame).
 //!
-//! Steps: frames from the distinct times (uniform sampling required); ids seen in fewer
-//! than half the frames are dropped as untracked; each kept id's mean position is its
+//! Steps: frames from the distinct times (uniform sampling required); two rows of one id
+//! in one frame are refused; ids seen in fewer than half the frames are dropped as
+//! untracked; a kept id that moves more than a lattice constant from one frame to the
+//! next (a misdetection or an id swap) is refused, naming it; each kept id's mean position is its
 //! equilibrium site; nearest-neighbour bonds give the lattice constant and the
 //! orientation (`θ = arg Σ e^{4iθ_b} / 4`), and the square check (four-fold bond order
 //! `ψ4 = |<e^{4iθ_b}>|` high, above the six-fold `ψ6`, about four neighbours per site);

@@ -172,9 +172,9 @@ impl MeltSweep {
         self.lattice.validate()?;
         self.friction.validate()?;
         self.run.validate(&self.lattice)?;
-        if self.mu.len() < 2 {
+        if !(2..=1000).contains(&self.mu.len()) {
             return Err(ParamError::Inconsistent(format!(
-                "`sweep.mu` needs at least two friction values, has {}",
+                "`sweep.mu` needs 2 to 1000 friction values (each is a whole run), has {}",
                 self.mu.len()
             )));
         }
