@@ -34,7 +34,7 @@ use super::sim::{Ball, Tolerances};
 use super::sweep::{CSV_COLUMNS, SweepOptions, diagram};
 use super::transitions::{Transition, TransitionOptions, describe, locate, refine};
 use super::{BallError, BallParams};
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, require_count, require_memory};
 use crate::output::plot::{Figure, Marker, Series};
 use crate::output::{Csv, Progress, Provenance};
 use crate::scene::{BoxError, Job, ModelEntry, RunContext, RunReport, SceneError, SceneFile};
@@ -91,7 +91,7 @@ struct EffectsSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { e = 0.5 }")]
 struct RestitutionSpec {
     e: f64,
 }
@@ -127,6 +127,23 @@ pub fn check_root_tol(tol: f64) -> Result<(), ParamError> {
         "1e-16 <= root_tol <= 1e-2 (radians)",
         (1e-16..=1e-2).contains(&tol),
     )
+}
+
+/// Bytes an orbit drawing holds per drive cycle: about 200 trajectory rows, each
+/// three numbers, its CSV row (built, then rendered into the file's text) and
+/// two figure points.
+const ORBIT_BYTES_PER_CYCLE: f64 = 200.0 * (2.0 * 24.0 + 2.0 * 60.0 + 32.0);
+
+/// Checks the number of cycles an orbit draws: what the trajectory will hold
+/// first (refused above [`crate::error::MEMORY_LIMIT`] with the estimate), then
+/// 1 to 100000 cycles.
+pub fn check_orbit_cycles(cycles: usize) -> Result<(), ParamError> {
+    require_memory(
+        &format!("the trajectory of {cycles} cycles"),
+        cycles as f64 * ORBIT_BYTES_PER_CYCLE,
+        "draw fewer cycles",
+    )?;
+    require_count("cycles", cycles as u64, 1, 100_000, " (cycles drawn)")
 }
 
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
@@ -179,6 +196,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             };
             params.validate_flying().map_err(|p| file.param_error(p))?;
             let cycles = spec.run.impacts.unwrap_or(6);
+            check_orbit_cycles(cycles).map_err(|p| file.param_error(p))?;
             Box::new(OrbitJob {
                 params,
                 cycles,
@@ -243,6 +261,14 @@ impl Job for BifurcationJob {
             self.sweep.impacts,
             self.sweep.transient
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png, &self.svg]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
@@ -432,6 +458,14 @@ impl Job for OrbitJob {
         )
     }
 
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png, &self.svg]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
+    }
+
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let attractor = find_attractor(self.params, self.tol, SearchOptions::default())?;
         let mut report = RunReport::default();
@@ -553,6 +587,14 @@ impl Job for TransitionsJob {
             "ball transitions for gamma in {}..{}",
             self.opts.gamma_min, self.opts.gamma_max
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.json, &self.csv]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {

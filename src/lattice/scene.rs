@@ -46,6 +46,7 @@ use std::path::PathBuf;
 
 use super::dispersion::{Direction, branch, lindemann_analytic};
 use super::melt::{LINDEMANN_MELT, MeltResult, MeltSweep};
+use super::params::non_negative;
 use super::run::{Record, RunResult, RunSpec, run};
 use super::spectrum::fit_dispersion;
 use super::{FrictionMap, Langevin, LatticeParams, Modulation};
@@ -109,19 +110,22 @@ struct EffectsSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { k2 = 0.5 }")]
 struct K2Spec {
     k2: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { beta = 1.0 }")]
 struct AnharmonicSpec {
     beta: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table like { gamma = 0.01, temperature = 1e-3 } or { gamma_floor = 0.05, gamma_per_mu = 1.0, noise = 0.02, mu = 0.3 }"
+)]
 struct LangevinSpec {
     gamma: Option<f64>,
     temperature: Option<f64>,
@@ -225,8 +229,8 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             require(
                 "lattice.f_bz",
                 f,
-                "> 0 and finite",
-                f > 0.0 && f.is_finite(),
+                "0 < f_bz <= 1000",
+                f > 0.0 && f <= 1000.0,
             )
             .map_err(perr)?;
             l.m * (std::f64::consts::PI * f).powi(2)
@@ -307,13 +311,13 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                     )));
                 }
             };
-            require(
-                "run.initial_temperature",
-                initial_temperature,
-                ">= 0 and finite",
-                initial_temperature >= 0.0 && initial_temperature.is_finite(),
-            )
-            .map_err(perr)?;
+            non_negative("run.initial_temperature", initial_temperature).map_err(perr)?;
+            let record = Record {
+                dispersion: spec.observe.dispersion,
+                structure: spec.observe.structure,
+                tracks: spec.observe.tracks,
+            };
+            run_spec.check_memory(&params, record).map_err(perr)?;
             if spec.output.csv.is_some() {
                 return Err(perr(ParamError::Inconsistent(
                     "`output.csv` is the sweep table of `job = \"melt\"`; a run writes `frames`, `dispersion`, `peaks`".into(),
@@ -324,11 +328,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 bath,
                 initial_temperature,
                 spec: run_spec,
-                record: Record {
-                    dispersion: spec.observe.dispersion,
-                    structure: spec.observe.structure,
-                    tracks: spec.observe.tracks,
-                },
+                record,
                 output: spec.output,
                 source,
             }))
@@ -410,6 +410,19 @@ impl Job for RunJob {
             t = self.spec.duration,
             dt = self.spec.dt
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        let o = &self.output;
+        let dispersion =
+            [&o.dispersion, &o.png].map(|p| p.as_ref().filter(|_| self.record.dispersion));
+        let peaks = o.peaks.as_ref().filter(|_| self.record.tracks);
+        [o.frames.as_ref(), o.lindemann_png.as_ref(), peaks]
+            .into_iter()
+            .chain(dispersion)
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
@@ -779,6 +792,14 @@ impl Job for MeltJob {
             g1 = self.sweep.friction.gamma_per_mu,
             q = self.sweep.friction.noise
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        [&self.csv, &self.png]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {

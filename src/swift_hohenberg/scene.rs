@@ -111,25 +111,25 @@ struct EffectsSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { strength = 0.01 }")]
 struct NoiseSpec {
     strength: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { g2 = 0.5 }")]
 struct QuadraticSpec {
     g2: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { gs = 1.0 }")]
 struct SquareSpec {
     gs: f64,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "an empty table, dealiasing = {}")]
 struct DealiasSpec {}
 
 #[derive(Debug, Deserialize)]
@@ -499,6 +499,23 @@ impl Job for ShJob {
             },
             n = s.n,
         )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        let o = &self.outputs;
+        [
+            &o.csv,
+            &o.png,
+            &o.svg,
+            &o.field_npz,
+            &o.field_png,
+            &o.spectrum_npy,
+            &o.json,
+        ]
+        .into_iter()
+        .flatten()
+        .cloned()
+        .collect()
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
