@@ -25,7 +25,7 @@ fn scene(cycles: u64) -> String {
 /// A checkpoint after every cycle (0.1 ms of wall time between checkpoints).
 const EVERY_CYCLE: &str = "0.0000017";
 
-fn run_args<'a>(dir: &'a str, resume: bool) -> Vec<&'a str> {
+fn run_args(dir: &str, resume: bool) -> Vec<&str> {
     let mut a = vec!["-q", "edmd", "run"];
     if resume {
         a.extend(["--resume", dir]);

@@ -190,7 +190,7 @@ pub fn bundle(
     let mut files = Vec::new();
     let mut put = |name: &str, bytes: &[u8]| -> Result<(), BoxError> {
         let p = dest.join(name);
-        write_atomic(&p, bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+        write_atomic(&p, bytes)?;
         files.push(p);
         Ok(())
     };

@@ -804,8 +804,7 @@ impl EdmdScene {
             files.push(log);
             let state = out.join(STATE_FILE);
             let track = obs.flight.as_ref().map_or(Track::START, |f| f.track);
-            write_atomic(&state, &write_state(eng, cycle, track))
-                .map_err(|e| format!("{}: {e}", state.display()))?;
+            write_atomic(&state, &write_state(eng, cycle, track))?;
             files.push(state);
             Ok(())
         };

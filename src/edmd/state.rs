@@ -7,7 +7,7 @@
 //! |---|---|
 //! | 8 | magic `SHKRUN03` (the format version is its last two digits) |
 //! | 8 | next cycle |
-//! | 41 | the flight detector's state ([`Track`]) |
+//! | 41 | the flight detector's state (phase, current run of bins) |
 //! | 8 | length `L` of the engine checkpoint |
 //! | `L` | the engine checkpoint ([`Engine::checkpoint`]): its header (time, counters), then one record per particle (state, spin, cell, and its scheduled event: the calendar) |
 //! | 16 | the tail: CRC-32 of the run header (the 65 bytes before the engine), of the engine's header, of its particle records, and the tail magic `SHKT` |
@@ -139,7 +139,7 @@ pub(super) fn write_state<S: Spin>(eng: &Engine<S>, next_cycle: u64, track: Trac
 /// engine checkpoint's bytes.
 fn frame(bytes: &[u8]) -> Result<(u64, Track, &[u8]), EdmdError> {
     let bad = |m: String| EdmdError::Checkpoint(m);
-    if bytes.len() < 8 || &bytes[..7] != &MAGIC[..7] {
+    if bytes.len() < 8 || bytes[..7] != MAGIC[..7] {
         return Err(bad("not an EDMD run state".into()));
     }
     if &bytes[..8] != MAGIC {

@@ -186,7 +186,8 @@ pub const ALTERNATION: f64 = 0.8;
 /// flight time within the bounds of [`TAKEOFF_LATER`].
 fn verdict(r: &Row, alternation: Option<f64>) -> Vec<String> {
     let mut f = Vec::new();
-    if !((r.layer_flights_per_cycle - r.ball_flights_per_cycle).abs() <= RATE_TOLERANCE) {
+    let same_rate = (r.layer_flights_per_cycle - r.ball_flights_per_cycle).abs() <= RATE_TOLERANCE;
+    if !same_rate {
         f.push(format!(
             "{:.2} flights per cycle, ball {:.2}",
             r.layer_flights_per_cycle, r.ball_flights_per_cycle
@@ -196,7 +197,8 @@ fn verdict(r: &Row, alternation: Option<f64>) -> Vec<String> {
         // Two flights per period: in time order, consecutive flights of the
         // layer must fall on alternate sides of its median flight time (a
         // period-one layer's noise does so half of the time).
-        if !(a >= ALTERNATION) {
+        let alternates = a >= ALTERNATION;
+        if !alternates {
             f.push(format!(
                 "{:.0}% of consecutive flights alternate long and short (needed {:.0}%)",
                 100.0 * a,
@@ -205,14 +207,14 @@ fn verdict(r: &Row, alternation: Option<f64>) -> Vec<String> {
         }
     }
     let dt = (r.layer_takeoff - r.ball_takeoff + 0.5).rem_euclid(1.0) - 0.5;
-    if !(-TAKEOFF_EARLIER <= dt && dt <= TAKEOFF_LATER) {
+    if !(-TAKEOFF_EARLIER..=TAKEOFF_LATER).contains(&dt) {
         f.push(format!(
             "take-off {dt:+.3} cycles from the ball's (allowed {:+.2}..{:+.2})",
             -TAKEOFF_EARLIER, TAKEOFF_LATER
         ));
     }
     let df = r.layer_flight - r.ball_flight;
-    if !(-FLIGHT_SHORTER <= df && df <= FLIGHT_LONGER) {
+    if !(-FLIGHT_SHORTER..=FLIGHT_LONGER).contains(&df) {
         f.push(format!(
             "flight {df:+.3} cycles from the ball's (allowed {:+.2}..{:+.2})",
             -FLIGHT_SHORTER, FLIGHT_LONGER
