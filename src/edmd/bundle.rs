@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
 /// Cycles, wall time and collisions of a run, summed over its segments.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct RunCost {
     /// Cycles run.
     pub cycles: u64,
@@ -41,6 +41,8 @@ pub struct RunCost {
     pub collisions: u64,
     /// Collisions per wall second.
     pub collisions_per_second: f64,
+    /// The scene file the run was started from, as its first segment records it.
+    pub scene: String,
 }
 
 /// Reads the `run*.json` records of a run directory.
@@ -50,6 +52,7 @@ pub fn run_cost(dir: &Path) -> Result<RunCost, BoxError> {
         return Err(format!("{}: no run.json (not a run directory?)", dir.display()).into());
     }
     let (mut wall, mut coll, mut last) = (0.0, 0u64, 0u64);
+    let mut scene = String::new();
     for (_, path) in &parts {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let v: serde_json::Value =
@@ -59,6 +62,13 @@ pub fn run_cost(dir: &Path) -> Result<RunCost, BoxError> {
                 .and_then(serde_json::Value::as_f64)
                 .ok_or_else(|| format!("{}: no number `{k}`", path.display()))
         };
+        if scene.is_empty() {
+            scene = v
+                .get("scene")
+                .and_then(serde_json::Value::as_str)
+                .unwrap_or_default()
+                .to_string();
+        }
         wall += num("wall_seconds")?;
         coll += num("collisions")? as u64;
         last = last.max(num("next_cycle")? as u64);
@@ -68,6 +78,7 @@ pub fn run_cost(dir: &Path) -> Result<RunCost, BoxError> {
         wall_seconds: wall,
         collisions: coll,
         collisions_per_second: coll as f64 / wall,
+        scene,
     })
 }
 
@@ -216,7 +227,9 @@ pub fn bundle(
         "summary.json",
         format!("{:#}\n", serde_json::to_value(&out)?).as_bytes(),
     )?;
-    let source = sc.source.clone();
+    // The scene the run was started from (the copy in the run directory has a
+    // path of the machine that ran it).
+    let source = cost.scene.clone();
     let prov = serde_json::json!({
         "version": env!("CARGO_PKG_VERSION"),
         "commit": commit,
