@@ -10,6 +10,9 @@ use super::EdmdError;
 use super::state::{STATE_FILE, next_cycle as state_cycle};
 use std::path::{Path, PathBuf};
 
+/// Copy of the scene in an output directory.
+pub const SCENE_FILE: &str = "scene.toml";
+
 fn err(m: String) -> EdmdError {
     EdmdError::RunDir(m)
 }
@@ -31,7 +34,7 @@ const RUN_STEMS: &[&str] = &[
 
 fn is_run_file(name: &str) -> bool {
     name == STATE_FILE
-        || name == super::scene::SCENE_FILE
+        || name == SCENE_FILE
         || RUN_STEMS.iter().any(|s| {
             name.strip_prefix(s).is_some_and(|rest| {
                 s.ends_with('-') || rest.starts_with('.') || rest.starts_with('-')
@@ -52,7 +55,7 @@ pub fn next_cycle(dir: &Path) -> Result<u64, EdmdError> {
 /// another run unless `force`, in which case that run's files are removed
 /// (only files a run writes; anything else in the directory is left alone).
 pub fn prepare_fresh(dir: &Path, force: bool) -> Result<(), EdmdError> {
-    if dir.join(STATE_FILE).exists() || dir.join(super::scene::SCENE_FILE).exists() {
+    if dir.join(STATE_FILE).exists() || dir.join(SCENE_FILE).exists() {
         if !force {
             let at = next_cycle(dir)
                 .map(|c| format!(" (its state is at cycle {c})"))

@@ -62,6 +62,7 @@
 use super::init::layer;
 use super::pattern::height_map;
 use super::rules::{Friction, Omega, Restitution, Spin};
+pub use super::run_dir::SCENE_FILE;
 use super::state::{Phase, STATE_FILE, Track, read_state, write_state};
 use super::{Config, EdmdError, Engine, EventKind, ParticleInit, Sides, Vertical};
 use crate::drive::{Drive, layer_depth, particles_for_depth, phase_of_angle};
@@ -883,8 +884,6 @@ impl Job for EdmdScene {
     }
 }
 
-/// Copy of the scene in an output directory.
-pub const SCENE_FILE: &str = "scene.toml";
 
 /// Flight detection from the plate impulse on the continuous time line.
 struct FlightObs {
