@@ -884,7 +884,6 @@ impl Job for EdmdScene {
     }
 }
 
-
 /// Flight detection from the plate impulse on the continuous time line.
 struct FlightObs {
     bins: usize,
