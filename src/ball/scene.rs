@@ -264,11 +264,7 @@ impl Job for BifurcationJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        [&self.csv, &self.png, &self.svg]
-            .into_iter()
-            .flatten()
-            .cloned()
-            .collect()
+        crate::scene::given(&[&self.csv, &self.png, &self.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
@@ -459,11 +455,7 @@ impl Job for OrbitJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        [&self.csv, &self.png, &self.svg]
-            .into_iter()
-            .flatten()
-            .cloned()
-            .collect()
+        crate::scene::given(&[&self.csv, &self.png, &self.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
@@ -590,11 +582,7 @@ impl Job for TransitionsJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        [&self.json, &self.csv]
-            .into_iter()
-            .flatten()
-            .cloned()
-            .collect()
+        crate::scene::given(&[&self.json, &self.csv])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {

@@ -795,11 +795,7 @@ impl Job for MeltJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        [&self.csv, &self.png]
-            .into_iter()
-            .flatten()
-            .cloned()
-            .collect()
+        crate::scene::given(&[&self.csv, &self.png])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {

@@ -365,6 +365,12 @@ pub fn load(path: &Path) -> Result<Box<dyn Job>, SceneError> {
     SceneFile::read(path)?.build()
 }
 
+/// The output paths a job was given, out of its optional ones, for
+/// [`Job::outputs`].
+pub fn given(paths: &[&Option<PathBuf>]) -> Vec<PathBuf> {
+    paths.iter().copied().flatten().cloned().collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

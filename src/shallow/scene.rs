@@ -359,11 +359,7 @@ impl Job for SimulateJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        [&self.csv, &self.npz, &self.png, &self.svg]
-            .into_iter()
-            .flatten()
-            .cloned()
-            .collect()
+        crate::scene::given(&[&self.csv, &self.npz, &self.png, &self.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
@@ -599,11 +595,7 @@ impl Job for NeutralJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        [&self.csv, &self.png, &self.svg]
-            .into_iter()
-            .flatten()
-            .cloned()
-            .collect()
+        crate::scene::given(&[&self.csv, &self.png, &self.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
@@ -749,11 +741,7 @@ impl Job for DispersionJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        [&self.csv, &self.png, &self.svg]
-            .into_iter()
-            .flatten()
-            .cloned()
-            .collect()
+        crate::scene::given(&[&self.csv, &self.png, &self.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
