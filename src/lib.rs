@@ -29,7 +29,8 @@
 //!
 //! # Scenes
 //! A scene file (TOML) names a model, its parameters, the effects that are on, the
-//! run and the outputs; [`scene`] loads and validates it strictly.
+//! run and the outputs; [`scene`] parses and validates it strictly and
+//! [`registry`] names the models it can pick.
 
 pub mod analysis;
 pub mod ball;
@@ -40,6 +41,7 @@ pub mod error;
 pub mod lattice;
 pub mod memory;
 pub mod output;
+pub mod registry;
 pub mod scene;
 pub mod shallow;
 pub mod swift_hohenberg;

@@ -46,7 +46,7 @@ fn shipped_scenes_load() {
     ] {
         let path = format!("{}/models/edmd-{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let f = SceneFile::read(Path::new(&path)).expect("read");
-        f.build().unwrap_or_else(|e| panic!("{path}: {e}"));
+        shaken::registry::build(&f).unwrap_or_else(|e| panic!("{path}: {e}"));
     }
     let b = scene(
         &std::fs::read_to_string(format!(

@@ -2,8 +2,9 @@
 //! a higher Lindemann ratio, more defects, and Bragg peaks that fade into a ring; the
 //! sweep locates μ where the ratio crosses 0.1.
 
-use shaken::lattice::melt::{LINDEMANN_MELT, MeltSweep, bragg_and_ring, crossing, defect_count};
+use shaken::lattice::melt::{LINDEMANN_MELT, MeltSweep, crossing};
 use shaken::lattice::run::RunSpec;
+use shaken::lattice::structure::{bragg_and_ring, defect_count};
 use shaken::lattice::{Lattice, LatticeParams};
 
 #[test]

@@ -4,7 +4,8 @@
 mod common;
 
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
-use shaken::scene::{RunContext, load};
+use shaken::registry::load;
+use shaken::scene::RunContext;
 use std::path::Path;
 
 fn scene(text: &str) -> Result<Box<dyn shaken::scene::Job>, String> {

@@ -38,7 +38,7 @@ json = "summary.json"
 #[test]
 fn shipped_scenes_build() {
     for f in ["models/sh-preonset.toml", "models/sh-patterns.toml"] {
-        let job = SceneFile::read(Path::new(f)).unwrap().build().unwrap();
+        let job = shaken::registry::build(&SceneFile::read(Path::new(f)).unwrap()).unwrap();
         assert!(job.summary().starts_with("swift-hohenberg"), "{f}");
     }
 }

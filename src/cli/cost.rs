@@ -186,7 +186,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 csv.as_deref(),
             )
         }
-        Cmd::Lattice { json, png, csv } => super::lattice::cost(json, &png, csv.as_deref()),
+        Cmd::Lattice { json, png, csv } => report(
+            &cost::lattice::work_precision(),
+            "Lattice: error against wall time over dt (32 × 32)",
+            json,
+            &png,
+            csv.as_deref(),
+        ),
         Cmd::Sh { json, png, csv } => {
             let progress = Progress::new(cost::sh::runs(), "sh runs", g.quiet);
             let points = cost::sh::sweep(&progress)?;

@@ -9,6 +9,7 @@ use shaken::edmd::run_dir;
 use shaken::edmd::scene::{EdmdScene, RunOptions, SCENE_FILE};
 use shaken::output::Provenance;
 use shaken::output::plot::{Figure, Marker, Series};
+use shaken::registry;
 use shaken::scene::SceneFile;
 use shaken::shallow::analysis::law_lambda_over_h;
 use std::path::{Path, PathBuf};
@@ -119,7 +120,7 @@ pub enum BenchCase {
 
 fn load(path: &Path) -> Result<EdmdScene> {
     let file = SceneFile::read(path)?;
-    let entry = file.model()?;
+    let entry = registry::entry(&file)?;
     if entry.name != "edmd" {
         bail!("{}: model is `{}`, not `edmd`", path.display(), entry.name);
     }

@@ -9,8 +9,9 @@ use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::scene::{MeltJob, dispersion_figure};
 use shaken::output::plot::{Figure, Series};
 use shaken::output::{Csv, Provenance, check_output_files};
+use shaken::registry;
 use shaken::scene::{RunContext, SceneFile};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Lattice subcommands.
 #[derive(Debug, Subcommand)]
@@ -81,11 +82,11 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
         Cmd::Run { scene, out } => {
             let file = SceneFile::read(&scene)?;
-            if file.model()?.name != "lattice" {
+            if registry::entry(&file)?.name != "lattice" {
                 bail!(
                     "{}: `model` = \"{}\": `shaken lattice run` takes lattice scenes (use `shaken run` for others)",
                     scene.display(),
-                    file.model()?.name
+                    registry::entry(&file)?.name
                 );
             }
             super::run_scene(&file, out, g.quiet)
@@ -286,16 +287,4 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             Ok(())
         }
     }
-}
-
-/// `shaken cost lattice`: the work–precision sweep of the integrators.
-pub fn cost(json: bool, png: &Path, csv: Option<&Path>) -> Result<()> {
-    let points = shaken::cost::lattice::work_precision();
-    super::cost::report(
-        &points,
-        "Lattice: error against wall time over dt (32 × 32)",
-        json,
-        png,
-        csv,
-    )
 }

@@ -10,7 +10,8 @@ mod validate;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use shaken::scene::{MODELS, RunContext, RunReport, SceneFile};
+use shaken::registry::{self, MODELS};
+use shaken::scene::{RunContext, RunReport, SceneFile};
 use std::path::PathBuf;
 
 /// Reduced models of vertically vibrated granular layers.
@@ -102,7 +103,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 quiet: g.quiet,
             };
             for f in &files {
-                let job = f.build()?;
+                let job = registry::build(&f)?;
                 ctx.check_outputs(job.as_ref())
                     .with_context(|| format!("cannot write the outputs of {}", f.path.display()))?;
             }
@@ -112,7 +113,7 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Scene(SceneCmd::Check { file }) => {
-            let job = SceneFile::read(&file)?.build()?;
+            let job = registry::build(&SceneFile::read(&file)?)?;
             println!("{}: ok: {}", file.display(), job.summary());
             Ok(())
         }
@@ -154,7 +155,7 @@ pub fn print_report(report: &RunReport) {
 /// Builds and runs a scene read from disk: the job's summary on stderr, its
 /// report on stdout; relative output paths resolve against `out_dir`.
 pub fn run_scene(file: &SceneFile, out_dir: PathBuf, quiet: bool) -> Result<()> {
-    let job = file.build()?;
+    let job = registry::build(&file)?;
     let ctx = RunContext { out_dir, quiet };
     ctx.check_outputs(job.as_ref())
         .with_context(|| format!("cannot write the outputs of {}", file.path.display()))?;

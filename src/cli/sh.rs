@@ -5,6 +5,7 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::output::check_output_file;
 use shaken::output::plot::{Figure, Series};
+use shaken::registry;
 use shaken::scene::{RunContext, SceneFile};
 use shaken::swift_hohenberg::fit::{FitForm, MeasuredSpectrum, fit_spectrum};
 use shaken::swift_hohenberg::run::RunSpec;
@@ -101,7 +102,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
         Cmd::Run { scene, out } => {
             let file = SceneFile::read(&scene)?;
-            let entry = file.model()?;
+            let entry = registry::entry(&file)?;
             if entry.name != "swift-hohenberg" {
                 bail!(
                     "{}: model = \"{}\"; `shaken sh run` runs model = \"swift-hohenberg\" scenes (use `shaken run` for others)",

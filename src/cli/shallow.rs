@@ -4,6 +4,7 @@ use super::Global;
 use anyhow::{Result, bail};
 use clap::Subcommand;
 use shaken::output::{Provenance, check_output_files};
+use shaken::registry;
 use shaken::scene::SceneFile;
 use shaken::shallow::scene::{DispersionJob, dispersion_outputs, neutral_csv, neutral_figure};
 use shaken::shallow::{Params, analysis, linear};
@@ -79,7 +80,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
         Cmd::Run { scene: path, out } => {
             let file = SceneFile::read(&path)?;
-            if file.model()?.name != "shallow" {
+            if registry::entry(&file)?.name != "shallow" {
                 bail!(
                     "{}: not a scene of model \"shallow\" (use `shaken run`)",
                     path.display()

@@ -59,6 +59,7 @@ pub mod params;
 pub mod run;
 pub mod scene;
 pub mod spectrum;
+pub mod structure;
 
 pub use model::Lattice;
 pub use params::{FrictionMap, Langevin, LatticeParams, Modulation};

@@ -3,9 +3,9 @@
 use serde::Serialize;
 
 use super::dispersion::Direction;
-use super::melt::{bragg_and_ring, defect_count};
 use super::params::non_negative;
 use super::spectrum::{MeasuredPoint, ModeRecorder, ProbeGroup, measure_groups, probe_groups};
+use super::structure::{bragg_and_ring, defect_count};
 use super::{Langevin, Lattice, LatticeError, LatticeParams, rng};
 use crate::error::{ParamError, require, require_memory};
 

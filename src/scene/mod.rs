@@ -1,8 +1,13 @@
 //! Scene files: one TOML file names a model, its parameters, the effects that are
 //! on, the run length, the observables and the outputs.
 //!
+//! This module holds what every model shares: the file ([`SceneFile`]), the
+//! job it becomes ([`Job`], [`RunContext`], [`RunReport`]), the entry a model
+//! registers ([`ModelEntry`]) and the errors. The list of models sits above
+//! the models, in [`crate::registry`].
+//!
 //! Loading is strict. The top-level key `model` picks a [`ModelEntry`] from
-//! [`MODELS`]; the keys of the `[effects]` table must be effects that model has
+//! [`crate::registry::MODELS`]; the keys of the `[effects]` table must be effects that model has
 //! (an effect known to another model is reported as one this model lacks); then
 //! the model deserialises the whole file with unknown keys denied and validates
 //! every value. Every error names the file, the key, the value and what is
@@ -34,15 +39,6 @@ impl fmt::Debug for ModelEntry {
             .finish()
     }
 }
-
-/// Every model a scene can name.
-pub static MODELS: &[ModelEntry] = &[
-    crate::ball::scene::ENTRY,
-    crate::lattice::scene::ENTRY,
-    crate::shallow::scene::ENTRY,
-    crate::swift_hohenberg::scene::ENTRY,
-    crate::edmd::scene::ENTRY,
-];
 
 /// Where a job writes and how loudly.
 #[derive(Debug, Clone)]
@@ -243,18 +239,6 @@ pub fn plain_types(message: &str) -> String {
     out
 }
 
-fn list(items: &[&str]) -> String {
-    if items.is_empty() {
-        "no effects".to_string()
-    } else {
-        items
-            .iter()
-            .map(|s| format!("`{s}`"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    }
-}
-
 impl SceneFile {
     /// Reads and parses a scene file (TOML) without interpreting it.
     pub fn read(path: &Path) -> Result<Self, SceneError> {
@@ -299,70 +283,6 @@ impl SceneFile {
             source,
         }
     }
-
-    /// Looks up the scene's model and checks its `[effects]` keys.
-    pub fn model(&self) -> Result<&'static ModelEntry, SceneError> {
-        let names: Vec<&str> = MODELS.iter().map(|m| m.name).collect();
-        let unknown = |value: String| SceneError::UnknownModel {
-            file: self.file(),
-            value,
-            allowed: list(&names),
-        };
-        let value = match self.table.get("model") {
-            Some(toml::Value::String(s)) => s.clone(),
-            Some(other) => return Err(unknown(other.to_string())),
-            None => return Err(unknown("(missing)".to_string())),
-        };
-        let entry = MODELS
-            .iter()
-            .find(|m| m.name == value)
-            .ok_or_else(|| unknown(format!("\"{value}\"")))?;
-        if let Some(effects) = self.table.get("effects") {
-            let Some(effects) = effects.as_table() else {
-                return Err(SceneError::Parse {
-                    file: self.file(),
-                    message: "`effects` must be a table of effect names".to_string(),
-                });
-            };
-            for key in effects.keys() {
-                if entry.effects.contains(&key.as_str()) {
-                    continue;
-                }
-                let owners: Vec<&str> = MODELS
-                    .iter()
-                    .filter(|m| m.effects.contains(&key.as_str()))
-                    .map(|m| m.name)
-                    .collect();
-                return Err(if owners.is_empty() {
-                    SceneError::UnknownEffect {
-                        file: self.file(),
-                        effect: key.clone(),
-                        model: entry.name.to_string(),
-                        allowed: list(entry.effects),
-                    }
-                } else {
-                    SceneError::EffectNotInModel {
-                        file: self.file(),
-                        effect: key.clone(),
-                        model: entry.name.to_string(),
-                        owners: list(&owners),
-                        allowed: list(entry.effects),
-                    }
-                });
-            }
-        }
-        Ok(entry)
-    }
-
-    /// Looks up the model and builds the validated job.
-    pub fn build(&self) -> Result<Box<dyn Job>, SceneError> {
-        (self.model()?.build)(self)
-    }
-}
-
-/// Reads, checks and builds the scene at `path`.
-pub fn load(path: &Path) -> Result<Box<dyn Job>, SceneError> {
-    SceneFile::read(path)?.build()
 }
 
 /// The output paths a job was given, out of its optional ones, for

@@ -28,7 +28,10 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// Builds a scene from its text, named `test.toml` in error messages.
 pub fn scene(text: &str) -> Result<Box<dyn Job>, SceneError> {
-    SceneFile::from_text(Path::new("test.toml"), text.to_string())?.build()
+    shaken::registry::build(&SceneFile::from_text(
+        Path::new("test.toml"),
+        text.to_string(),
+    )?)
 }
 
 /// A small frictional EDMD scene (Bizon's restitution law, contact time 1e-4,
