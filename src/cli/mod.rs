@@ -103,7 +103,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 quiet: g.quiet,
             };
             for f in &files {
-                let job = registry::build(&f)?;
+                let job = registry::build(f)?;
                 ctx.check_outputs(job.as_ref())
                     .with_context(|| format!("cannot write the outputs of {}", f.path.display()))?;
             }
@@ -155,7 +155,7 @@ pub fn print_report(report: &RunReport) {
 /// Builds and runs a scene read from disk: the job's summary on stderr, its
 /// report on stdout; relative output paths resolve against `out_dir`.
 pub fn run_scene(file: &SceneFile, out_dir: PathBuf, quiet: bool) -> Result<()> {
-    let job = registry::build(&file)?;
+    let job = registry::build(file)?;
     let ctx = RunContext { out_dir, quiet };
     ctx.check_outputs(job.as_ref())
         .with_context(|| format!("cannot write the outputs of {}", file.path.display()))?;

@@ -11,7 +11,8 @@
 //! against resuming under another configuration.
 
 use super::calendar::{Calendar, Tournament};
-use super::engine::{Cold, Engine, EventKind, Held, Particle, Slot, Stats};
+use super::engine::{Engine, Stats};
+use super::particle::{Cold, EventKind, Held, Particle, Slot};
 use super::rules::Spin;
 use super::{Config, EdmdError};
 

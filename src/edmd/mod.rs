@@ -48,6 +48,7 @@ pub mod checkpoint;
 pub mod engine;
 pub mod init;
 pub mod metrics;
+pub mod particle;
 pub mod pattern;
 pub mod plate;
 pub mod rules;
@@ -56,7 +57,8 @@ mod scan;
 pub mod scene;
 pub mod state;
 
-pub use engine::{Engine, Event, EventKind, Stats};
+pub use engine::{Engine, Stats};
+pub use particle::{Event, EventKind};
 pub use rules::{Friction, Omega, Restitution, Spin};
 
 /// Horizontal side boundaries.

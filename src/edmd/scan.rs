@@ -36,7 +36,7 @@
 //! grid's membership is unchanged ([`Grid::version`]).
 
 use super::cells::{Grid, INLINE, NONE, any_overflow};
-use super::engine::Particle;
+use super::particle::Particle;
 use super::rules::dot;
 
 /// Candidates evaluated per kernel call; a scan with more runs it again.

@@ -7,6 +7,11 @@
 #   models/reference/onset/sweep.sh FRICTION [SIDE CYCLES]
 #
 # FRICTION is `rough` (μ = 0.5, β0 = 0.35) or `smooth` (μ = 0, no rotation).
+# The smooth sweep covers Γ = 1.6 … 3.0, the rough one 2.0 … 3.0: below Γ ≈ 2
+# the rough layer rests on the plate for most of each cycle and its grains,
+# bouncing at tiny speeds, collide without bound (at Γ = 1.6, 2,650
+# collisions per grain per cycle, 13 times the smooth layer's, and growing),
+# so the sweep would not end; the expected onset is about 2.5.
 # SIDE is the box side in σ (default 50: 15,000 grains at h = 5.42σ, several
 # wavelengths), CYCLES the cycles per Γ (default 40: the bundle's summary reads
 # the second half). Runs go to $RUNS/onset/FRICTION/{up,down}/GAMMA (default
@@ -28,8 +33,13 @@ case $friction in
   *) echo "FRICTION is rough or smooth, not $friction" >&2; exit 2 ;;
 esac
 particles=$(python3 -c "print(round(60000 * ($side / 100.0) ** 2))")
-up=(1.6 1.7 1.8 1.9 2.0 2.1 2.2 2.3 2.4 2.5 2.6 2.7 2.8 2.9 3.0)
-down=(2.9 2.8 2.7 2.6 2.5 2.4 2.3 2.2 2.1 2.0 1.9 1.8 1.7 1.6)
+case $friction in
+  rough) low=20 ;;
+  smooth) low=16 ;;
+esac
+up=() down=()
+for ((k = low; k <= 30; k++)); do up+=("${k:0:1}.${k:1}"); done
+for ((k = 29; k >= low; k--)); do down+=("${k:0:1}.${k:1}"); done
 prev=""
 for leg in up down; do
   if [ $leg = up ]; then gammas=("${up[@]}"); else gammas=("${down[@]}"); fi
