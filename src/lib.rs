@@ -40,6 +40,7 @@ pub mod edmd;
 pub mod error;
 pub mod lattice;
 pub mod memory;
+pub mod observe;
 pub mod output;
 pub mod registry;
 pub mod scene;

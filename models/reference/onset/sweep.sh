@@ -7,11 +7,12 @@
 #   models/reference/onset/sweep.sh FRICTION [SIDE CYCLES]
 #
 # FRICTION is `rough` (μ = 0.5, β0 = 0.35) or `smooth` (μ = 0, no rotation).
-# The smooth sweep covers Γ = 1.6 … 3.0, the rough one 2.0 … 3.0: below Γ ≈ 2
+# The smooth sweep covers Γ = 1.6 … 2.6 (the expected onset is about 1.9),
+# the rough one 2.0 … 3.0 (about 2.5): below Γ ≈ 2
 # the rough layer rests on the plate for most of each cycle and its grains,
 # bouncing at tiny speeds, collide without bound (at Γ = 1.6, 2,650
 # collisions per grain per cycle, 13 times the smooth layer's, and growing),
-# so the sweep would not end; the expected onset is about 2.5.
+# so the sweep would not end.
 # SIDE is the box side in σ (default 50: 15,000 grains at h = 5.42σ, several
 # wavelengths), CYCLES the cycles per Γ (default 40: the bundle's summary reads
 # the second half). Runs go to $RUNS/onset/FRICTION/{up,down}/GAMMA (default
@@ -34,12 +35,12 @@ case $friction in
 esac
 particles=$(python3 -c "print(round(60000 * ($side / 100.0) ** 2))")
 case $friction in
-  rough) low=20 ;;
-  smooth) low=16 ;;
+  rough) low=20 high=30 ;;
+  smooth) low=16 high=26 ;;
 esac
 up=() down=()
-for ((k = low; k <= 30; k++)); do up+=("${k:0:1}.${k:1}"); done
-for ((k = 29; k >= low; k--)); do down+=("${k:0:1}.${k:1}"); done
+for ((k = low; k <= high; k++)); do up+=("${k:0:1}.${k:1}"); done
+for ((k = high - 1; k >= low; k--)); do down+=("${k:0:1}.${k:1}"); done
 prev=""
 for leg in up down; do
   if [ $leg = up ]; then gammas=("${up[@]}"); else gammas=("${down[@]}"); fi
