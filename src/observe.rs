@@ -14,6 +14,7 @@
 //! event observer runs its event loop without a callback.
 
 use crate::output::Provenance;
+use std::any::Any;
 use crate::scene::BoxError;
 use std::path::{Path, PathBuf};
 
@@ -57,8 +58,10 @@ impl Sink<'_> {
 
 /// One measurement of a run. `V` is the model's view of its state at a
 /// sample, `E` what the model shows of each event (`()` for models without
-/// events).
-pub trait Observer<V: ?Sized, E: ?Sized = ()>: Send {
+/// events). A run that needs more of one observer than the trait says (a
+/// detector's state to carry across a checkpoint) finds it by type
+/// ([`Observers::find`]).
+pub trait Observer<V: ?Sized, E: ?Sized = ()>: Any + Send {
     /// The fractions of interval `interval` at which to sample, ascending
     /// (none by default: an observer of events alone).
     fn moments(&self, _interval: u64) -> Vec<f64> {
@@ -80,20 +83,25 @@ pub trait Observer<V: ?Sized, E: ?Sized = ()>: Send {
 
     /// Writes everything recorded so far; returns the files written.
     fn write(&self, sink: &Sink<'_>) -> Result<Vec<PathBuf>, BoxError>;
+
+    /// Lines for the run's report (none by default).
+    fn report(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// The observers of one run, in the order the scene lists them.
-pub struct Observers<V: ?Sized, E: ?Sized = ()> {
+pub struct Observers<V: ?Sized + 'static, E: ?Sized + 'static = ()> {
     list: Vec<Box<dyn Observer<V, E>>>,
 }
 
-impl<V: ?Sized, E: ?Sized> Default for Observers<V, E> {
+impl<V: ?Sized + 'static, E: ?Sized + 'static> Default for Observers<V, E> {
     fn default() -> Self {
         Self { list: Vec::new() }
     }
 }
 
-impl<V: ?Sized, E: ?Sized> Observers<V, E> {
+impl<V: ?Sized + 'static, E: ?Sized + 'static> Observers<V, E> {
     /// Adds `obs` if it is there (an observable the scene asked for).
     pub fn add(&mut self, obs: Option<Box<dyn Observer<V, E>>>) {
         self.list.extend(obs);
@@ -156,6 +164,19 @@ impl<V: ?Sized, E: ?Sized> Observers<V, E> {
         }
     }
 
+    /// The observer of type `T`, if the run has one.
+    pub fn find<T: Any>(&self) -> Option<&T> {
+        self.list.iter().find_map(|o| {
+            let any: &dyn Any = o.as_ref();
+            any.downcast_ref::<T>()
+        })
+    }
+
+    /// Every observer's report lines, in order.
+    pub fn report(&self) -> Vec<String> {
+        self.list.iter().flat_map(|o| o.report()).collect()
+    }
+
     /// Has every observer write; returns the files written.
     pub fn write(&self, sink: &Sink<'_>) -> Result<Vec<PathBuf>, BoxError> {
         let mut files = Vec::new();
@@ -194,6 +215,7 @@ mod tests {
         let s = obs.schedule(3);
         assert_eq!(s, vec![(0.0, 0, 0), (0.25, 1, 0), (0.5, 0, 1), (0.5, 1, 1)]);
         assert!(!obs.want_events());
+        assert!(obs.find::<Every>().is_some() && obs.find::<u8>().is_none());
         for &(x, o, k) in &s {
             obs.sample(o, &1.0, 3, k, x).unwrap();
         }
