@@ -14,8 +14,8 @@
 //! event observer runs its event loop without a callback.
 
 use crate::output::Provenance;
-use std::any::Any;
 use crate::scene::BoxError;
+use std::any::Any;
 use std::path::{Path, PathBuf};
 
 /// Where in the run a sample is taken.

@@ -18,8 +18,8 @@
 
 use super::metrics::{FieldMetrics, Summary, summarize};
 use super::pattern::{HeightFields, HeightSpectrum, last_field_maps};
-use super::run_dir::segments;
 use super::run_dir::SCENE_FILE;
+use super::run_dir::segments;
 use super::scene::EdmdScene;
 use crate::output::npy::{NpyArray, NpyData, write_npz};
 use crate::output::plot::{Figure, Series};

@@ -63,6 +63,8 @@ pub use engine::{Engine, Stats};
 pub use particle::{Event, EventKind};
 pub use rules::{Friction, Omega, Restitution, Spin};
 
+use crate::error::short;
+
 /// Horizontal side boundaries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sides {
@@ -219,11 +221,15 @@ impl Config {
         check_law("restitution", &self.pair_restitution)?;
         check_law("wall_restitution", &self.wall_restitution)?;
         if let Some(f) = self.friction {
-            if !(f.mu >= 0.0 && f.mu.is_finite()) {
-                return Err(param("friction.mu", f.mu, "μ ≥ 0, finite"));
+            if !(0.0..=10.0).contains(&f.mu) {
+                return Err(param("effects.friction.mu", short(f.mu), "0 ≤ μ ≤ 10"));
             }
             if !(-1.0..=1.0).contains(&f.beta0) {
-                return Err(param("friction.beta0", f.beta0, "-1 ≤ β0 ≤ 1"));
+                return Err(param(
+                    "effects.friction.beta0",
+                    short(f.beta0),
+                    "-1 ≤ β0 ≤ 1 (+1 perfectly rough)",
+                ));
             }
         }
         if !(self.contact_time >= 0.0 && self.contact_time.is_finite()) {

@@ -218,7 +218,9 @@ impl ComObs {
 
 impl<S: Spin> Observer<Engine<S>, PhasedEvent> for ComObs {
     fn moments(&self, _: u64) -> Vec<f64> {
-        (0..self.bins).map(|k| k as f64 / self.bins as f64).collect()
+        (0..self.bins)
+            .map(|k| k as f64 / self.bins as f64)
+            .collect()
     }
 
     fn sample(&mut self, eng: &Engine<S>, at: At) -> Result<(), BoxError> {

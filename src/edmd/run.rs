@@ -5,8 +5,8 @@
 
 use super::observe::{EdmdObservers, FlightObs, PhasedEvent};
 use super::rules::{Omega, Spin};
-use super::scene::EdmdScene;
 use super::run_dir::SCENE_FILE;
+use super::scene::EdmdScene;
 use super::state::{STATE_FILE, Track, read_state, write_state};
 use super::{EdmdError, Engine, ParticleInit, Vertical};
 use crate::drive::phase_of_angle;

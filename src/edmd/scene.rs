@@ -46,7 +46,7 @@ use super::observe::{
 };
 use super::rules::{Friction, Restitution, Spin};
 use super::state::Track;
-use super::{Config, Engine, ParticleInit, Sides, Vertical};
+use super::{Config, EdmdError, Engine, ParticleInit, Sides, Vertical};
 use crate::drive::{Drive, layer_depth, particles_for_depth};
 use crate::error::{ParamError, require, require_memory, require_within, short};
 use crate::observe::Observer;
@@ -338,29 +338,11 @@ impl EdmdScene {
                 ));
             }
         }
-        let friction = match &e.friction {
-            None => None,
-            Some(f) => {
-                require(
-                    "effects.friction.mu",
-                    f.mu,
-                    "0 ≤ μ ≤ 10",
-                    (0.0..=10.0).contains(&f.mu),
-                )
-                .map_err(|x| p(file, x))?;
-                require(
-                    "effects.friction.beta0",
-                    f.beta0,
-                    "-1 ≤ β0 ≤ 1 (+1 perfectly rough)",
-                    (-1.0..=1.0).contains(&f.beta0),
-                )
-                .map_err(|x| p(file, x))?;
-                Some(Friction {
-                    mu: f.mu,
-                    beta0: f.beta0,
-                })
-            }
-        };
+        // Checked with the rest of the engine's configuration below.
+        let friction = e.friction.as_ref().map(|f| Friction {
+            mu: f.mu,
+            beta0: f.beta0,
+        });
         if let Some(pd) = &e.polydispersity {
             require(
                 "effects.polydispersity.width",
@@ -492,7 +474,18 @@ impl EdmdScene {
         config.validate().map_err(|x| {
             p(
                 file,
-                ParamError::Inconsistent(format!("engine configuration: {x}")),
+                match x {
+                    EdmdError::Param {
+                        key,
+                        value,
+                        allowed,
+                    } => ParamError::OutOfRange {
+                        key,
+                        value,
+                        allowed,
+                    },
+                    other => ParamError::Inconsistent(format!("engine configuration: {other}")),
+                },
             )
         })?;
         // What the run will hold: the engine's cell grid (cells of at least one
