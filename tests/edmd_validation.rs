@@ -4,12 +4,12 @@
 use shaken::edmd::init::{cubic_gas, layer};
 use shaken::edmd::rules::{Body, K_SPHERE, collide, cross};
 use shaken::edmd::{
-    Config, Engine, EventKind, Friction, Omega, ParticleInit, Restitution, Sides, Vertical,
+    EdmdConfig, Engine, EventKind, Friction, Omega, ParticleInit, Restitution, Sides, Vertical,
 };
 use std::f64::consts::PI;
 
-fn gas_config(l: f64, e: f64) -> Config {
-    Config {
+fn gas_config(l: f64, e: f64) -> EdmdConfig {
+    EdmdConfig {
         size: [l, l],
         sides: Sides::Periodic,
         vertical: Vertical::Periodic { height: l },
@@ -262,8 +262,8 @@ fn walton_rule_conserves_momenta_and_loses_the_analytic_energy() {
     );
 }
 
-fn plate_config(amplitude: f64, omega: f64, wall: Restitution, pair: Restitution) -> Config {
-    Config {
+fn plate_config(amplitude: f64, omega: f64, wall: Restitution, pair: Restitution) -> EdmdConfig {
+    EdmdConfig {
         size: [3.0, 3.0],
         sides: Sides::Periodic,
         vertical: Vertical::Plate {
@@ -483,7 +483,7 @@ fn layer_engine(
     let omega = 2.0 * PI * f_star / depth.sqrt();
     let a = gamma / (omega * omega);
     let law = Restitution::Bizon { e0: 0.7, v0: 1.0 };
-    let cfg = Config {
+    let cfg = EdmdConfig {
         size: [l, l],
         sides: Sides::Periodic,
         vertical: Vertical::Plate {

@@ -3,7 +3,7 @@
 use super::init::cubic_gas;
 use super::rules::Omega;
 use super::scene::EdmdScene;
-use super::{Config, EdmdError, Engine, Restitution, Sides, Vertical};
+use super::{EdmdConfig, EdmdError, Engine, Restitution, Sides, Vertical};
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -89,7 +89,7 @@ pub fn elastic_gas(
 /// gravity, in a periodic cube, started from a lattice (the benchmark's case i).
 pub fn elastic_gas_engine(n: usize, phi: f64, seed: u64) -> Result<Engine<()>, EdmdError> {
     let l = (n as f64 * PI / 6.0 / phi).cbrt();
-    let cfg = Config {
+    let cfg = EdmdConfig {
         size: [l, l],
         sides: Sides::Periodic,
         vertical: Vertical::Periodic { height: l },

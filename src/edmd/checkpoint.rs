@@ -14,7 +14,7 @@ use super::calendar::{Calendar, Tournament};
 use super::engine::{Engine, Stats};
 use super::particle::{Cold, EventKind, Held, Particle, Slot};
 use super::rules::Spin;
-use super::{Config, EdmdError};
+use super::{EdmdConfig, EdmdError};
 
 const MAGIC: &[u8; 8] = b"SHKEDMD4";
 
@@ -86,7 +86,7 @@ fn kind_of(c: u64) -> Result<EventKind, EdmdError> {
 }
 
 /// FNV-1a hash of the configuration's debug text.
-fn config_hash(cfg: &Config) -> u64 {
+fn config_hash(cfg: &EdmdConfig) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in format!("{cfg:?}").bytes() {
         h ^= b as u64;
@@ -139,7 +139,7 @@ impl<S: Spin> Engine<S> {
 
     /// Rebuild an engine from [`Engine::checkpoint`] bytes under the same
     /// configuration.
-    pub fn restore(cfg: Config, bytes: &[u8]) -> Result<Self, EdmdError> {
+    pub fn restore(cfg: EdmdConfig, bytes: &[u8]) -> Result<Self, EdmdError> {
         let bad = |m: &str| EdmdError::Checkpoint(m.to_string());
         let mut r = Reader { b: bytes, at: 0 };
         let magic = r.take(8)?;

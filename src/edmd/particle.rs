@@ -109,3 +109,18 @@ pub(crate) struct Cold<S: Spin> {
     pub(crate) last: f64,
     pub(crate) s: S,
 }
+
+/// Initial state of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleInit {
+    /// Position of the centre.
+    pub r: [f64; 3],
+    /// Velocity.
+    pub v: [f64; 3],
+    /// Angular velocity (ignored for smooth spheres).
+    pub w: [f64; 3],
+    /// Diameter (σ = 1 for the mean). The engine keeps radii in single
+    /// precision: a diameter is rounded to the nearest such radius (relative
+    /// change below 6e-8), and mass and cells follow the rounded value.
+    pub diameter: f64,
+}

@@ -46,7 +46,7 @@ use super::observe::{
 };
 use super::rules::{Friction, Restitution, Spin};
 use super::state::Track;
-use super::{Config, EdmdError, Engine, ParticleInit, Sides, Vertical};
+use super::{EdmdConfig, EdmdError, Engine, ParticleInit, Sides, Vertical};
 use crate::drive::{Drive, layer_depth, particles_for_depth};
 use crate::error::{ParamError, require, require_memory, require_within, short};
 use crate::observe::Observer;
@@ -210,7 +210,7 @@ pub struct EdmdScene {
     /// Scene file name.
     pub source: String,
     /// Engine configuration.
-    pub config: Config,
+    pub config: EdmdConfig,
     /// Number of particles.
     pub particles: usize,
     /// Depth at rest, h/σ.
@@ -452,7 +452,7 @@ impl EdmdScene {
                 ));
             }
         }
-        let config = Config {
+        let config = EdmdConfig {
             size: l.size,
             sides: match l.sides {
                 SidesSpec::Periodic => Sides::Periodic,

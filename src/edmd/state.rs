@@ -19,7 +19,7 @@
 
 use super::engine::Engine;
 use super::rules::Spin;
-use super::{Config, EdmdError};
+use super::{EdmdConfig, EdmdError};
 
 /// File holding the resumable state in an output directory.
 pub const STATE_FILE: &str = "state.bin";
@@ -208,7 +208,7 @@ pub fn next_cycle(bytes: &[u8]) -> Result<u64, EdmdError> {
 
 /// Inverse of [`write_state`].
 pub(super) fn read_state<S: Spin>(
-    cfg: Config,
+    cfg: EdmdConfig,
     bytes: &[u8],
 ) -> Result<(Engine<S>, u64, Track), EdmdError> {
     let (cycle, track, engine) = frame(bytes)?;

@@ -8,12 +8,12 @@ use crate::edmd::particle::{Cold, EventKind, Held, Particle, Slot};
 use crate::edmd::plate::Plate;
 use crate::edmd::rules::{Restitution, Spin, dot};
 use crate::edmd::scan::Batch;
-use crate::edmd::{Config, EdmdError, ParticleInit, Sides, Vertical};
+use crate::edmd::{EdmdConfig, EdmdError, ParticleInit, Sides, Vertical};
 
 impl<S: Spin> Engine<S> {
     /// Build an engine at time `t0` from particles; validates the configuration,
     /// the particles (inside the domain, no overlaps) and predicts every event.
-    pub fn new(cfg: Config, init: &[ParticleInit], t0: f64) -> Result<Self, EdmdError> {
+    pub fn new(cfg: EdmdConfig, init: &[ParticleInit], t0: f64) -> Result<Self, EdmdError> {
         for (i, q) in init.iter().enumerate() {
             let ok = q.diameter.is_finite()
                 && q.diameter > 0.0
@@ -88,7 +88,7 @@ impl<S: Spin> Engine<S> {
 
     /// Engine with its grid and boundaries for `n` particles of largest diameter
     /// `dmax`, but no particles yet.
-    pub(crate) fn with_geometry(cfg: Config, n: usize, dmax: f64) -> Result<Self, EdmdError> {
+    pub(crate) fn with_geometry(cfg: EdmdConfig, n: usize, dmax: f64) -> Result<Self, EdmdError> {
         cfg.validate()?;
         if S::ROUGH != cfg.friction.is_some() {
             return Err(EdmdError::Internal(

@@ -2,7 +2,7 @@
 //! energies, momentum, separations) and the counters.
 
 use super::{Engine, Stats, advance};
-use crate::edmd::Config;
+use crate::edmd::EdmdConfig;
 use crate::edmd::plate::Plate;
 use crate::edmd::rules::{Friction, K_SPHERE, Restitution, Spin, dot};
 
@@ -42,7 +42,7 @@ impl<S: Spin> Engine<S> {
     }
 
     /// The configuration.
-    pub fn config(&self) -> &Config {
+    pub fn config(&self) -> &EdmdConfig {
         &self.cfg
     }
 

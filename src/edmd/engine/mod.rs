@@ -32,7 +32,7 @@
 //! cell every `20 N` events. Each of these, how it was measured and the ideas
 //! that did not pay are in `docs/edmd-performance.md`.
 
-use super::Config;
+use super::EdmdConfig;
 use super::calendar::Tournament;
 use super::cells::Grid;
 use super::particle::{Cold, Held, Particle, Slot};
@@ -82,7 +82,7 @@ impl Stats {
 /// (`()` for smooth spheres, [`super::rules::Omega`] for rough ones).
 #[derive(Clone, Debug)]
 pub struct Engine<S: Spin> {
-    pub(crate) cfg: Config,
+    pub(crate) cfg: EdmdConfig,
     pub(crate) p: Vec<Particle>,
     pub(crate) q: Vec<Cold<S>>,
     pub(crate) slot: Vec<Slot>,
