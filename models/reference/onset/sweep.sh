@@ -4,7 +4,7 @@
 # down at f* = 0.4, continuing each Γ from the final state of the one before
 # (`shaken edmd run --initial`), so that hysteresis shows.
 #
-#   models/reference/onset/sweep.sh FRICTION [SIDE CYCLES]
+#   models/reference/onset/sweep.sh FRICTION [SIDE CYCLES [LEGS]]
 #
 # FRICTION is `rough` (μ = 0.5, β0 = 0.35) or `smooth` (μ = 0, no rotation).
 # The smooth sweep covers Γ = 1.6 … 2.6 (the expected onset is about 1.9),
@@ -18,14 +18,18 @@
 # the second half). Runs go to $RUNS/onset/FRICTION/{up,down}/GAMMA (default
 # RUNS=runs); each finished Γ is bundled to
 # models/reference/onset/FRICTION/{up,down}/GAMMA (scene, provenance, summary,
-# metrics and spectrum). Calling the script again resumes: finished Γ are skipped, an
+# metrics and spectrum). LEGS is `both` (default: up, then down from the top
+# of the up leg), `up`, or `down`: the down leg alone, from a fresh start at
+# the top Γ, so that the two legs can run at once on two cores.
+# Calling the script again resumes: finished Γ are skipped, an
 # interrupted one is resumed. SHAKEN names the binary (default
 # target/release/shaken).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
-friction=${1:?usage: $0 rough|smooth [SIDE CYCLES]}
+friction=${1:?usage: $0 rough|smooth [SIDE CYCLES [both|up|down]]}
 side=${2:-50}
 cycles=${3:-40}
+legs=${4:-both}
 shaken=${SHAKEN:-target/release/shaken}
 runs=${RUNS:-runs}/onset/$friction
 case $friction in
@@ -41,8 +45,14 @@ esac
 up=() down=()
 for ((k = low; k <= high; k++)); do up+=("${k:0:1}.${k:1}"); done
 for ((k = high - 1; k >= low; k--)); do down+=("${k:0:1}.${k:1}"); done
+case $legs in
+  both) order=(up down) ;;
+  up) order=(up) ;;
+  down) order=(down) down=("${up[-1]}" "${down[@]}") ;;
+  *) echo "LEGS is both, up or down, not $legs" >&2; exit 2 ;;
+esac
 prev=""
-for leg in up down; do
+for leg in "${order[@]}"; do
   if [ $leg = up ]; then gammas=("${up[@]}"); else gammas=("${down[@]}"); fi
   for g in "${gammas[@]}"; do
     dir=$runs/$leg/$g
