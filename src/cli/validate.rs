@@ -3,7 +3,8 @@
 use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
-use shaken::validate::{ball, figure1, shallow};
+use shaken::output::check_output_files;
+use shaken::validate::{ball, figure1, onset, shallow};
 use std::path::PathBuf;
 
 /// Validation subcommands.
@@ -26,6 +27,27 @@ pub enum Cmd {
         /// Directory of the bundles (default: models/reference/figure1).
         #[arg(long)]
         reference: Option<PathBuf>,
+    },
+    /// The onset of patterns with and without friction on the bundled EDMD
+    /// sweeps (f* = 0.4, 50σ box, Γ up then down in steps of 0.1): Γc of each
+    /// leg from a hockey-stick fit of the top surface's height variance,
+    /// the hysteresis between the legs, PASS or FAIL per sweep; exits
+    /// non-zero on a FAIL or a sweep not bundled.
+    ///
+    /// Criterion: the up leg's Γc within ±0.15 of the published onset (2.5
+    /// with friction, 1.9 without; Moon, Swift & Swinney 2004). The
+    /// hysteresis Γc(up) − Γc(down) is reported, not judged.
+    #[command(verbatim_doc_comment)]
+    Onset {
+        /// One JSON object: {"friction": {...}, "frictionless": {...}}.
+        #[arg(long)]
+        json: bool,
+        /// Directory of the sweeps (default: models/reference/onset).
+        #[arg(long)]
+        reference: Option<PathBuf>,
+        /// Figure of the variance against Γ with the fits (PNG or SVG).
+        #[arg(long, default_value = "onset.png")]
+        png: PathBuf,
     },
     /// The layer's take-off phase and flight time against the inelastic ball.
     Ball {
@@ -63,6 +85,28 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let failed = rows.iter().filter(|r| !r.pass).count();
             if failed > 0 {
                 anyhow::bail!("figure1: {failed} of {} panels FAIL", rows.len());
+            }
+            Ok(())
+        }
+        Cmd::Onset {
+            json,
+            reference,
+            png,
+        } => {
+            check_output_files([Some(png.as_path())])?;
+            let onsets = onset::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+            print_onset(&onsets, json)?;
+            onset::figure(&onsets).save(&png)?;
+            if !g.quiet {
+                eprintln!("wrote {}", png.display());
+            }
+            let failed: Vec<&str> = onsets
+                .iter()
+                .filter(|o| !o.pass)
+                .map(|o| o.sweep.name)
+                .collect();
+            if !failed.is_empty() {
+                anyhow::bail!("onset: FAIL for {}", failed.join(", "));
             }
             Ok(())
         }
@@ -276,6 +320,65 @@ fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
     Ok(())
 }
 
+fn print_onset(onsets: &[onset::Onset], json: bool) -> Result<()> {
+    if json {
+        let obj: serde_json::Map<String, serde_json::Value> = onsets
+            .iter()
+            .map(|o| Ok((o.sweep.name.to_string(), serde_json::to_value(o)?)))
+            .collect::<Result<_>>()?;
+        println!("{}", serde_json::Value::Object(obj));
+        return Ok(());
+    }
+    let fmt = |f: Option<onset::Fit>| {
+        f.map_or("-".to_string(), |f| {
+            format!("{:.3} ± {:.3} (χ²/dof {:.1})", f.gamma_c, f.err, f.chi2_dof)
+        })
+    };
+    println!(
+        "{:<13} {:>9} {:>6} {:<28} {:<28} {:<16}  verdict",
+        "sweep", "published", "points", "Γc up", "Γc down", "hysteresis"
+    );
+    for o in onsets {
+        println!(
+            "{:<13} {:>9} {:>6} {:<28} {:<28} {:<16}  {}",
+            o.sweep.name,
+            o.sweep.published,
+            format!("{}+{}", o.up.points.len(), o.down.points.len()),
+            fmt(o.up.fit),
+            fmt(o.down.fit),
+            match (o.hysteresis, o.hysteresis_err) {
+                (Some(h), Some(e)) => format!("{h:+.3} ± {e:.3}"),
+                _ => "-".to_string(),
+            },
+            if o.pass {
+                "PASS".to_string()
+            } else {
+                format!("FAIL: {}", o.failures.join("; "))
+            }
+        );
+    }
+    for o in onsets {
+        for (leg, name) in [(&o.up, "up"), (&o.down, "down")] {
+            let pts: Vec<String> = leg
+                .points
+                .iter()
+                .map(|p| format!("{:.1}:{:.2}", p.gamma, p.m))
+                .collect();
+            if !pts.is_empty() {
+                println!("{} {name}, Γ:⟨rms²⟩  {}", o.sweep.name, pts.join(" "));
+            }
+        }
+    }
+    println!(
+        "criterion: the up leg's Γc within ±{} of the published onset; Γc from the fit \
+         ⟨rms²⟩ = a + b·max(0, Γ − Γc) of the top surface's height variance (σ²) at the \
+         pattern's phase, its error the larger of the χ² profile's and the jackknife's; \
+         hysteresis Γc(up) − Γc(down), reported, not judged",
+        onset::TOLERANCE
+    );
+    Ok(())
+}
+
 /// Every validation on its bundled reference, one line each; fails if any does.
 pub fn run_all() -> Result<()> {
     let mut failed = Vec::new();
@@ -309,6 +412,23 @@ pub fn run_all() -> Result<()> {
     );
     if pass < panels.len() {
         failed.push("figure1");
+    }
+    let onsets = onset::validate(None).map_err(|e| anyhow::anyhow!(e))?;
+    let line: Vec<String> = onsets
+        .iter()
+        .map(|o| match (o.gamma_c, o.err) {
+            (Some(g), Some(e)) => format!("{} Γc = {g:.3} ± {e:.3}", o.sweep.name),
+            _ => format!("{} not bundled", o.sweep.name),
+        })
+        .collect();
+    let pass = onsets.iter().all(|o| o.pass);
+    println!(
+        "onset     {}  {}",
+        if pass { "PASS" } else { "FAIL" },
+        line.join("; ")
+    );
+    if !pass {
+        failed.push("onset");
     }
     let c = shallow::compare(None).map_err(|e| anyhow::anyhow!(e))?;
     println!(

@@ -5,9 +5,12 @@
 //! - [`figure1`]: the seven patterns of Bizon et al.'s Figure 1 on the bundled
 //!   full-size EDMD runs, against the published kinds and periods and the
 //!   wavelength law.
+//! - [`onset`]: the onset of patterns with and without friction, and its
+//!   hysteresis, on the bundled EDMD sweeps.
 //! - [`shallow`]: the dominant wavelength and period of the pattern of a
 //!   full-size layer against the shallow-layer model and the dispersion law.
 
 pub mod ball;
 pub mod figure1;
+pub mod onset;
 pub mod shallow;
