@@ -4,13 +4,13 @@ use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::edmd::bench::{BenchResult, elastic_gas, vibrated};
-use shaken::edmd::pattern::{Dominant, HeightFields, HeightSpectrum, last_field_maps};
+use shaken::edmd::figures::{last_field_maps, spectrum_figure};
+use shaken::edmd::pattern::{HeightFields, HeightSpectrum};
 use shaken::edmd::run::RunOptions;
 use shaken::edmd::run_dir;
 use shaken::edmd::run_dir::SCENE_FILE;
 use shaken::edmd::scene::EdmdScene;
 use shaken::output::Provenance;
-use shaken::output::plot::{Figure, Marker, Series};
 use shaken::registry;
 use shaken::scene::SceneFile;
 use shaken::shallow::analysis::law_lambda_over_h;
@@ -355,7 +355,12 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
     let csv = dir.join("height_spectrum.csv");
     sp.write(&csv, prov)?;
     let png = dir.join("height_spectrum.png");
-    spectrum_figure(&sp, &d).save(&png)?;
+    spectrum_figure(
+        &sp,
+        &d,
+        format!("height-field spectrum ({} fields)", sp.samples),
+    )
+    .save(&png)?;
     let [raw, part] = last_field_maps(&fields, d.band);
     let (raw_png, part_png) = (
         dir.join("height_field-last.png"),
@@ -413,26 +418,6 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
         }
     }
     Ok(())
-}
-
-/// `S(k)` with the dominant wavenumber marked.
-fn spectrum_figure(sp: &HeightSpectrum, d: &Dominant) -> Figure {
-    let mut fig = Figure::new(
-        format!("height-field spectrum ({} fields)", sp.samples),
-        "k (1/σ)",
-        "S(k) (σ⁴)",
-    );
-    let pts = sp.k.iter().zip(&sp.s).map(|(&k, &s)| (k, s)).collect();
-    fig.push(Series::line("S(k)", pts, 0).with_dots(2));
-    let k_max = sp.k.last().copied().unwrap_or(1.0);
-    fig.x_range = Some((0.0, (5.0 * d.k).min(k_max)));
-    fig.markers.push(Marker {
-        x: d.k,
-        label: format!("λ = {:.1} σ", d.lambda),
-        color: 1,
-        height: 1.0,
-    });
-    fig
 }
 
 /// Bizon et al. 1998 Figure 1 case b, as the bench runs it.

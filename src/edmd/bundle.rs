@@ -16,13 +16,13 @@
 //! - `snapshot.npz`: the final particles, float32 `positions (N × 3)` and
 //!   `diameters (N)`, with float64 `time`, `plate_z` and `cycle`.
 
+use super::figures::{last_field_maps, metrics_figure, spectrum_figure};
 use super::metrics::{FieldMetrics, Summary, summarize};
-use super::pattern::{HeightFields, HeightSpectrum, last_field_maps};
+use super::pattern::{HeightFields, HeightSpectrum};
 use super::run_dir::SCENE_FILE;
 use super::run_dir::segments;
 use super::scene::EdmdScene;
 use crate::output::npy::{NpyArray, NpyData, write_npz};
-use crate::output::plot::{Figure, Series};
 use crate::output::{Csv, Provenance, Table, write_atomic};
 use crate::scene::SceneFile;
 use crate::shallow::analysis::law_lambda_over_h;
@@ -158,28 +158,6 @@ fn metrics_table(all: &[FieldMetrics]) -> Csv {
     csv
 }
 
-fn metrics_figure(all: &[FieldMetrics], s: &Summary) -> Figure {
-    let mut fig = Figure::new(
-        format!("pattern metrics at phase {:.2}", s.phase),
-        "cycle",
-        "rms (σ), Q2, Q4, Q6",
-    );
-    let at: Vec<&FieldMetrics> = all.iter().filter(|m| m.phase == s.phase).collect();
-    fig.push(Series::line(
-        "rms (σ)",
-        at.iter().map(|m| (m.cycle, m.rms)).collect(),
-        0,
-    ));
-    for (j, name) in ["Q2", "Q4", "Q6"].iter().enumerate() {
-        fig.push(Series::line(
-            *name,
-            at.iter().map(|m| (m.cycle, m.q[j])).collect(),
-            j + 1,
-        ));
-    }
-    fig
-}
-
 /// Writes the bundle of the run in `dir` to `dest` (module docs); `commit`
 /// names the source the binary was built from, `from_cycle` the start of the
 /// summary's window; `tables_only` leaves out the figures and the snapshot (for
@@ -272,20 +250,14 @@ pub fn bundle(
     if tables_only {
         return Ok((out, cost, files));
     }
-    let mut fig = Figure::new(
+    let fig = spectrum_figure(
+        &sp,
+        &d,
         format!(
             "height spectrum, {} fields at phase {:.2}",
             sp.samples, summary.phase
         ),
-        "k (1/σ)",
-        "S(k) (σ⁴)",
     );
-    fig.push(Series::line(
-        "S(k)",
-        sp.k.iter().zip(&sp.s).map(|(&k, &s)| (k, s)).collect(),
-        0,
-    ));
-    fig.x_range = Some((0.0, (5.0 * d.k).min(sp.k.last().copied().unwrap_or(1.0))));
     let png = dest.join("spectrum.png");
     fig.save(&png)?;
     files.push(png);

@@ -46,6 +46,7 @@ pub mod calendar;
 pub mod cells;
 pub mod checkpoint;
 pub mod engine;
+pub mod figures;
 pub mod init;
 pub mod metrics;
 pub mod observe;

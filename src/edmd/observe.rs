@@ -29,7 +29,7 @@
 //! - **Snapshots.** The whole state (positions, velocities, spins, diameters,
 //!   plate) at phase 0 every `every` cycles, one NPZ each.
 
-use super::pattern::height_map;
+use super::figures::height_map;
 use super::rules::Spin;
 use super::state::{Phase, Track};
 use super::{Engine, Event, EventKind, Vertical};

@@ -23,7 +23,6 @@
 
 use crate::analysis::spectrum::{Fft2, PowerSpectrum2d, radial_average};
 use crate::output::npy::read_npz_f64;
-use crate::output::plot::{ColorMap, Heatmap};
 use crate::output::{Csv, Provenance, Table};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
@@ -70,7 +69,7 @@ pub struct Dominant {
 }
 
 /// Mean of the finite cells of a field (columns without a particle are NaN).
-fn finite_mean(field: &[f64]) -> f64 {
+pub(super) fn finite_mean(field: &[f64]) -> f64 {
     let (sum, n) = field
         .iter()
         .filter(|h| h.is_finite())
@@ -274,45 +273,6 @@ impl HeightFields {
     pub fn field(&self, s: usize) -> &[f64] {
         let n = self.nx * self.ny;
         &self.height[s * n..(s + 1) * n]
-    }
-}
-
-/// Maps of the last recorded field: as recorded, and its pattern component in
-/// the dominant `band`.
-pub fn last_field_maps(r: &HeightFields, band: [f64; 2]) -> [Heatmap; 2] {
-    let (nx, ny, samples) = (r.nx, r.ny, r.cycle.len());
-    let (last, at) = (r.cycle[samples - 1], r.phase[samples - 1]);
-    let field = r.field(samples - 1);
-    let part = pattern_component(field, nx, ny, r.l, band);
-    [
-        height_map(
-            field,
-            nx,
-            ny,
-            format!("top surface - its mean, cycle {last}, phase {at:.2}"),
-        ),
-        height_map(
-            &part,
-            nx,
-            ny,
-            format!(
-                "pattern component ({:.3} <= |k| < {:.3}), cycle {last}, phase {at:.2}",
-                band[0], band[1]
-            ),
-        ),
-    ]
-}
-
-/// A map of a height field relative to its mean, for a PNG.
-pub fn height_map(field: &[f64], nx: usize, ny: usize, title: String) -> Heatmap {
-    let mean = finite_mean(field);
-    Heatmap {
-        title,
-        values: field.iter().map(|h| h - mean).collect(),
-        nx,
-        ny,
-        colormap: ColorMap::Diverging,
-        scale: (600 / nx.max(ny)).clamp(1, 16) as u32,
     }
 }
 
