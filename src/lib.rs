@@ -32,6 +32,8 @@
 //! run and the outputs; [`scene`] parses and validates it strictly and
 //! [`registry`] names the models it can pick.
 
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod ball;
 pub mod cost;

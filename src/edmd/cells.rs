@@ -40,7 +40,9 @@ const ON_LIST: u8 = INLINE as u8;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
 pub struct Cell {
+    /// The first `INLINE` members' indices (those past the count are unused).
     pub m: [u32; INLINE],
+    /// The number of members, the top bit set while the overflow list is not empty.
     pub n: u32,
 }
 

@@ -1,9 +1,9 @@
 //! The per-particle records the engine keeps, and the events it reports.
 //!
-//! A particle's flight ([`Particle`]) is exactly one cache line, the data a
-//! neighbour scan reads; the rest of its state ([`Cold`]) is read only when it
-//! collides; its slot in the calendar ([`Slot`]) and its earliest pair
-//! collision as last predicted ([`Held`]) sit in their own columns.
+//! A particle's flight (`Particle`) is exactly one cache line, the data a
+//! neighbour scan reads; the rest of its state (`Cold`) is read only when it
+//! collides; its slot in the calendar (`Slot`) and its earliest pair
+//! collision as last predicted (`Held`) sit in their own columns.
 
 use super::rules::{Outcome, Spin};
 
@@ -36,7 +36,8 @@ pub enum EventKind {
     TakeOff,
 }
 
-/// One processed event, reported to the caller of [`Engine::step`].
+/// One processed event, reported to the caller of
+/// [`Engine::step`](super::Engine::step).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Event {
     /// Time of the event.

@@ -229,6 +229,44 @@ fn p(file: &SceneFile, e: ParamError) -> SceneError {
 
 impl EdmdScene {
     /// Parse and validate a scene.
+    ///
+    /// A 6σ × 6σ layer of rough grains at Γ = 3 for two cycles, its flights
+    /// recorded:
+    ///
+    /// ```
+    /// use shaken::edmd::scene::EdmdScene;
+    /// use shaken::scene::SceneFile;
+    /// use std::path::Path;
+    ///
+    /// let text = r#"
+    /// model = "edmd"
+    /// [drive]
+    /// gamma = 3.0
+    /// f_star = 0.4
+    /// [layer]
+    /// box = [6.0, 6.0]
+    /// depth = 3.0
+    /// sides = "periodic"
+    /// [effects]
+    /// friction = { mu = 0.5, beta0 = 0.35 }
+    /// restitution = { e0 = 0.7, law = "bizon" }
+    /// contact_time = { tc = 1e-4 }
+    /// [run]
+    /// cycles = 2
+    /// seed = 1
+    /// [observe]
+    /// flight = { bins = 100 }
+    /// "#;
+    /// let file = SceneFile::from_text(Path::new("doc.toml"), text.to_string())?;
+    /// let scene = EdmdScene::from_file(&file)?;
+    /// assert_eq!(scene.particles, 120);
+    /// let out = std::env::temp_dir().join(format!("shaken-doc-edmd-{}", std::process::id()));
+    /// let report = scene.run_cycles(scene.cycles(), &out, None, true)?;
+    /// assert!(out.join("flight.csv").is_file() && out.join("state.bin").is_file());
+    /// assert!(report.lines[0].starts_with("120 particles, cycles 0..2"));
+    /// # std::fs::remove_dir_all(&out)?;
+    /// # Ok::<(), Box<dyn std::error::Error + Send + Sync>>(())
+    /// ```
     pub fn from_file(file: &SceneFile) -> Result<Self, SceneError> {
         let spec: SceneSpec = file.parse()?;
         let d = &spec.drive;

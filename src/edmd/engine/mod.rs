@@ -9,7 +9,7 @@
 //! and the partner has collided since, the event is stale and the particle is
 //! simply re-predicted. No event costs O(N) work.
 //!
-//! Each particle also keeps its earliest pair collision apart ([`Held`]), found
+//! Each particle also keeps its earliest pair collision apart (`Held`), found
 //! with pruning against earlier pairs only, so it bounds the collisions with
 //! every particle scanned. A cell crossing leaves the trajectory unchanged: the
 //! particle scans only the 9 cells newly in reach and keeps the held pair for
@@ -25,7 +25,7 @@
 //!
 //! What makes it fast, each measured on the 60,000-grain Bizon layer and a
 //! gas: the scan evaluates its candidates' contact times in one branch-free
-//! batch ([`super::scan`], compiled for AVX2 where the CPU has it, with the
+//! batch (`scan`, compiled for AVX2 where the CPU has it, with the
 //! same bits), the cells keep their first three members in place, each event
 //! fetches the records of the calendar's runner-up (the next event for 98% of
 //! the layer's events) while it is processed, and storage is re-sorted by
