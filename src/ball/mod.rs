@@ -11,9 +11,11 @@
 //! accumulate in finite time — chattering — which [`sim`] sums in closed form
 //! (Luck & Mehta, PRE 48, 3988, 1993).
 //!
-//! On top of the flights: periodic attractors and their stability ([`orbit`]),
-//! bifurcation diagrams over Γ ([`sweep`]) and exact location of the transitions
-//! between attractors ([`transitions`]).
+//! On top of the flights: periodic attractors and their stability ([`orbit`];
+//! for `e > 0` Newton on the exact impact map, [`impact`]), bifurcation diagrams
+//! over Γ ([`sweep`]), exact location of the transitions between attractors
+//! ([`transitions`], and [`bouncing`] for `e > 0`), coexisting attractors and
+//! their basins ([`basins`]) and the map of orbit types over (Γ, e) ([`map`]).
 //!
 //! In the granular layer (Melo, Umbanhowar & Swinney, PRL 75, 3838, 1995; Moon et
 //! al., PRE 65, 011301, 2001) these transitions line up with the pattern
@@ -26,7 +28,11 @@
 //! - J. M. Luck and A. Mehta, Phys. Rev. E 48, 3988 (1993).
 //! - S. J. Moon et al., Phys. Rev. E 65, 011301 (2001).
 
+pub mod basins;
+pub mod bouncing;
 pub mod flight;
+pub mod impact;
+pub mod map;
 pub mod orbit;
 pub mod scene;
 pub mod sim;

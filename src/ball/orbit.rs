@@ -13,7 +13,15 @@
 //!   differentiation of the landing condition gives
 //!   `dθ(k+1)/dθk = τk (1/Γ − sin θk) / uk`, and the multiplier is the product over
 //!   one period. It is undefined at a soft landing (`uk → 0`).
+//!
+//! For `0 < e < 1` the same two cases hold with the state `(θ, w)` of launch
+//! phase and speed ([`super::impact`]): an orbit that rests (after a complete
+//! chattering sequence) restarts at `θa` every period and is superstable (both
+//! Floquet multipliers 0), and since every rest ends at `θa` the ball has at most
+//! one such orbit; an orbit without rest is refined by Newton's method on the
+//! exact impact map and carries the two multipliers of its monodromy matrix.
 
+use super::impact::{Multiplier, bouncing_orbit};
 use super::sim::{Ball, Flight, Outcome, Tolerances, advance};
 use super::{BallError, BallParams};
 use std::f64::consts::TAU;
@@ -41,6 +49,9 @@ pub struct Orbit {
     /// Stability multiplier of the launch-phase map (`e = 0` only): 0 for orbits
     /// with a rest, `None` where undefined.
     pub multiplier: Option<f64>,
+    /// Floquet multipliers of the map of launch phase and speed (`e > 0` only),
+    /// largest modulus first: both 0 for an orbit with a rest.
+    pub floquet: Option<[Multiplier; 2]>,
 }
 
 impl Orbit {
@@ -113,7 +124,21 @@ pub fn find_attractor(
     tol: Tolerances,
     opts: SearchOptions,
 ) -> Result<Attractor, BallError> {
-    let mut ball = Ball::new(params, tol)?;
+    find_attractor_from(params, tol, opts, None)
+}
+
+/// Finds the attractor reached from rest (`start = None`) or from a launch at
+/// phase `θ` with relative speed `w` (`start = Some((θ, w))`).
+pub fn find_attractor_from(
+    params: BallParams,
+    tol: Tolerances,
+    opts: SearchOptions,
+    start: Option<(f64, f64)>,
+) -> Result<Attractor, BallError> {
+    let mut ball = match start {
+        None => Ball::new(params, tol)?,
+        Some((theta, w)) => Ball::launched(params, tol, theta, w)?,
+    };
     for _ in 0..opts.transient {
         ball.next_flight()?;
     }
@@ -133,6 +158,13 @@ pub fn classify_flights(
     opts: SearchOptions,
 ) -> Result<Attractor, BallError> {
     let n = flights.len();
+    // A bouncing ball that rests once is on the one orbit through rest for good,
+    // however many chattering bounces its period holds.
+    if params.restitution > 0.0 && flights.iter().any(|f| step_of(f).rests) {
+        if let Some(o) = rest_orbit(params, tol, MAX_REST_CYCLES)? {
+            return Ok(Attractor::Periodic(o));
+        }
+    }
     let period = (1..=opts.max_period.min(n.saturating_sub(2) / 2)).find(|&p| {
         (0..n - p).all(|i| {
             let (a, b) = (&flights[i], &flights[i + p]);
@@ -148,6 +180,14 @@ pub fn classify_flights(
     let period_cycles = flights[start + p].takeoff_cycle - flights[start].takeoff_cycle;
     let orbit = if params.restitution == 0.0 {
         exact_orbit(params, tol, &one, period_cycles)?
+    } else if one.iter().all(|f| !step_of(f).rests) {
+        bouncing(
+            params,
+            tol,
+            (one[0].takeoff_theta, one[0].launch_speed),
+            p,
+            period_cycles,
+        )
     } else {
         None
     };
@@ -157,6 +197,7 @@ pub fn classify_flights(
         flights: one,
         period_cycles,
         multiplier: None,
+        floquet: None,
     })))
 }
 
@@ -239,7 +280,75 @@ pub fn orbit_from_rest(
         period_cycles,
         itinerary: steps,
         multiplier: Some(0.0),
+        floquet: None,
     }))
+}
+
+/// Most flights a bouncing ball may take from rest to its next rest for the
+/// orbit through rest to count as one ([`rest_orbit`]).
+pub const MAX_REST_FLIGHTS: usize = 20_000;
+
+/// Longest period, in cycles, of an orbit through rest of the bouncing ball that
+/// the attractor search calls periodic. Longer returns to rest follow chaotic
+/// excursions whose period changes at a dense set of Γ; like the periods beyond
+/// [`SearchOptions::max_period`] flights they count as aperiodic.
+pub const MAX_REST_CYCLES: u64 = 12;
+
+/// The orbit through rest of the bouncing ball (`e > 0`): from rest at `θa` to
+/// the next rest, if the ball comes to rest within `max_cycles` cycles of its
+/// take-off (and [`MAX_REST_FLIGHTS`] flights).
+pub fn rest_orbit(
+    params: BallParams,
+    tol: Tolerances,
+    max_cycles: u64,
+) -> Result<Option<Orbit>, BallError> {
+    let mut ball = Ball::new(params, tol)?;
+    let mut flights: Vec<Flight> = Vec::new();
+    while flights.len() < MAX_REST_FLIGHTS {
+        let f = ball.next_flight()?;
+        let start = flights.first().map_or(f.takeoff_cycle, |g| g.takeoff_cycle);
+        if f.landing_cycle > start + max_cycles {
+            return Ok(None);
+        }
+        flights.push(f);
+        if step_of(&f).rests {
+            let (rest_cycle, rest_theta) = ball.time();
+            let theta_a = ball.arcs().theta_a;
+            let period_cycles =
+                rest_cycle - flights[0].takeoff_cycle + u64::from(rest_theta > theta_a);
+            let zero = Multiplier { re: 0.0, im: 0.0 };
+            let orbit = Orbit {
+                params,
+                itinerary: flights.iter().map(step_of).collect(),
+                flights,
+                period_cycles,
+                multiplier: None,
+                floquet: Some([zero, zero]),
+            };
+            return Ok((period_cycles <= max_cycles).then_some(orbit));
+        }
+    }
+    Ok(None)
+}
+
+/// The bouncing (`e > 0`, no rest) orbit of `p` flights and `period_cycles`
+/// cycles refined by Newton's method from the guess `(θ, w)`.
+pub fn bouncing(
+    params: BallParams,
+    tol: Tolerances,
+    guess: (f64, f64),
+    p: usize,
+    period_cycles: u64,
+) -> Option<Orbit> {
+    let b = bouncing_orbit(params, tol, guess, p, period_cycles)?;
+    Some(Orbit {
+        params,
+        itinerary: b.flights.iter().map(step_of).collect(),
+        flights: b.flights,
+        period_cycles,
+        multiplier: None,
+        floquet: Some(b.multipliers),
+    })
 }
 
 /// Newton refinement of a relaunching (no-rest) orbit of the `e = 0` ball from a
@@ -269,6 +378,7 @@ pub fn relaunch_orbit(
                 period_cycles,
                 itinerary: itinerary.to_vec(),
                 multiplier: Some(lambda),
+                floquet: None,
             });
         }
         if (lambda - 1.0).abs() < 1e-14 {

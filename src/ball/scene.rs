@@ -2,7 +2,7 @@
 //!
 //! ```toml
 //! model = "ball"
-//! job = "bifurcation"          # or "orbit", "transitions"
+//! job = "bifurcation"          # or "orbit", "transitions", "map"
 //!
 //! [drive]
 //! gamma_min = 1.0              # bifurcation, transitions
@@ -16,6 +16,13 @@
 //! steps = 2000                 # bifurcation: Γ values
 //! transient = 500              # flights discarded
 //! impacts = 64                 # flights recorded (orbit: cycles drawn)
+//! basins = { phases = 4, speeds = 3 }  # bifurcation, transitions: scan initial
+//!                              # conditions, colour / report coexisting attractors
+//!
+//! [map]                        # map: the restitution axis (Γ from [drive], steps from [run])
+//! e_min = 0.0
+//! e_max = 0.9
+//! e_steps = 46
 //!
 //! [accuracy]
 //! root_tol = 1e-13             # landing angle tolerance, radians
@@ -29,9 +36,11 @@
 //! The one effect is finite restitution; an effect of another model (friction,
 //! noise, …) is an error naming the effects the ball has.
 
+use super::basins::{BasinOptions, Coexistence, coexistence};
+use super::map::{MapJob, MapOptions};
 use super::orbit::{Attractor, SearchOptions, find_attractor};
 use super::sim::{Ball, Tolerances};
-use super::sweep::{CSV_COLUMNS, SweepOptions, diagram};
+use super::sweep::{CSV_COLUMNS, CSV_COLUMNS_BASINS, SweepOptions, diagram};
 use super::transitions::{Transition, TransitionOptions, describe, locate, refine};
 use super::{BallError, BallParams};
 use crate::error::{ParamError, require, require_count, require_memory};
@@ -66,6 +75,16 @@ struct SceneSpec {
     accuracy: AccuracySpec,
     #[serde(default)]
     output: OutputSpec,
+    #[serde(default)]
+    map: MapSpec,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapSpec {
+    e_min: Option<f64>,
+    e_max: Option<f64>,
+    e_steps: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
@@ -74,6 +93,7 @@ enum JobKind {
     Bifurcation,
     Orbit,
     Transitions,
+    Map,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -102,6 +122,7 @@ struct RunSpec {
     steps: Option<usize>,
     transient: Option<usize>,
     impacts: Option<usize>,
+    basins: Option<BasinOptions>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -177,6 +198,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 transient: spec.run.transient.unwrap_or(d.transient),
                 impacts: spec.run.impacts.unwrap_or(d.impacts),
                 restitution: e,
+                basins: spec.run.basins,
             };
             sweep.validate().map_err(|p| file.param_error(p))?;
             Box::new(BifurcationJob {
@@ -208,16 +230,13 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             })
         }
         JobKind::Transitions => {
-            if e != 0.0 {
-                return Err(file.param_error(ParamError::Inconsistent(
-                    "transitions are located for the completely inelastic ball only: remove [effects] restitution".into(),
-                )));
-            }
             let d = TransitionOptions::default();
             let opts = TransitionOptions {
                 gamma_min: spec.drive.gamma_min.unwrap_or(d.gamma_min),
                 gamma_max: spec.drive.gamma_max.unwrap_or(d.gamma_max),
                 grid: spec.run.steps.unwrap_or(d.grid),
+                restitution: e,
+                basins: spec.run.basins.unwrap_or(d.basins),
                 ..d
             };
             opts.validate().map_err(|p| file.param_error(p))?;
@@ -225,8 +244,29 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 opts,
                 tol,
                 source,
+                coexistence: spec.run.basins.is_some(),
                 json: out.json,
                 csv: out.csv,
+            })
+        }
+        JobKind::Map => {
+            let d = MapOptions::default();
+            let opts = MapOptions {
+                gamma_min: spec.drive.gamma_min.unwrap_or(d.gamma_min),
+                gamma_max: spec.drive.gamma_max.unwrap_or(d.gamma_max),
+                gamma_steps: spec.run.steps.unwrap_or(d.gamma_steps),
+                e_min: spec.map.e_min.unwrap_or(d.e_min),
+                e_max: spec.map.e_max.unwrap_or(d.e_max),
+                e_steps: spec.map.e_steps.unwrap_or(d.e_steps),
+            };
+            opts.validate().map_err(|p| file.param_error(p))?;
+            Box::new(MapJob {
+                opts,
+                tol,
+                source,
+                csv: out.csv,
+                png: out.png,
+                svg: out.svg,
             })
         }
     };
@@ -284,8 +324,15 @@ impl Job for BifurcationJob {
         ));
         if let Some(p) = &self.csv {
             let path = ctx.path(p);
-            let mut csv = Csv::new(&CSV_COLUMNS);
-            samples.iter().for_each(|s| csv.push(&s.row()));
+            let csv = if self.sweep.basins.is_some() {
+                let mut csv = Csv::new(&CSV_COLUMNS_BASINS);
+                samples.iter().for_each(|s| csv.push(&s.row_basins()));
+                csv
+            } else {
+                let mut csv = Csv::new(&CSV_COLUMNS);
+                samples.iter().for_each(|s| csv.push(&s.row()));
+                csv
+            };
             let prov = Provenance::new(
                 "ball bifurcation diagram: phases in cycles, velocities in units of A*omega",
                 &self.source,
@@ -323,18 +370,25 @@ pub fn bifurcation_figure(
     );
     fig.x_range = Some((sweep.gamma_min, sweep.gamma_max));
     fig.size = (1400, 800);
-    fig.push(
-        Series::dots(
-            "flights",
-            samples
-                .iter()
-                .map(|s| (s.gamma, s.flight_periods))
-                .collect(),
-            0,
-            1,
-        )
-        .unlabelled(),
-    );
+    // Coexisting attractors (a basin scan) are coloured apart by basin rank.
+    let ranks = samples.iter().map(|s| s.attractor).max().map_or(1, |m| m + 1);
+    for rank in 0..ranks {
+        let pts = samples
+            .iter()
+            .filter(|s| s.attractor == rank)
+            .map(|s| (s.gamma, s.flight_periods))
+            .collect();
+        let series = if sweep.basins.is_some() {
+            let label = match rank {
+                0 => "largest basin".to_string(),
+                r => format!("attractor {} by basin size", r + 1),
+            };
+            Series::dots(label, pts, [0, 5, 6, 7][rank.min(3)], 1)
+        } else {
+            Series::dots("flights", pts, 0, 1).unlabelled()
+        };
+        fig.push(series);
+    }
     // The main sequence gets labelled lines; the many window edges inside the
     // chaotic bands get ticks along the bottom.
     let main = |t: &Transition| {
@@ -492,6 +546,37 @@ pub fn orbit_summary(a: &Attractor) -> String {
             "no period up to {} flights (chaotic or very long cycle)",
             f.len() / 2 - 1
         ),
+        Attractor::Periodic(o) if o.floquet.is_some() => {
+            let shown: Vec<String> = o
+                .flights
+                .iter()
+                .take(8)
+                .map(|f| format!("{:.6}", f.periods()))
+                .collect();
+            let more = o.flights.len().saturating_sub(8);
+            let more = if more > 0 {
+                format!(", … {more} more")
+            } else {
+                String::new()
+            };
+            let m = o.floquet.unwrap_or_default();
+            format!(
+                "{}: period {} cycle(s), {} flight(s) of [{}{}] periods, rest on plate: {}, multipliers: {}, {} (largest modulus {:.6})",
+                describe(a),
+                o.period_cycles,
+                o.flights.len(),
+                shown.join(", "),
+                more,
+                if o.rests() {
+                    "yes (complete chattering)"
+                } else {
+                    "no"
+                },
+                m[0],
+                m[1],
+                m[0].norm()
+            )
+        }
         Attractor::Periodic(o) => {
             let flights: Vec<String> = o
                 .flights
@@ -557,27 +642,87 @@ pub struct TransitionsJob {
     pub tol: Tolerances,
     /// Provenance.
     pub source: String,
+    /// Also report the Γ ranges where attractors coexist (a basin scan).
+    pub coexistence: bool,
     /// JSON output.
     pub json: Option<PathBuf>,
     /// CSV output.
     pub csv: Option<PathBuf>,
 }
 
+/// Located transitions and, if asked for, the coexistence ranges.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TransitionsReport {
+    /// The transitions, sorted by Γ.
+    pub transitions: Vec<Transition>,
+    /// Γ ranges of the grid where two or more attractors were found.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coexistence: Option<Vec<Coexistence>>,
+}
+
+impl TransitionsReport {
+    /// JSON: the array of transitions alone, or with a basin scan an object
+    /// `{transitions, coexistence}`.
+    pub fn to_json(&self) -> serde_json::Result<String> {
+        if self.coexistence.is_some() {
+            serde_json::to_string_pretty(self)
+        } else {
+            serde_json::to_string_pretty(&self.transitions)
+        }
+    }
+
+    /// The readable table, then the coexistence ranges if scanned.
+    pub fn lines(&self) -> Vec<String> {
+        let mut lines = transitions_table(&self.transitions);
+        if let Some(c) = &self.coexistence {
+            lines.extend(super::basins::coexistence_table(c));
+        }
+        lines
+    }
+}
+
 impl TransitionsJob {
-    /// Locates the transitions.
-    pub fn locate(&self, quiet: bool) -> Result<Vec<Transition>, BallError> {
+    /// Locates the transitions (and the coexistence ranges if asked for).
+    pub fn locate(&self, quiet: bool) -> Result<TransitionsReport, BallError> {
         let progress = Progress::new(self.opts.grid as u64, "transitions", quiet);
-        let t = locate(&self.opts, self.tol, &progress);
+        if self.opts.restitution > 0.0 {
+            let (transitions, gammas, scans) =
+                super::bouncing::locate(&self.opts, self.tol, &progress)?;
+            progress.finish();
+            return Ok(TransitionsReport {
+                transitions,
+                coexistence: self.coexistence.then(|| coexistence(&gammas, &scans)),
+            });
+        }
+        let transitions = locate(&self.opts, self.tol, &progress);
         progress.finish();
-        t
+        let transitions = transitions?;
+        let coexistence = if self.coexistence {
+            let progress = Progress::new(self.opts.grid as u64, "basins", quiet);
+            let (gammas, scans) = super::bouncing::scan_grid(&self.opts, self.tol, &progress)?;
+            progress.finish();
+            Some(coexistence(&gammas, &scans))
+        } else {
+            None
+        };
+        Ok(TransitionsReport {
+            transitions,
+            coexistence,
+        })
     }
 }
 
 impl Job for TransitionsJob {
     fn summary(&self) -> String {
         format!(
-            "ball transitions for gamma in {}..{}",
-            self.opts.gamma_min, self.opts.gamma_max
+            "ball transitions for gamma in {}..{}{}",
+            self.opts.gamma_min,
+            self.opts.gamma_max,
+            if self.opts.restitution > 0.0 {
+                format!(", e = {}", self.opts.restitution)
+            } else {
+                String::new()
+            }
         )
     }
 
@@ -586,14 +731,15 @@ impl Job for TransitionsJob {
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
-        let found = self.locate(ctx.quiet)?;
+        let all = self.locate(ctx.quiet)?;
         let mut report = RunReport::default();
-        report.lines.extend(transitions_table(&found));
+        report.lines.extend(all.lines());
         if let Some(p) = &self.json {
             let path = ctx.path(p);
-            crate::output::write_atomic(&path, serde_json::to_string_pretty(&found)?.as_bytes())?;
+            crate::output::write_atomic(&path, all.to_json()?.as_bytes())?;
             report.files.push(path);
         }
+        let found = all.transitions;
         if let Some(p) = &self.csv {
             let path = ctx.path(p);
             let mut csv = Csv::new(&["kind", "gamma", "below", "above"]);
@@ -607,7 +753,10 @@ impl Job for TransitionsJob {
             }
             csv.write(
                 &path,
-                &Provenance::new("ball transitions (e = 0)", &self.source),
+                &Provenance::new(
+                    format!("ball transitions (e = {})", self.opts.restitution),
+                    &self.source,
+                ),
             )?;
             report.files.push(path);
         }

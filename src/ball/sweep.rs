@@ -3,7 +3,13 @@
 //! For each Γ on an evenly spaced grid the ball starts at rest, a transient of
 //! flights is discarded, and the next flights are recorded. The Γ values run in
 //! parallel (rayon); the result is in grid order whatever the thread count.
+//!
+//! With `basins` set, each Γ instead scans a grid of initial conditions
+//! ([`super::basins`]) and records the flights of every attractor found, each
+//! tagged with its rank (0 for the largest basin) and basin fraction, so that a
+//! figure can colour coexisting attractors apart.
 
+use super::basins::{BasinOptions, scan};
 use super::orbit::{Attractor, SearchOptions, classify_flights};
 use super::sim::{Ball, Tolerances};
 use super::{BallError, BallParams, MAX_GAMMA};
@@ -28,6 +34,10 @@ pub struct SweepOptions {
     pub impacts: usize,
     /// Coefficient of restitution.
     pub restitution: f64,
+    /// Scan these initial conditions at each Γ and record every attractor found
+    /// (`None`: from rest only).
+    #[serde(default)]
+    pub basins: Option<BasinOptions>,
 }
 
 impl Default for SweepOptions {
@@ -39,6 +49,7 @@ impl Default for SweepOptions {
             transient: 500,
             impacts: 64,
             restitution: 0.0,
+            basins: None,
         }
     }
 }
@@ -83,7 +94,11 @@ impl SweepOptions {
         require_count("steps", self.steps as u64, 2, 1_000_000, "")?;
         require_count("transient", self.transient as u64, 0, 1_000_000, " flights")?;
         require_count("impacts", self.impacts as u64, 1, 100_000, " flights")?;
-        let samples = self.steps as f64 * self.impacts as f64;
+        let runs = self.basins.map_or(1, |b| b.runs());
+        if let Some(b) = &self.basins {
+            b.validate()?;
+        }
+        let samples = self.steps as f64 * self.impacts as f64 * runs as f64;
         require_memory(
             &format!(
                 "a diagram of {} Γ values × {} flights",
@@ -123,6 +138,11 @@ pub struct Sample {
     pub landing_phase: f64,
     /// Impact speed relative to the plate in units of `Aω`.
     pub impact_velocity: f64,
+    /// Rank of the attractor at this Γ, 0 for the largest basin (always 0
+    /// without a basin scan).
+    pub attractor: usize,
+    /// Fraction of the scanned initial conditions reaching it (1 without a scan).
+    pub basin_fraction: f64,
 }
 
 /// Column names of the diagram's CSV, in order.
@@ -133,6 +153,18 @@ pub const CSV_COLUMNS: [&str; 6] = [
     "takeoff_phase",
     "landing_phase",
     "impact_velocity",
+];
+
+/// Column names of the diagram's CSV with a basin scan, in order.
+pub const CSV_COLUMNS_BASINS: [&str; 8] = [
+    "gamma",
+    "sample",
+    "flight_periods",
+    "takeoff_phase",
+    "landing_phase",
+    "impact_velocity",
+    "attractor",
+    "basin_fraction",
 ];
 
 impl Sample {
@@ -147,6 +179,62 @@ impl Sample {
             self.impact_velocity,
         ]
     }
+
+    /// The CSV row, in [`CSV_COLUMNS_BASINS`] order.
+    pub fn row_basins(&self) -> [f64; 8] {
+        let [a, b, c, d, e, f] = self.row();
+        [a, b, c, d, e, f, self.attractor as f64, self.basin_fraction]
+    }
+}
+
+fn to_sample(gamma: f64, sample: usize, f: &super::sim::Flight) -> Sample {
+    Sample {
+        gamma,
+        sample,
+        flight_periods: f.periods(),
+        takeoff_phase: f.takeoff_theta / TAU,
+        landing_phase: f.landing_theta / TAU,
+        impact_velocity: f.impact_speed,
+        attractor: 0,
+        basin_fraction: 1.0,
+    }
+}
+
+/// The flights of every attractor found by a basin scan at `gamma`, largest
+/// basin first, `impacts` of each after a transient from its first start.
+fn basin_samples(
+    gamma: f64,
+    opts: &SweepOptions,
+    basins: &BasinOptions,
+    tol: Tolerances,
+) -> Result<Vec<Sample>, BallError> {
+    let params = BallParams {
+        gamma,
+        restitution: opts.restitution,
+    };
+    let search = SearchOptions {
+        transient: opts.transient,
+        ..SearchOptions::default()
+    };
+    let mut out = Vec::new();
+    for (rank, b) in scan(params, tol, search, basins)?.iter().enumerate() {
+        let mut ball = match b.start {
+            None => Ball::new(params, tol)?,
+            Some((theta, w)) => Ball::launched(params, tol, theta, w)?,
+        };
+        for _ in 0..opts.transient {
+            ball.next_flight()?;
+        }
+        for sample in 0..opts.impacts {
+            let f = ball.next_flight()?;
+            out.push(Sample {
+                attractor: rank,
+                basin_fraction: b.fraction,
+                ..to_sample(gamma, sample, &f)
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// Samples the flights at one Γ (none if Γ ≤ 1) and, for `e = 0`, classifies the
@@ -167,6 +255,10 @@ pub fn sample_gamma(
     for _ in 0..opts.transient {
         ball.next_flight()?;
     }
+    let basin = match &opts.basins {
+        Some(b) => Some(basin_samples(gamma, opts, b, tol)?),
+        None => None,
+    };
     let search = SearchOptions {
         transient: opts.transient,
         ..SearchOptions::default()
@@ -180,19 +272,14 @@ pub fn sample_gamma(
     let flights = (0..n)
         .map(|_| ball.next_flight())
         .collect::<Result<Vec<_>, _>>()?;
-    let samples = flights
-        .iter()
-        .take(opts.impacts)
-        .enumerate()
-        .map(|(sample, f)| Sample {
-            gamma,
-            sample,
-            flight_periods: f.periods(),
-            takeoff_phase: f.takeoff_theta / TAU,
-            landing_phase: f.landing_theta / TAU,
-            impact_velocity: f.impact_speed,
-        })
-        .collect();
+    let samples = basin.unwrap_or_else(|| {
+        flights
+            .iter()
+            .take(opts.impacts)
+            .enumerate()
+            .map(|(sample, f)| to_sample(gamma, sample, f))
+            .collect()
+    });
     let attractor = if classify {
         Some(classify_flights(params, tol, flights, search)?)
     } else {

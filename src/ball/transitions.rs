@@ -20,11 +20,26 @@
 //! and relaunch orbits are continued by Newton, so neither suffers the critical
 //! slowing down that defeats locating bifurcations by simulation. Windows
 //! narrower than the coarse grid spacing are not seen.
+//!
+//! For `0 < e < 1` ([`super::bouncing`]) every attractor found from a grid of
+//! initial conditions is continued the same way: an orbit through rest (complete
+//! chattering) while the ball still comes to rest with the same period, an orbit
+//! without rest by Newton on the exact impact map while both multipliers stay
+//! inside the unit circle. The kinds added there:
+//!
+//! | at the end of the orbit | kind (Γ increasing) |
+//! |---|---|
+//! | the chattering's accumulation point reaches the take-off phase | `chattering_ends` / `chattering_begins` |
+//! | a bounce of a bouncing orbit starts a complete chattering | `chattering_begins` / `chattering_ends` |
+//! | a flight's first contact jumps (an earlier tangency), or an impact speed → 0 | `grazing` |
 
+use super::basins::BasinOptions;
+use super::impact::Multiplier;
 use super::orbit::{
-    Attractor, Orbit, SearchOptions, Step, find_attractor, orbit_from_rest, relaunch_orbit,
+    Attractor, Orbit, SearchOptions, Step, bouncing, find_attractor, orbit_from_rest,
+    relaunch_orbit, rest_orbit,
 };
-use super::sim::Tolerances;
+use super::sim::{Ball, Flight, Tolerances};
 use super::sweep::check_gamma_range;
 use super::{BallError, BallParams};
 use crate::error::{ParamError, require, require_count};
@@ -47,10 +62,13 @@ pub struct Transition {
     pub flight_periods: Vec<f64>,
     /// Multiplier of the continued orbit at its end, if defined.
     pub multiplier: Option<f64>,
+    /// The two Floquet multipliers of the continued orbit at its end (`e > 0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub multipliers: Option<[Multiplier; 2]>,
 }
 
 /// Transition kinds, most specific first.
-pub const KINDS: [&str; 9] = [
+pub const KINDS: [&str; 12] = [
     "whole_period_flight",
     "period_doubling",
     "period_halving",
@@ -59,6 +77,9 @@ pub const KINDS: [&str; 9] = [
     "rest_ends",
     "window_start",
     "window_end",
+    "chattering_begins",
+    "chattering_ends",
+    "grazing",
     "attractor_change",
 ];
 
@@ -75,6 +96,11 @@ pub struct TransitionOptions {
     pub precision: f64,
     /// Attractor search settings on the grid.
     pub search: SearchOptions,
+    /// Coefficient of restitution, `0 <= e < 1`.
+    pub restitution: f64,
+    /// Initial conditions scanned at each grid point for `e > 0` (and for the
+    /// coexistence report at any `e`).
+    pub basins: BasinOptions,
 }
 
 impl Default for TransitionOptions {
@@ -85,6 +111,8 @@ impl Default for TransitionOptions {
             grid: 2000,
             precision: 1e-10,
             search: SearchOptions::default(),
+            restitution: 0.0,
+            basins: BasinOptions::default(),
         }
     }
 }
@@ -99,7 +127,22 @@ impl TransitionOptions {
             self.precision,
             "0 < precision < 1e-3",
             self.precision > 0.0 && self.precision < 1e-3,
-        )
+        )?;
+        self.basins.validate()?;
+        BallParams {
+            gamma: self.gamma_max,
+            restitution: self.restitution,
+        }
+        .validate()
+    }
+
+    /// The coarse grid (from just above Γ = 1).
+    pub fn gammas(&self) -> Vec<f64> {
+        let lo = self.gamma_min.max(1.0 + 1e-6);
+        let n = self.grid;
+        (0..n)
+            .map(|i| lo + (self.gamma_max - lo) * i as f64 / (n - 1) as f64)
+            .collect()
     }
 }
 
@@ -107,6 +150,10 @@ impl TransitionOptions {
 pub fn describe(a: &Attractor) -> String {
     match a {
         Attractor::Aperiodic(_) => "aperiodic".to_string(),
+        Attractor::Periodic(o) if o.params.restitution > 0.0 && o.rests() => {
+            let c = o.period_cycles;
+            format!("chatter ({c} cycle{})", if c == 1 { "" } else { "s" })
+        }
         Attractor::Periodic(o) => {
             let c = o.period_cycles;
             format!(
@@ -121,6 +168,10 @@ pub fn describe(a: &Attractor) -> String {
 
 /// Whether the orbit `reference` still exists, with its itinerary, at `gamma`.
 fn continue_orbit(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<Orbit> {
+    let e = reference.params.restitution;
+    if e > 0.0 {
+        return continue_bouncing(reference, gamma, tol);
+    }
     let params = BallParams {
         gamma,
         restitution: 0.0,
@@ -141,9 +192,50 @@ fn continue_orbit(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<Orbi
     }
 }
 
+/// `e > 0`: an orbit through rest while the ball still rests with the same
+/// period; one without rest while Newton converges with both multipliers inside
+/// the unit circle.
+fn continue_bouncing(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<Orbit> {
+    let params = BallParams {
+        gamma,
+        ..reference.params
+    };
+    if reference.rests() {
+        return rest_orbit(params, tol, reference.period_cycles)
+            .ok()
+            .flatten()
+            .filter(|o| o.period_cycles == reference.period_cycles);
+    }
+    let f0 = reference.flights[0];
+    let o = bouncing(
+        params,
+        tol,
+        (f0.takeoff_theta, f0.launch_speed),
+        reference.flights.len(),
+        reference.period_cycles,
+    )?;
+    o.floquet.filter(|m| m[0].norm() < 1.0).map(|_| o)
+}
+
 /// Flights just past the end of `end`'s validity, at `gamma`: from rest, or from
 /// its first launch phase.
-fn probe(end: &Orbit, gamma: f64, tol: Tolerances) -> Vec<super::sim::Flight> {
+pub(super) fn probe(end: &Orbit, gamma: f64, tol: Tolerances) -> Vec<Flight> {
+    let e = end.params.restitution;
+    if e > 0.0 {
+        let params = BallParams { gamma, ..end.params };
+        let f0 = end.flights[0];
+        let ball = if end.rests() {
+            Ball::new(params, tol)
+        } else {
+            Ball::launched(params, tol, f0.takeoff_theta, f0.launch_speed)
+        };
+        let Ok(mut ball) = ball else {
+            return Vec::new();
+        };
+        return (0..=end.flights.len())
+            .map_while(|_| ball.next_flight().ok())
+            .collect();
+    }
     let params = BallParams {
         gamma,
         restitution: 0.0,
@@ -157,7 +249,10 @@ fn probe(end: &Orbit, gamma: f64, tol: Tolerances) -> Vec<super::sim::Flight> {
 }
 
 /// Names what ended the orbit `end`, given the flights just beyond (`beyond`).
-fn classify(end: &Orbit, beyond: &[super::sim::Flight], upward: bool) -> &'static str {
+pub(super) fn classify(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static str {
+    if end.params.restitution > 0.0 {
+        return classify_bouncing(end, beyond, upward);
+    }
     let arcs = super::flight::Arcs::new(end.params.gamma);
     // A landing at a curvature change of the gap switches between sticking and relaunch.
     let near_takeoff = end.flights.iter().any(|f| {
@@ -189,10 +284,63 @@ fn classify(end: &Orbit, beyond: &[super::sim::Flight], upward: bool) -> &'stati
     }
 }
 
+/// `e > 0`: what ended `end` (see the module docs).
+fn classify_bouncing(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static str {
+    let theta_a = super::flight::Arcs::new(end.params.gamma).theta_a;
+    let near = |a: f64, b: f64| {
+        let d = (a - b).rem_euclid(TAU);
+        d.min(TAU - d) < 1e-2
+    };
+    let jumped = end
+        .flights
+        .iter()
+        .zip(beyond)
+        .any(|(a, b)| (a.tau - b.tau).abs() > 1e-3);
+    let soft = end.min_impact_speed() < 1e-3;
+    if end.rests() {
+        let rest_theta = end.flights.last().map_or(0.0, |f| match f.outcome {
+            super::sim::Outcome::Chatter { theta, .. } => theta,
+            _ => f.landing_theta,
+        });
+        return if near(rest_theta, theta_a) {
+            if upward {
+                "chattering_ends"
+            } else {
+                "chattering_begins"
+            }
+        } else if jumped || soft {
+            "grazing"
+        } else {
+            "attractor_change"
+        };
+    }
+    let lambda = end.floquet.map_or(0.0, |m| m[0].re);
+    let rests_beyond = beyond.iter().any(|f| f.outcome != super::sim::Outcome::Relaunch);
+    if (lambda + 1.0).abs() < 1e-2 {
+        if upward {
+            "period_doubling"
+        } else {
+            "period_halving"
+        }
+    } else if (lambda - 1.0).abs() < 1e-2 {
+        if upward { "window_end" } else { "window_start" }
+    } else if rests_beyond {
+        if upward {
+            "chattering_begins"
+        } else {
+            "chattering_ends"
+        }
+    } else if jumped || soft {
+        "grazing"
+    } else {
+        "attractor_change"
+    }
+}
+
 /// Continues `orbit` (valid at `from`) in steps of `step` (signed) until it stops
 /// being valid or leaves `[lo, hi]`, then bisects where it ends; `None` if it is
 /// valid over the whole range in that direction.
-fn end_of_orbit(
+pub(super) fn end_of_orbit(
     orbit: &Orbit,
     from: f64,
     step: f64,
@@ -235,11 +383,10 @@ pub fn locate(
     progress: &Progress,
 ) -> Result<Vec<Transition>, BallError> {
     opts.validate()?;
-    let lo = opts.gamma_min.max(1.0 + 1e-6);
-    let n = opts.grid;
-    let gammas: Vec<f64> = (0..n)
-        .map(|i| lo + (opts.gamma_max - lo) * i as f64 / (n - 1) as f64)
-        .collect();
+    if opts.restitution > 0.0 {
+        return Ok(super::bouncing::locate(opts, tol, progress)?.0);
+    }
+    let gammas = opts.gammas();
     let attractors: Vec<Attractor> = gammas
         .par_iter()
         .map(|&gamma| {
@@ -288,7 +435,7 @@ pub fn refine(
         .iter()
         .flat_map(|&i| [(i, true), (i + 1, false)])
         .collect();
-    let mut found: Vec<Transition> = ends
+    let found: Vec<Transition> = ends
         .par_iter()
         .filter_map(|&(i, upward)| {
             let Attractor::Periodic(o) = &attractors[i] else {
@@ -318,11 +465,16 @@ pub fn refine(
                 above,
                 flight_periods: end.flights.iter().map(|f| f.periods()).collect(),
                 multiplier: end.multiplier,
+                multipliers: end.floquet,
             })
         })
         .collect();
-    // The same bifurcation reached from several grid points, or from both sides, is
-    // reported once, under its most specific name.
+    merge(found, precision)
+}
+
+/// The same bifurcation reached from several grid points, or from both sides, is
+/// reported once, under its most specific name.
+pub(super) fn merge(mut found: Vec<Transition>, precision: f64) -> Vec<Transition> {
     let rank = |k: &str| KINDS.iter().position(|&x| x == k).unwrap_or(KINDS.len());
     found.sort_by(|a, b| a.gamma.total_cmp(&b.gamma));
     let mut merged: Vec<Transition> = Vec::with_capacity(found.len());

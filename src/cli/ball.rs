@@ -1,11 +1,11 @@
 //! `shaken ball …`: bifurcation diagrams, orbits and transitions of the ball.
 
 use super::{Global, print_report};
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Subcommand;
-use shaken::ball::scene::{
-    BifurcationJob, OrbitJob, TransitionsJob, check_orbit_cycles, check_root_tol, transitions_table,
-};
+use shaken::ball::basins::BasinOptions;
+use shaken::ball::map::{MapJob, MapOptions};
+use shaken::ball::scene::{BifurcationJob, OrbitJob, TransitionsJob, check_orbit_cycles, check_root_tol};
 use shaken::ball::sweep::SweepOptions;
 use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{BallParams, Tolerances};
@@ -48,8 +48,13 @@ pub enum Cmd {
         /// SVG figure (optional).
         #[arg(long)]
         svg: Option<PathBuf>,
+        /// Scan initial conditions at each Γ (rest plus launch phases × speeds) and
+        /// colour coexisting attractors apart; adds columns attractor,basin_fraction.
+        #[arg(long)]
+        basins: bool,
     },
-    /// Locate every transition of the attractor in a Γ range (e = 0), to |ΔΓ| ≤ 1e-9.
+    /// Locate every transition of the attractors in a Γ range, to |ΔΓ| ≤ 1e-9: from rest
+    /// for e = 0, from a scan of initial conditions for 0 < e < 1.
     Transitions {
         /// Lowest Γ.
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -57,13 +62,24 @@ pub enum Cmd {
         /// Highest Γ.
         #[arg(long, default_value_t = 11.0, allow_negative_numbers = true)]
         gamma_max: f64,
-        /// Coefficient of restitution; only 0 is supported for transitions.
+        /// Coefficient of restitution, 0 ≤ e < 1 (0: completely inelastic).
         #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         restitution: f64,
         /// Coarse grid points (windows narrower than its spacing are not seen).
         #[arg(long, default_value_t = 2000)]
         grid: usize,
-        /// Print a JSON array of {kind, gamma, below, above, ...}, sorted by gamma.
+        /// Also report the Γ ranges where two or more attractors coexist, with their
+        /// basin fractions (a scan of initial conditions at every grid point).
+        #[arg(long)]
+        basins: bool,
+        /// Launch phases of the scan of initial conditions.
+        #[arg(long, default_value_t = BasinOptions::default().phases)]
+        phases: usize,
+        /// Launch speeds jπ/Γ (j = 0 … speeds − 1) of the scan.
+        #[arg(long, default_value_t = BasinOptions::default().speeds)]
+        speeds: usize,
+        /// Print a JSON array of {kind, gamma, below, above, ...}, sorted by gamma
+        /// (with --basins an object {transitions, coexistence}).
         #[arg(long)]
         json: bool,
     },
@@ -84,6 +100,37 @@ pub enum Cmd {
         /// PNG figure.
         #[arg(long, default_value = "ball-orbit.png")]
         png: PathBuf,
+    },
+    /// Map of the attractor reached from rest over (Γ, e): the regions of each orbit
+    /// type as a figure and a CSV (gamma,restitution,attractor,flights,period_cycles,rests).
+    Map {
+        /// Lowest Γ (> 1).
+        #[arg(long, default_value_t = MapOptions::default().gamma_min, allow_negative_numbers = true)]
+        gamma_min: f64,
+        /// Highest Γ.
+        #[arg(long, default_value_t = MapOptions::default().gamma_max, allow_negative_numbers = true)]
+        gamma_max: f64,
+        /// Number of Γ values.
+        #[arg(long, default_value_t = MapOptions::default().gamma_steps)]
+        gamma_steps: usize,
+        /// Lowest restitution.
+        #[arg(long, default_value_t = MapOptions::default().e_min, allow_negative_numbers = true)]
+        e_min: f64,
+        /// Highest restitution (< 1).
+        #[arg(long, default_value_t = MapOptions::default().e_max, allow_negative_numbers = true)]
+        e_max: f64,
+        /// Number of restitution values.
+        #[arg(long, default_value_t = MapOptions::default().e_steps)]
+        e_steps: usize,
+        /// CSV output.
+        #[arg(long, default_value = "ball-map.csv")]
+        csv: PathBuf,
+        /// PNG figure.
+        #[arg(long, default_value = "ball-map.png")]
+        png: PathBuf,
+        /// SVG figure (optional).
+        #[arg(long)]
+        svg: Option<PathBuf>,
     },
 }
 
@@ -106,6 +153,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             csv,
             png,
             svg,
+            basins,
         } => {
             let sweep = SweepOptions {
                 gamma_min,
@@ -114,6 +162,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 transient,
                 impacts,
                 restitution,
+                basins: basins.then(BasinOptions::default),
             };
             sweep.validate()?;
             check_root_tol(root_tol)?;
@@ -137,6 +186,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             gamma_max,
             restitution,
             grid,
+            basins,
+            phases,
+            speeds,
             json,
         } => {
             BallParams {
@@ -144,15 +196,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 restitution,
             }
             .validate()?;
-            if restitution != 0.0 {
-                bail!(
-                    "transitions are located for the completely inelastic ball only (restitution = 0); got {restitution}"
-                );
-            }
             let opts = TransitionOptions {
                 gamma_min,
                 gamma_max,
                 grid,
+                restitution,
+                basins: BasinOptions { phases, speeds },
                 ..TransitionOptions::default()
             };
             opts.validate()?;
@@ -160,17 +209,47 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 opts,
                 tol: Tolerances::default(),
                 source,
+                coexistence: basins,
                 json: None,
                 csv: None,
             };
             let found = job.locate(g.quiet)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&found)?);
+                println!("{}", found.to_json()?);
             } else {
-                transitions_table(&found)
-                    .iter()
-                    .for_each(|l| println!("{l}"));
+                found.lines().iter().for_each(|l| println!("{l}"));
             }
+        }
+        Cmd::Map {
+            gamma_min,
+            gamma_max,
+            gamma_steps,
+            e_min,
+            e_max,
+            e_steps,
+            csv,
+            png,
+            svg,
+        } => {
+            let opts = MapOptions {
+                gamma_min,
+                gamma_max,
+                gamma_steps,
+                e_min,
+                e_max,
+                e_steps,
+            };
+            opts.validate()?;
+            let job = MapJob {
+                opts,
+                tol: Tolerances::default(),
+                source,
+                csv: Some(csv),
+                png: Some(png),
+                svg,
+            };
+            ctx.check_outputs(&job)?;
+            print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
         Cmd::Orbit {
             gamma,
