@@ -1,5 +1,7 @@
-//! Ball speed: impacts per second at the default tolerance, and the default
-//! 2,000-value bifurcation diagram (sweep + transitions, no file output).
+//! Ball speed: impacts per second at the default tolerance, the default
+//! 2,000-value bifurcation diagram (sweep + transitions, no file output), and
+//! the transitions of the bouncing ball (e = 0.5) over 1 < Γ < 11 at the
+//! command line's default grid for e > 0 (500 points, 13 starts each).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use shaken::ball::sweep::{SweepOptions, bifurcation};
@@ -56,6 +58,14 @@ fn diagram(c: &mut Criterion) {
                 .unwrap()
                 .len()
         })
+    });
+    let bouncing = TransitionOptions {
+        restitution: 0.5,
+        grid: TransitionOptions::default_grid(0.5),
+        ..TransitionOptions::default()
+    };
+    group.bench_function("e = 0.5, 1 < gamma < 11: transitions", |b| {
+        b.iter(|| locate(&bouncing, Tolerances::default(), &quiet).unwrap().len())
     });
     group.finish();
 }

@@ -116,8 +116,8 @@ fn bad_values_are_explained() {
             "gamma_max > gamma_min",
         ),
         (
-            &["ball", "transitions", "--restitution", "0.5"],
-            "completely inelastic",
+            &["ball", "transitions", "--restitution", "1"],
+            "`restitution` = 1 is out of range: allowed 0 <= restitution < 1",
         ),
     ];
     for (args, needle) in cases {
@@ -233,4 +233,102 @@ fn orbit_scene_runs_and_reports_the_attractor() {
         "{out}"
     );
     assert!(d.join("o.png").exists() && d.join("o.csv").exists());
+}
+
+#[test]
+fn transitions_and_orbits_at_finite_restitution() {
+    let d = scratch("cli-e");
+    let args = [
+        "ball",
+        "transitions",
+        "--restitution",
+        "0.5",
+        "--gamma-min",
+        "1.02",
+        "--gamma-max",
+        "1.56",
+        "--grid",
+        "40",
+        "--basins",
+        "--json",
+        "-q",
+    ];
+    let o = shaken(&args, &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let kinds: Vec<&str> = v["transitions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["kind"].as_str().unwrap())
+        .collect();
+    assert!(
+        kinds.contains(&"window_start") && kinds.contains(&"period_doubling"),
+        "{kinds:?}"
+    );
+    let ranges = v["coexistence"].as_array().unwrap();
+    assert!(
+        ranges.iter().any(|r| r["attractors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|a| a[0] == "P1 (1 cycle)")),
+        "{ranges:?}"
+    );
+
+    let o = shaken(
+        &[
+            "ball", "orbit", "--gamma", "1.3", "--restitution", "0.5", "--png", "o.png", "-q",
+        ],
+        &d,
+    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && out.contains("chatter (1 cycle)") && out.contains("multipliers: 0"),
+        "{out}{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn map_writes_its_csv_and_figure() {
+    let d = scratch("cli-map");
+    let o = shaken(
+        &[
+            "ball",
+            "map",
+            "--gamma-min",
+            "1.2",
+            "--gamma-max",
+            "4",
+            "--gamma-steps",
+            "8",
+            "--e-min",
+            "0",
+            "--e-max",
+            "0.6",
+            "--e-steps",
+            "3",
+            "-q",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.join("ball-map.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(rows[0], "gamma,restitution,attractor,flights,period_cycles,rests");
+    assert_eq!(rows.len(), 1 + 8 * 3);
+    assert!(rows.iter().any(|r| r.contains("P1 rest (1 cycle)")));
+    assert!(rows.iter().any(|r| r.contains("chatter (1 cycle)")));
+    assert!(
+        std::fs::read(d.join("ball-map.png"))
+            .unwrap()
+            .starts_with(b"\x89PNG")
+    );
+    let o = shaken(&["ball", "map", "--e-max", "1"], &d);
+    assert!(
+        !o.status.success() && stderr(&o).contains("e_max") && stderr(&o).contains("< 1"),
+        "{}",
+        stderr(&o)
+    );
 }

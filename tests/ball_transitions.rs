@@ -123,3 +123,36 @@ fn brute_force_simulation_confirms_the_transitions_below_five() {
         "impact speed scales as (ΔΓ)^{slope}"
     );
 }
+
+/// The soft landing is at `θb = π − arcsin(1/Γ)`, where the gap's curvature
+/// changes sign on the plate's way down, and the landing phase closes on it as
+/// `ΔΓ^(1/3)`: at `Γs − 1e-6` the softest landing of the rest orbit is at
+/// 2.8999 rad against `θb = 2.9226`, and a hundredfold smaller ΔΓ brings it
+/// 100^(1/3) ≈ 4.6 times closer.
+#[test]
+fn soft_landing_phase_closes_on_theta_b_as_the_cube_root_of_the_distance() {
+    let found = transitions(4.55, 4.65, 40);
+    let soft = found.iter().find(|t| t.kind == "soft_landing").unwrap();
+    let theta_b = PI - (1.0 / soft.gamma).asin();
+    let landing = |dg: f64| match attractor(soft.gamma - dg) {
+        Attractor::Periodic(o) => {
+            o.flights
+                .iter()
+                .min_by(|a, b| a.impact_speed.total_cmp(&b.impact_speed))
+                .unwrap()
+                .landing_theta
+        }
+        Attractor::Aperiodic(_) => f64::NAN,
+    };
+    let (l4, l6, l8) = (landing(1e-4), landing(1e-6), landing(1e-8));
+    assert!((theta_b - 2.9226).abs() < 5e-5, "theta_b = {theta_b}");
+    assert!((l6 - 2.8999).abs() < 5e-5, "landing phase {l6} at 1e-6 below");
+    assert!(l4 < l6 && l6 < l8 && l8 < theta_b, "{l4} {l6} {l8} {theta_b}");
+    for (a, b) in [(l4, l6), (l6, l8)] {
+        let exponent = ((theta_b - a) / (theta_b - b)).log10() / 2.0;
+        assert!(
+            (exponent - 1.0 / 3.0).abs() < 0.02,
+            "landing phase closes as ΔΓ^{exponent}"
+        );
+    }
+}

@@ -341,6 +341,17 @@ pub fn bouncing(
     period_cycles: u64,
 ) -> Option<Orbit> {
     let b = bouncing_orbit(params, tol, guess, p, period_cycles)?;
+    // Near a period doubling the simulation settles so slowly that an orbit of
+    // q flights can pass for one of p = kq: Newton then finds the shorter orbit
+    // k times over, which is reported as itself.
+    let repeats = |q: usize| {
+        (0..p - q).all(|k| {
+            circular_distance(b.flights[k].landing_theta, b.flights[k + q].landing_theta) < 1e-9
+        })
+    };
+    if let Some(q) = (1..p).find(|&q| p % q == 0 && (period_cycles * q as u64) % p as u64 == 0 && repeats(q)) {
+        return bouncing(params, tol, guess, q, period_cycles * q as u64 / p as u64);
+    }
     Some(Orbit {
         params,
         itinerary: b.flights.iter().map(step_of).collect(),

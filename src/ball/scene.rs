@@ -234,7 +234,10 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             let opts = TransitionOptions {
                 gamma_min: spec.drive.gamma_min.unwrap_or(d.gamma_min),
                 gamma_max: spec.drive.gamma_max.unwrap_or(d.gamma_max),
-                grid: spec.run.steps.unwrap_or(d.grid),
+                grid: spec
+                    .run
+                    .steps
+                    .unwrap_or(TransitionOptions::default_grid(e)),
                 restitution: e,
                 basins: spec.run.basins.unwrap_or(d.basins),
                 ..d

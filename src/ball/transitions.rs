@@ -118,6 +118,12 @@ impl Default for TransitionOptions {
 }
 
 impl TransitionOptions {
+    /// The default coarse grid: 2000 points for `e = 0`, 500 for `e > 0`, where
+    /// each point scans [`BasinOptions::runs`] initial conditions instead of one.
+    pub fn default_grid(restitution: f64) -> usize {
+        if restitution > 0.0 { 500 } else { 2000 }
+    }
+
     /// Checks the range.
     pub fn validate(&self) -> Result<(), ParamError> {
         check_gamma_range(self.gamma_min, self.gamma_max, "")?;

@@ -65,9 +65,10 @@ pub enum Cmd {
         /// Coefficient of restitution, 0 ≤ e < 1 (0: completely inelastic).
         #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         restitution: f64,
-        /// Coarse grid points (windows narrower than its spacing are not seen).
-        #[arg(long, default_value_t = 2000)]
-        grid: usize,
+        /// Coarse grid points (windows narrower than its spacing are not seen);
+        /// default 2000 for e = 0, 500 for e > 0 (each point then scans several starts).
+        #[arg(long)]
+        grid: Option<usize>,
         /// Also report the Γ ranges where two or more attractors coexist, with their
         /// basin fractions (a scan of initial conditions at every grid point).
         #[arg(long)]
@@ -199,7 +200,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let opts = TransitionOptions {
                 gamma_min,
                 gamma_max,
-                grid,
+                grid: grid.unwrap_or(TransitionOptions::default_grid(restitution)),
                 restitution,
                 basins: BasinOptions { phases, speeds },
                 ..TransitionOptions::default()
