@@ -10,8 +10,8 @@
 //! the ends). The branch is the pair (rests, cycles per period) for an orbit
 //! through rest and (flights, cycles per period) for one without. The
 //! description of the other side is where the ball goes when the orbit is gone:
-//! the attractor reached, at the nearest grid point beyond, from the orbit's own
-//! start.
+//! the attractor reached from the orbit's own start at the first of the next five
+//! grid points beyond where it settles on a periodic orbit (`aperiodic` if none).
 
 use super::basins::{Basin, scan};
 use super::orbit::{Attractor, Orbit, find_attractor_from};
@@ -99,17 +99,28 @@ pub fn locate(
             let step = if upward { h } else { -h };
             let (g, end, bad) = end_of_orbit(o, gammas[i], step, (lo, hi), opts.precision, tol)?;
             let j = gammas.partition_point(|&x| x < g);
-            let k = if upward { j.min(n - 1) } else { j.saturating_sub(1) };
+            let beyond: Vec<usize> = if upward {
+                (j.min(n - 1)..n).take(5).collect()
+            } else {
+                (0..j).rev().take(5).collect()
+            };
             let start = if end.rests() {
                 None
             } else {
                 Some((end.flights[0].takeoff_theta, end.flights[0].launch_speed))
             };
-            let params = BallParams {
-                gamma: gammas[k],
-                restitution: opts.restitution,
-            };
-            let other = find_attractor_from(params, tol, opts.search, start)
+            // Next to a period doubling the ball settles slowly: the first grid
+            // point beyond where it settles names the other side.
+            let other = beyond
+                .iter()
+                .filter_map(|&k| {
+                    let params = BallParams {
+                        gamma: gammas[k],
+                        restitution: opts.restitution,
+                    };
+                    find_attractor_from(params, tol, opts.search, start).ok()
+                })
+                .find(|a| matches!(a, Attractor::Periodic(_)))
                 .map_or("aperiodic".to_string(), |a| describe(&a));
             let this = describe(&Attractor::Periodic(end.clone()));
             let (below, above) = if upward { (this, other) } else { (other, this) };

@@ -62,7 +62,14 @@
 //! As `e → 0`: `w* → 0`, the multipliers tend to `1 − sqrt(Γ² − n²π²)` and 0,
 //! `Γpd → sqrt(4 + n²π²)` (the `e = 0` period doubling), and the grazing tends
 //! to the `e = 0` condition that the landing relaunches, `sin θ* = 1/Γ`, i.e.
-//! `Γ = sqrt(1 + n²π²)` (the `e = 0` whole-period flight).
+//! `Γ = sqrt(1 + n²π²)` (the `e = 0` whole-period flight). At small `e`
+//! (derived here) the launch is on the concave part, `a0 = sin θ* − 1/Γ < 0`, and
+//! the gap `w τ + a0 τ²/2 + cos θ* τ³/6 + …` stays positive after launch iff
+//! `a0² < (8/3) w cos θ*`; with `w* ≈ 2πne/Γ`, `cos θ* ≈ nπ/Γ` the grazing is at
+//! `Γ sin θ* = 1 − 4πn sqrt(e/3)`, i.e.
+//! `Γg ≈ sqrt(1 + n²π²) − 4πn sqrt(e/3)/sqrt(1 + n²π²)`: the period-n orbit
+//! reaches down to the `e = 0` whole-period flight as `e^(1/2)`. Above
+//! `e ≈ 0.02` (for n = 1) the orbit is physical from its birth.
 
 use super::flight::Arcs;
 use super::sim::{Ball, Flight, Outcome, Tolerances, advance};

@@ -224,6 +224,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 cycles,
                 tol,
                 source,
+                basins: spec.run.basins,
                 csv: out.csv,
                 png: out.png,
                 svg: out.svg,
@@ -443,6 +444,9 @@ pub struct OrbitJob {
     pub tol: Tolerances,
     /// Provenance.
     pub source: String,
+    /// Also list every attractor reached from this grid of initial conditions,
+    /// with its basin fraction.
+    pub basins: Option<BasinOptions>,
     /// CSV of the trajectory.
     pub csv: Option<PathBuf>,
     /// PNG figure.
@@ -519,6 +523,20 @@ impl Job for OrbitJob {
         let attractor = find_attractor(self.params, self.tol, SearchOptions::default())?;
         let mut report = RunReport::default();
         report.lines.push(orbit_summary(&attractor));
+        if let Some(b) = &self.basins {
+            let found = super::basins::scan(self.params, self.tol, SearchOptions::default(), b)?;
+            report.lines.push(format!(
+                "attractors from rest and {} launches (basin fraction: attractor):",
+                b.runs() - 1
+            ));
+            for basin in &found {
+                report.lines.push(format!(
+                    "  {:.3}: {}",
+                    basin.fraction,
+                    orbit_summary(&basin.attractor)
+                ));
+            }
+        }
         let rows = trajectory(
             self.params,
             self.tol,

@@ -101,6 +101,10 @@ pub enum Cmd {
         /// PNG figure.
         #[arg(long, default_value = "ball-orbit.png")]
         png: PathBuf,
+        /// Also list every attractor reached from rest and from launches at 4 phases
+        /// × 3 speeds, with its basin fraction and multipliers.
+        #[arg(long)]
+        basins: bool,
     },
     /// Map of the attractor reached from rest over (Γ, e): the regions of each orbit
     /// type as a figure and a CSV (gamma,restitution,attractor,flights,period_cycles,rests).
@@ -258,6 +262,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             restitution,
             csv,
             png,
+            basins,
         } => {
             let params = BallParams { gamma, restitution };
             params.validate_flying()?;
@@ -267,6 +272,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 cycles,
                 tol: Tolerances::default(),
                 source,
+                basins: basins.then(BasinOptions::default),
                 csv,
                 png: Some(png),
                 svg: None,
