@@ -65,7 +65,11 @@ fn diagram(c: &mut Criterion) {
         ..TransitionOptions::default()
     };
     group.bench_function("e = 0.5, 1 < gamma < 11: transitions", |b| {
-        b.iter(|| locate(&bouncing, Tolerances::default(), &quiet).unwrap().len())
+        b.iter(|| {
+            locate(&bouncing, Tolerances::default(), &quiet)
+                .unwrap()
+                .len()
+        })
     });
     group.finish();
 }

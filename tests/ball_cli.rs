@@ -278,7 +278,15 @@ fn transitions_and_orbits_at_finite_restitution() {
 
     let o = shaken(
         &[
-            "ball", "orbit", "--gamma", "1.3", "--restitution", "0.5", "--png", "o.png", "-q",
+            "ball",
+            "orbit",
+            "--gamma",
+            "1.3",
+            "--restitution",
+            "0.5",
+            "--png",
+            "o.png",
+            "-q",
         ],
         &d,
     );
@@ -316,7 +324,10 @@ fn map_writes_its_csv_and_figure() {
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = std::fs::read_to_string(d.join("ball-map.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
-    assert_eq!(rows[0], "gamma,restitution,attractor,flights,period_cycles,rests");
+    assert_eq!(
+        rows[0],
+        "gamma,restitution,attractor,flights,period_cycles,rests"
+    );
     assert_eq!(rows.len(), 1 + 8 * 3);
     assert!(rows.iter().any(|r| r.contains("P1 rest (1 cycle)")));
     assert!(rows.iter().any(|r| r.contains("chatter (1 cycle)")));

@@ -166,7 +166,10 @@ fn located_birth_and_period_doubling_match_the_closed_forms() {
         let d = at(pd, "period_doubling");
         assert!((d.multipliers.unwrap()[0].re + 1.0).abs() < 1e-3);
         assert_eq!(d.below, "P1 (1 cycle)");
-        assert!(["P2 (2 cycles)", "aperiodic"].contains(&d.above.as_str()), "{d:?}");
+        assert!(
+            ["P2 (2 cycles)", "aperiodic"].contains(&d.above.as_str()),
+            "{d:?}"
+        );
     }
 }
 
@@ -183,11 +186,17 @@ fn the_bouncing_orbits_connect_to_the_inelastic_results_as_e_goes_to_zero() {
         .iter()
         .map(|&e| (period_n_doubling(1, e) - pd0).abs())
         .collect();
-    assert!(gaps[0] > 5.0 * gaps[1] && gaps[1] > 5.0 * gaps[2] && gaps[2] < 1e-3, "{gaps:?}");
+    assert!(
+        gaps[0] > 5.0 * gaps[1] && gaps[1] > 5.0 * gaps[2] && gaps[2] < 1e-3,
+        "{gaps:?}"
+    );
 
-    let Attractor::Periodic(inelastic) =
-        find_attractor(params(3.5, 0.0), Tolerances::default(), SearchOptions::default()).unwrap()
-    else {
+    let Attractor::Periodic(inelastic) = find_attractor(
+        params(3.5, 0.0),
+        Tolerances::default(),
+        SearchOptions::default(),
+    )
+    .unwrap() else {
         panic!("no e = 0 orbit at 3.5")
     };
     let lambda0 = inelastic.multiplier.unwrap();
@@ -197,7 +206,10 @@ fn the_bouncing_orbits_connect_to_the_inelastic_results_as_e_goes_to_zero() {
         let o = bouncing(params(3.5, e), Tolerances::default(), (c.theta, c.w), 1, 1).unwrap();
         let m = o.floquet.unwrap();
         // Linear in e: d(tr)/de = −2Γ sin θ* − 2πΓ cos θ*/(Γ sin θ*) + … ≈ −18 here.
-        assert!((m[0].re - lambda0).abs() < 30.0 * e, "e = {e}: {m:?} vs {lambda0}");
+        assert!(
+            (m[0].re - lambda0).abs() < 30.0 * e,
+            "e = {e}: {m:?} vs {lambda0}"
+        );
         assert!(m[1].norm() < 10.0 * e);
     }
 
@@ -217,16 +229,26 @@ fn the_bouncing_orbits_connect_to_the_inelastic_results_as_e_goes_to_zero() {
         hi
     };
     // (For e above about 0.02 the orbit is physical from its birth on.)
-    let d: Vec<f64> = [1e-2, 1e-3, 1e-4].iter().map(|&e| whole0 - grazing(e)).collect();
+    let d: Vec<f64> = [1e-2, 1e-3, 1e-4]
+        .iter()
+        .map(|&e| whole0 - grazing(e))
+        .collect();
     // Leading order (module docs of ball::impact): Γ_g ≈ sqrt(1 + π²) −
     // 4π sqrt(e/3)/sqrt(1 + π²), so the gap closes as e^(1/2).
     let lead: Vec<f64> = [1e-2f64, 1e-3, 1e-4]
         .iter()
         .map(|&e| 4.0 * PI * (e / 3.0).sqrt() / whole0)
         .collect();
-    let rel: Vec<f64> = d.iter().zip(&lead).map(|(a, b)| (a / b - 1.0).abs()).collect();
+    let rel: Vec<f64> = d
+        .iter()
+        .zip(&lead)
+        .map(|(a, b)| (a / b - 1.0).abs())
+        .collect();
     assert!(d.iter().all(|&x| x > 0.0), "{d:?}");
-    assert!(rel[0] > rel[1] && rel[1] > rel[2] && rel[2] < 0.02, "{d:?} vs {lead:?}");
+    assert!(
+        rel[0] > rel[1] && rel[1] > rel[2] && rel[2] < 0.02,
+        "{d:?} vs {lead:?}"
+    );
 }
 
 /// At e = 0.5, Γ = 1.3 the ball that starts at rest chatters to rest every
@@ -260,7 +282,9 @@ fn complete_chattering_and_the_period_one_orbit_coexist() {
         ..Tolerances::default()
     };
     let mut rest = Ball::new(params(gamma, e), brute).unwrap();
-    let rests = (0..5000).filter(|_| rest.next_flight().unwrap().outcome != shaken::ball::Outcome::Relaunch).count();
+    let rests = (0..5000)
+        .filter(|_| rest.next_flight().unwrap().outcome != shaken::ball::Outcome::Relaunch)
+        .count();
     assert!(rests > 10, "bounce by bounce from rest: {rests} rests");
     let c = period_n_closed_form(1, e, gamma).unwrap();
     let mut p1 = Ball::launched(params(gamma, e), brute, c.theta + 0.02, c.w * 0.95).unwrap();
@@ -294,8 +318,8 @@ fn end_of_complete_chattering_is_confirmed_bounce_by_bounce() {
                 break;
             }
             if f.outcome != shaken::ball::Outcome::Relaunch {
-                rested = f.landing_cycle == first.takeoff_cycle
-                    || f.landing_theta < ball.arcs().theta_a;
+                rested =
+                    f.landing_cycle == first.takeoff_cycle || f.landing_theta < ball.arcs().theta_a;
                 break;
             }
         }

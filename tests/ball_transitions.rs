@@ -146,8 +146,14 @@ fn soft_landing_phase_closes_on_theta_b_as_the_cube_root_of_the_distance() {
     };
     let (l4, l6, l8) = (landing(1e-4), landing(1e-6), landing(1e-8));
     assert!((theta_b - 2.9226).abs() < 5e-5, "theta_b = {theta_b}");
-    assert!((l6 - 2.8999).abs() < 5e-5, "landing phase {l6} at 1e-6 below");
-    assert!(l4 < l6 && l6 < l8 && l8 < theta_b, "{l4} {l6} {l8} {theta_b}");
+    assert!(
+        (l6 - 2.8999).abs() < 5e-5,
+        "landing phase {l6} at 1e-6 below"
+    );
+    assert!(
+        l4 < l6 && l6 < l8 && l8 < theta_b,
+        "{l4} {l6} {l8} {theta_b}"
+    );
     for (a, b) in [(l4, l6), (l6, l8)] {
         let exponent = ((theta_b - a) / (theta_b - b)).log10() / 2.0;
         assert!(

@@ -66,13 +66,23 @@ pub fn scan_grid(
     Ok((gammas, scans))
 }
 
-/// Locates the transitions of every attractor found on the grid (`e > 0`), and
-/// returns them with the grid and its scans.
+/// The transitions located at `e > 0`, with the grid and its scans.
+#[derive(Debug, Clone)]
+pub struct Located {
+    /// The transitions, sorted by Γ.
+    pub transitions: Vec<Transition>,
+    /// The coarse grid.
+    pub gammas: Vec<f64>,
+    /// The attractors found at each grid point.
+    pub scans: Vec<Vec<Basin>>,
+}
+
+/// Locates the transitions of every attractor found on the grid (`e > 0`).
 pub fn locate(
     opts: &TransitionOptions,
     tol: Tolerances,
     progress: &Progress,
-) -> Result<(Vec<Transition>, Vec<f64>, Vec<Vec<Basin>>), BallError> {
+) -> Result<Located, BallError> {
     opts.validate()?;
     let (gammas, scans) = scan_grid(opts, tol, progress)?;
     let n = gammas.len();
@@ -135,5 +145,9 @@ pub fn locate(
             })
         })
         .collect();
-    Ok((merge(found, opts.precision), gammas, scans))
+    Ok(Located {
+        transitions: merge(found, opts.precision),
+        gammas,
+        scans,
+    })
 }

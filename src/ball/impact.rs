@@ -71,9 +71,9 @@
 //! reaches down to the `e = 0` whole-period flight as `e^(1/2)`. Above
 //! `e ≈ 0.02` (for n = 1) the orbit is physical from its birth.
 
+use super::BallParams;
 use super::flight::Arcs;
 use super::sim::{Ball, Flight, Outcome, Tolerances, advance};
-use super::BallParams;
 use std::f64::consts::{PI, TAU};
 
 /// A Floquet multiplier, possibly complex.
@@ -139,7 +139,10 @@ pub fn roots(tr: f64, det: f64) -> [Multiplier; 2] {
         ]
     } else {
         let im = (-disc).sqrt();
-        [Multiplier { re: half, im }, Multiplier { re: half, im: -im }]
+        [
+            Multiplier { re: half, im },
+            Multiplier { re: half, im: -im },
+        ]
     }
 }
 
@@ -253,7 +256,7 @@ pub fn bouncing_orbit(
 pub fn period_n_closed_form(n: u32, e: f64, gamma: f64) -> Option<PeriodN> {
     let n = f64::from(n);
     let c = n * PI * (1.0 - e) / ((1.0 + e) * gamma);
-    if !(c.abs() <= 1.0) {
+    if !(0.0..=1.0).contains(&c.abs()) {
         return None;
     }
     let s = (1.0 - c * c).sqrt();

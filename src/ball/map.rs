@@ -5,7 +5,10 @@
 //! cycle)` (`e = 0`, a rest every period), `chatter (2 cycles)` (`e > 0`, a
 //! complete chattering every period), `P2 (2 cycles)` (bouncing without rest),
 //! `aperiodic`. The points run in parallel (rayon); the result is in grid order.
-//! The figure colours the most common types apart and lumps the rest.
+//! The figure colours the regions by [`category`]: rest once per period of 1 …
+//! 5 cycles (a stick for `e = 0`, a complete chattering for `e > 0`: the same
+//! superstable orbit through rest), longer rest periods, periodic orbits
+//! without rest, aperiodic.
 
 use super::orbit::{Attractor, SearchOptions, find_attractor};
 use super::sim::Tolerances;
@@ -167,8 +170,35 @@ pub fn kinds_by_area(cells: &[Cell]) -> Vec<(String, usize)> {
     counts
 }
 
-/// The map as a scatter of grid points, one colour per common orbit type
-/// (the rest lumped as `other`).
+/// Longest rest period drawn in a colour of its own; longer ones share one.
+const RESTS_DRAWN: u64 = 5;
+
+/// The figure's category of a cell: rest on the plate once per period of `m`
+/// cycles (a stick for `e = 0`, a complete chattering for `e > 0`), a bouncing
+/// orbit without rest, or aperiodic.
+pub fn category(c: &Cell) -> (usize, String) {
+    let m = c.period_cycles;
+    if c.rests && m <= RESTS_DRAWN {
+        (
+            m as usize - 1,
+            format!("rest, period {m} cycle{}", if m == 1 { "" } else { "s" }),
+        )
+    } else if c.rests {
+        (
+            RESTS_DRAWN as usize,
+            format!("rest, period > {RESTS_DRAWN} cycles"),
+        )
+    } else if c.flights > 0 {
+        (RESTS_DRAWN as usize + 1, "periodic, no rest".to_string())
+    } else {
+        (RESTS_DRAWN as usize + 2, "aperiodic".to_string())
+    }
+}
+
+/// A category's index, label and grid points.
+type CategoryPoints = (usize, String, Vec<(f64, f64)>);
+
+/// The map as a scatter of grid points, one colour per [`category`].
 pub fn map_figure(cells: &[Cell], opts: &MapOptions) -> Figure {
     let mut fig = Figure::new(
         "Ball on a plate: attractor reached from rest over (Γ, e)",
@@ -180,25 +210,18 @@ pub fn map_figure(cells: &[Cell], opts: &MapOptions) -> Figure {
     let pad_e = 0.5 * (opts.e_max - opts.e_min).max(0.02) / opts.e_steps.max(2) as f64;
     fig.x_range = Some((opts.gamma_min - pad_g, opts.gamma_max + pad_g));
     fig.y_range = Some((opts.e_min - pad_e, opts.e_max + pad_e));
-    let radius = (1200 / opts.gamma_steps.max(1)).clamp(1, 6) as u32;
-    let kinds = kinds_by_area(cells);
-    let shown = PALETTE.len() - 1;
-    for (idx, (kind, _)) in kinds.iter().enumerate().take(shown) {
-        let pts = cells
-            .iter()
-            .filter(|c| c.kind == *kind)
-            .map(|c| (c.gamma, c.restitution))
-            .collect();
-        fig.push(Series::dots(kind.clone(), pts, idx, radius));
+    let radius = (600 / opts.gamma_steps.max(1)).clamp(1, 6) as u32;
+    let mut series: Vec<CategoryPoints> = Vec::new();
+    for c in cells {
+        let (idx, label) = category(c);
+        match series.iter_mut().find(|(i, _, _)| *i == idx) {
+            Some((_, _, pts)) => pts.push((c.gamma, c.restitution)),
+            None => series.push((idx, label, vec![(c.gamma, c.restitution)])),
+        }
     }
-    if kinds.len() > shown {
-        let common: Vec<&String> = kinds.iter().take(shown).map(|(k, _)| k).collect();
-        let pts = cells
-            .iter()
-            .filter(|c| !common.contains(&&c.kind))
-            .map(|c| (c.gamma, c.restitution))
-            .collect();
-        fig.push(Series::dots("other", pts, shown, radius));
+    series.sort_by_key(|(i, _, _)| *i);
+    for (idx, label, pts) in series {
+        fig.push(Series::dots(label, pts, idx % PALETTE.len(), radius));
     }
     fig
 }

@@ -349,7 +349,9 @@ pub fn bouncing(
             circular_distance(b.flights[k].landing_theta, b.flights[k + q].landing_theta) < 1e-9
         })
     };
-    if let Some(q) = (1..p).find(|&q| p % q == 0 && (period_cycles * q as u64) % p as u64 == 0 && repeats(q)) {
+    if let Some(q) = (1..p).find(|&q| {
+        p.is_multiple_of(q) && (period_cycles * q as u64).is_multiple_of(p as u64) && repeats(q)
+    }) {
         return bouncing(params, tol, guess, q, period_cycles * q as u64 / p as u64);
     }
     Some(Orbit {

@@ -235,10 +235,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             let opts = TransitionOptions {
                 gamma_min: spec.drive.gamma_min.unwrap_or(d.gamma_min),
                 gamma_max: spec.drive.gamma_max.unwrap_or(d.gamma_max),
-                grid: spec
-                    .run
-                    .steps
-                    .unwrap_or(TransitionOptions::default_grid(e)),
+                grid: spec.run.steps.unwrap_or(TransitionOptions::default_grid(e)),
                 restitution: e,
                 basins: spec.run.basins.unwrap_or(d.basins),
                 ..d
@@ -375,7 +372,11 @@ pub fn bifurcation_figure(
     fig.x_range = Some((sweep.gamma_min, sweep.gamma_max));
     fig.size = (1400, 800);
     // Coexisting attractors (a basin scan) are coloured apart by basin rank.
-    let ranks = samples.iter().map(|s| s.attractor).max().map_or(1, |m| m + 1);
+    let ranks = samples
+        .iter()
+        .map(|s| s.attractor)
+        .max()
+        .map_or(1, |m| m + 1);
     for rank in 0..ranks {
         let pts = samples
             .iter()
@@ -707,12 +708,13 @@ impl TransitionsJob {
     pub fn locate(&self, quiet: bool) -> Result<TransitionsReport, BallError> {
         let progress = Progress::new(self.opts.grid as u64, "transitions", quiet);
         if self.opts.restitution > 0.0 {
-            let (transitions, gammas, scans) =
-                super::bouncing::locate(&self.opts, self.tol, &progress)?;
+            let found = super::bouncing::locate(&self.opts, self.tol, &progress)?;
             progress.finish();
             return Ok(TransitionsReport {
-                transitions,
-                coexistence: self.coexistence.then(|| coexistence(&gammas, &scans)),
+                coexistence: self
+                    .coexistence
+                    .then(|| coexistence(&found.gammas, &found.scans)),
+                transitions: found.transitions,
             });
         }
         let transitions = locate(&self.opts, self.tol, &progress);

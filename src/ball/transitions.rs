@@ -228,7 +228,10 @@ fn continue_bouncing(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<O
 pub(super) fn probe(end: &Orbit, gamma: f64, tol: Tolerances) -> Vec<Flight> {
     let e = end.params.restitution;
     if e > 0.0 {
-        let params = BallParams { gamma, ..end.params };
+        let params = BallParams {
+            gamma,
+            ..end.params
+        };
         let f0 = end.flights[0];
         let ball = if end.rests() {
             Ball::new(params, tol)
@@ -321,7 +324,9 @@ fn classify_bouncing(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static s
         };
     }
     let lambda = end.floquet.map_or(0.0, |m| m[0].re);
-    let rests_beyond = beyond.iter().any(|f| f.outcome != super::sim::Outcome::Relaunch);
+    let rests_beyond = beyond
+        .iter()
+        .any(|f| f.outcome != super::sim::Outcome::Relaunch);
     if (lambda + 1.0).abs() < 1e-2 {
         if upward {
             "period_doubling"
@@ -390,7 +395,7 @@ pub fn locate(
 ) -> Result<Vec<Transition>, BallError> {
     opts.validate()?;
     if opts.restitution > 0.0 {
-        return Ok(super::bouncing::locate(opts, tol, progress)?.0);
+        return Ok(super::bouncing::locate(opts, tol, progress)?.transitions);
     }
     let gammas = opts.gammas();
     let attractors: Vec<Attractor> = gammas

@@ -5,7 +5,9 @@ use anyhow::Result;
 use clap::Subcommand;
 use shaken::ball::basins::BasinOptions;
 use shaken::ball::map::{MapJob, MapOptions};
-use shaken::ball::scene::{BifurcationJob, OrbitJob, TransitionsJob, check_orbit_cycles, check_root_tol};
+use shaken::ball::scene::{
+    BifurcationJob, OrbitJob, TransitionsJob, check_orbit_cycles, check_root_tol,
+};
 use shaken::ball::sweep::SweepOptions;
 use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{BallParams, Tolerances};
