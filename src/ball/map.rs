@@ -157,19 +157,6 @@ pub fn map(
         .collect()
 }
 
-/// The attractor names by how many grid points they take, most first.
-pub fn kinds_by_area(cells: &[Cell]) -> Vec<(String, usize)> {
-    let mut counts: Vec<(String, usize)> = Vec::new();
-    for c in cells {
-        match counts.iter_mut().find(|(k, _)| *k == c.kind) {
-            Some((_, n)) => *n += 1,
-            None => counts.push((c.kind.clone(), 1)),
-        }
-    }
-    counts.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-    counts
-}
-
 /// Longest rest period drawn in a colour of its own; longer ones share one.
 const RESTS_DRAWN: u64 = 5;
 
@@ -273,14 +260,23 @@ impl Job for MapJob {
         progress.finish();
         let mut report = RunReport::default();
         report.lines.push(format!(
-            "{} grid points; attractor types by area:",
+            "{} grid points; share of the map by category:",
             cells.len()
         ));
-        for (kind, n) in kinds_by_area(&cells).iter().take(12) {
+        let mut counts: Vec<(usize, String, usize)> = Vec::new();
+        for c in &cells {
+            let (idx, label) = category(c);
+            match counts.iter_mut().find(|(i, _, _)| *i == idx) {
+                Some((_, _, n)) => *n += 1,
+                None => counts.push((idx, label, 1)),
+            }
+        }
+        counts.sort_by_key(|(i, _, _)| *i);
+        for (_, label, n) in counts {
             report.lines.push(format!(
-                "  {:<24} {:>5.1}%",
-                kind,
-                100.0 * *n as f64 / cells.len() as f64
+                "  {:<26} {:>5.1}%",
+                label,
+                100.0 * n as f64 / cells.len() as f64
             ));
         }
         if let Some(p) = &self.csv {
