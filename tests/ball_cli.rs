@@ -343,3 +343,50 @@ fn map_writes_its_csv_and_figure() {
         stderr(&o)
     );
 }
+
+#[test]
+fn bifurcation_with_basins_tags_coexisting_attractors() {
+    let d = scratch("cli-bif-basins");
+    let o = shaken(
+        &[
+            "ball",
+            "bifurcation",
+            "--gamma-min",
+            "1.25",
+            "--gamma-max",
+            "1.45",
+            "--steps",
+            "5",
+            "--impacts",
+            "4",
+            "--restitution",
+            "0.5",
+            "--basins",
+            "-q",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.join("ball-bifurcation.csv")).unwrap();
+    let mut rows = csv.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(
+        rows.next().unwrap(),
+        "gamma,sample,flight_periods,takeoff_phase,landing_phase,impact_velocity,attractor,basin_fraction"
+    );
+    // The complete chattering (largest basin) and the period-1 bouncing orbit,
+    // whose flights last exactly one period, at every Γ.
+    let second: Vec<Vec<f64>> = rows
+        .map(|r| {
+            r.split(',')
+                .map(|x| x.parse().unwrap())
+                .collect::<Vec<f64>>()
+        })
+        .filter(|v| v[6] == 1.0)
+        .collect();
+    assert_eq!(second.len(), 5 * 4, "{csv}");
+    assert!(
+        second
+            .iter()
+            .all(|v| (v[2] - 1.0).abs() < 1e-9 && v[7] < 0.5)
+    );
+}

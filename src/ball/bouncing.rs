@@ -2,7 +2,7 @@
 //! coexist.
 //!
 //! At each point of the coarse Γ grid the attractors reached from the initial
-//! conditions of [`BasinOptions`] are found ([`super::basins::scan`]). Every
+//! conditions of [`super::basins::BasinOptions`] are found ([`super::basins::scan`]). Every
 //! periodic attractor whose branch is not seen at the neighbouring grid point is
 //! continued that way (through grid points where its basin was missed) until it
 //! ends, and the end is bisected to the requested precision (see
