@@ -5,9 +5,9 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::lattice::LatticeParams;
 use shaken::lattice::dispersion::{Direction, branch, zone_path};
+use shaken::lattice::figures::{dispersion_figure, fit_figure, zone_figure};
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
-use shaken::lattice::scene::{MeltJob, dispersion_figure};
-use shaken::output::plot::{Figure, Series};
+use shaken::lattice::melt::MeltJob;
 use shaken::output::{Csv, Provenance, check_output_files};
 use shaken::registry;
 use shaken::scene::{RunContext, SceneFile};
@@ -26,18 +26,10 @@ pub enum Cmd {
     },
     /// Analytic branches along [10] and [11] (f = ω/2π; m = a = 1 unless given).
     Dispersion {
-        /// Nearest-neighbour spring constant K1.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        k1: f64,
-        /// Next-nearest spring constant K2.
-        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
-        k2: f64,
-        /// Oscillon mass.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        m: f64,
-        /// Lattice constant.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        a: f64,
+        /// The lattice (its size and the anharmonic and modulation effects do not
+        /// enter the analytic branches).
+        #[command(flatten)]
+        lattice: LatticeParams,
         /// Points per direction, Γ to the zone edge.
         #[arg(long, default_value_t = 11)]
         points: usize,
@@ -92,30 +84,19 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             super::run_scene(&file, out, g.quiet)
         }
         Cmd::Dispersion {
-            k1,
-            k2,
-            m,
-            a,
+            lattice: p,
             points,
             png,
             csv,
             zone,
         } => {
-            let p = LatticeParams {
-                n: 2,
-                a,
-                m,
-                k1,
-                k2,
-                beta: None,
-                modulation: None,
-            };
             p.validate()?;
             if !(2..=100_000).contains(&points) {
                 bail!("`--points` = {points}: allowed 2 <= points <= 100000");
             }
             check_output_files([png.as_deref(), csv.as_deref()])?;
             println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());
+            let (k1, k2, m, a) = (p.k1, p.k2, p.m, p.a);
             if zone {
                 println!(
                     "{:>10} {:>10} {:>10} {:>12} {:>12}",
@@ -145,23 +126,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     println!("wrote {}", path.display());
                 }
                 if let Some(path) = png {
-                    let mut fig = Figure::new(
-                        "dispersion on Γ → X → M → Γ",
-                        "path length × a/π",
-                        "frequency",
-                    );
-                    let path_pts = zone_path(&p, points.max(50));
-                    fig.push(Series::line(
-                        "lower",
-                        path_pts.iter().map(|b| (b.s * scale, b.f_t)).collect(),
-                        0,
-                    ));
-                    fig.push(Series::line(
-                        "upper",
-                        path_pts.iter().map(|b| (b.s * scale, b.f_l)).collect(),
-                        1,
-                    ));
-                    fig.save(&path)?;
+                    zone_figure(&zone_path(&p, points.max(50)), a).save(&path)?;
                     println!("wrote {}", path.display());
                 }
                 return Ok(());
@@ -245,41 +210,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 println!("Lindemann ratio {:.5}", r.lindemann);
             }
             if let Some(path) = png {
-                let mut fig = Figure::new("peak-track dispersion", "|k| a / π", "frequency");
-                let scale = r.lattice_constant / std::f64::consts::PI;
-                for (i, (dir, transverse, name)) in [
-                    ("11", true, "[11] T"),
-                    ("11", false, "[11] L"),
-                    ("10", true, "[10] T"),
-                    ("10", false, "[10] L"),
-                ]
-                .into_iter()
-                .enumerate()
-                {
-                    let pts: Vec<(f64, f64)> = r
-                        .points
-                        .iter()
-                        .filter(|p| p.dir == dir && p.transverse == transverse)
-                        .map(|p| (p.k * scale, p.f))
-                        .collect();
-                    fig.push(Series::dots(name, pts, i, 5));
-                }
-                let edge = Direction::D11.k_edge(r.lattice_constant);
-                let fitted = (0..=100)
-                    .map(|i| {
-                        let k = edge * i as f64 / 100.0;
-                        (
-                            k * scale,
-                            r.f_bz * Direction::D11.shape(k, r.lattice_constant),
-                        )
-                    })
-                    .collect();
-                fig.push(Series::line(
-                    format!("f_BZ |sin(ka/2√2)|, f_BZ = {:.4}", r.f_bz),
-                    fitted,
-                    0,
-                ));
-                fig.save(&path)?;
+                fit_figure(&r).save(&path)?;
                 if !json {
                     println!("wrote {}", path.display());
                 }

@@ -1,13 +1,18 @@
-//! Melting: defects, the spatial spectrum, and the sweep of friction μ through the
-//! Lindemann threshold γ = 0.1 (Bedanov et al. 1985; Zheng & Earnshaw 1998).
+//! Melting: the sweep of friction μ through the Lindemann threshold γ = 0.1
+//! (Bedanov et al. 1985; Zheng & Earnshaw 1998), one run per μ with the
+//! structure recorded, and the job that reports and writes it.
 
 use rayon::prelude::*;
 use serde::Serialize;
+use std::path::PathBuf;
 
 use super::dispersion::lindemann_analytic;
-use super::run::{Record, RunSpec, run};
+use super::figures::melt_figure;
+use super::run::{Frame, Record, RunSpec, run};
 use super::{FrictionMap, LatticeError, LatticeParams};
 use crate::error::{ParamError, require};
+use crate::output::{Csv, Provenance};
+use crate::scene::{BoxError, Job, RunContext, RunReport};
 
 /// Lindemann ratio at which a two-dimensional solid melts.
 pub const LINDEMANN_MELT: f64 = 0.1;
@@ -138,7 +143,7 @@ impl MeltSweep {
                     },
                     |_| {},
                 )?;
-                let mean = |f: &dyn Fn(&super::run::Frame) -> Option<f64>| {
+                let mean = |f: &dyn Fn(&Frame) -> Option<f64>| {
                     r.frames.iter().filter_map(f).sum::<f64>() / r.frames.len().max(1) as f64
                 };
                 Ok(MeltPoint {
@@ -172,4 +177,131 @@ pub fn crossing(points: &[MeltPoint]) -> Option<f64> {
             None
         }
     })
+}
+
+/// A friction sweep through melting.
+#[derive(Debug, Clone)]
+pub struct MeltJob {
+    sweep: MeltSweep,
+    csv: Option<PathBuf>,
+    png: Option<PathBuf>,
+    source: String,
+}
+
+impl MeltJob {
+    /// The job of `sweep` (validated by [`MeltSweep::validate`]) writing its
+    /// table to `csv` and its figure to `png`, their provenance naming `source`.
+    pub fn new(sweep: MeltSweep, csv: Option<PathBuf>, png: Option<PathBuf>, source: &str) -> Self {
+        Self {
+            sweep,
+            csv,
+            png,
+            source: source.to_string(),
+        }
+    }
+
+    /// The shipped sweep ([`MeltSweep::seed_defaults`]) writing to `csv` and `png`.
+    pub fn seed_defaults(csv: Option<PathBuf>, png: Option<PathBuf>, source: &str) -> Self {
+        Self::new(MeltSweep::seed_defaults(), csv, png, source)
+    }
+
+    /// Run the sweep and write its outputs, returning the result too.
+    pub fn execute(&self, ctx: &RunContext) -> Result<(MeltResult, RunReport), BoxError> {
+        let r = self.sweep.run()?;
+        let mut report = RunReport::default();
+        report.lines.push(format!(
+            "{:>6} {:>8} {:>11} {:>11} {:>11} {:>8} {:>9} {:>7}",
+            "mu", "gamma", "T", "lindemann", "harmonic", "defects", "S(G)", "S(ring)"
+        ));
+        // One row per point, in the CSV's column order.
+        let rows: Vec<[f64; 8]> = r
+            .points
+            .iter()
+            .map(|p| {
+                [
+                    p.mu,
+                    p.gamma,
+                    p.temperature,
+                    p.lindemann,
+                    p.lindemann_harmonic.unwrap_or(f64::NAN),
+                    p.defect_fraction,
+                    p.bragg,
+                    p.ring,
+                ]
+            })
+            .collect();
+        for &[mu, gamma, t, lindemann, harmonic, defects, bragg, ring] in &rows {
+            report.lines.push(format!(
+                "{mu:>6.3} {gamma:>8.3} {t:>11.4e} {lindemann:>11.4e} {harmonic:>11.4e} {defects:>8.3} {bragg:>9.3} {ring:>7.3}"
+            ));
+        }
+        report.lines.push(match r.mu_melt {
+            Some(mu) => format!("Lindemann ratio crosses {LINDEMANN_MELT} at mu = {mu:.4}"),
+            None => format!("Lindemann ratio does not cross {LINDEMANN_MELT} in the sweep"),
+        });
+        let prov = Provenance::new(
+            "oscillon lattice friction sweep through melting",
+            &self.source,
+        )
+        .seed(self.sweep.run.seed)
+        .with("n", self.sweep.lattice.n)
+        .with("k1", self.sweep.lattice.k1)
+        .with("k2", self.sweep.lattice.k2)
+        .with("beta", self.sweep.lattice.beta.unwrap_or(0.0))
+        .with("gamma_floor", self.sweep.friction.gamma_floor)
+        .with("gamma_per_mu", self.sweep.friction.gamma_per_mu)
+        .with("noise", self.sweep.friction.noise);
+        if let Some(path) = &self.csv {
+            let path = ctx.path(path);
+            let mut csv = Csv::new(&[
+                "mu",
+                "gamma",
+                "temperature",
+                "lindemann",
+                "lindemann_harmonic",
+                "defect_fraction",
+                "bragg",
+                "ring",
+            ]);
+            for row in &rows {
+                csv.push(row);
+            }
+            csv.write(&path, &prov)?;
+            report.files.push(path);
+        }
+        if let Some(path) = &self.png {
+            let path = ctx.path(path);
+            melt_figure(&r).save(&path)?;
+            report.files.push(path);
+        }
+        Ok((r, report))
+    }
+}
+
+impl Job for MeltJob {
+    fn summary(&self) -> String {
+        format!(
+            "lattice {n}×{n} friction sweep, {k} values of μ in [{lo}, {hi}], γ(μ) = {g0} + {g1} μ, noise {q:.4e}",
+            n = self.sweep.lattice.n,
+            k = self.sweep.mu.len(),
+            lo = self.sweep.mu.iter().copied().fold(f64::INFINITY, f64::min),
+            hi = self
+                .sweep
+                .mu
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max),
+            g0 = self.sweep.friction.gamma_floor,
+            g1 = self.sweep.friction.gamma_per_mu,
+            q = self.sweep.friction.noise
+        )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        crate::scene::given(&[&self.csv, &self.png])
+    }
+
+    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
+        Ok(self.execute(ctx)?.1)
+    }
 }

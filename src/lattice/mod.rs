@@ -52,9 +52,11 @@
 //! ([`dispersion`]); and the fit of measured peak tracks ([`fit`]).
 
 pub mod dispersion;
+pub mod figures;
 pub mod fit;
 pub mod melt;
 pub mod model;
+pub mod observe;
 pub mod params;
 pub mod run;
 pub mod scene;
@@ -86,6 +88,9 @@ pub enum LatticeError {
     /// A fit that cannot be made.
     #[error("fit failed: {0}")]
     Fit(String),
+    /// An observer that could not take its sample.
+    #[error(transparent)]
+    Observe(crate::scene::BoxError),
 }
 
 /// The generator for task `stream` of a run with `seed` (PCG-64, independent streams).

@@ -21,24 +21,36 @@ pub struct Modulation {
     pub frequency: f64,
 }
 
-/// Mechanical parameters of the lattice.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// Mechanical parameters of the lattice, validated by [`LatticeParams::validate`].
+///
+/// A scene fills them from `[lattice]` and `[effects]`; the command line
+/// (`shaken lattice dispersion`) fills the spring constants, the mass and the
+/// lattice constant through the same struct, its lattice the smallest (the
+/// analytic branches do not depend on its size) and harmonic.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, clap::Args)]
 #[serde(deny_unknown_fields)]
 pub struct LatticeParams {
     /// Side in sites (`n × n` sites, periodic), `2 ≤ n ≤ 1024`.
+    #[arg(skip = 2_usize)]
     pub n: usize,
-    /// Lattice constant `a > 0`.
+    /// Lattice constant a (> 0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub a: f64,
-    /// Mass of an oscillon `m > 0`.
+    /// Oscillon mass m (> 0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub m: f64,
-    /// Nearest-neighbour spring constant `K1 > 0`.
+    /// Nearest-neighbour spring constant K1 (> 0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub k1: f64,
-    /// Next-nearest (diagonal) spring constant `K2 ≥ 0` (`K2 = 0` leaves the \[10\]
-    /// transverse branch soft: no shear rigidity).
+    /// Next-nearest (diagonal) spring constant K2 (>= 0; 0 leaves the transverse
+    /// branch along an axis soft: no shear rigidity).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub k2: f64,
     /// Quartic bond coefficient β (bond energy `K s²/2 + β s⁴/4`); `None` is harmonic.
+    #[arg(skip)]
     pub beta: Option<f64>,
     /// Spring modulation; `None` keeps the springs constant.
+    #[arg(skip)]
     pub modulation: Option<Modulation>,
 }
 
