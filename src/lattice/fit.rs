@@ -16,7 +16,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
 use super::LatticeError;
@@ -356,7 +356,7 @@ pub fn fit_tracks(rows: &[TrackRow]) -> Result<FitReport, LatticeError> {
         a0 * sn.atan2(cs) / (2.0 * PI)
     };
     let (ox, oy) = (origin(0), origin(1));
-    let mut cells: HashMap<(i64, i64), usize> = HashMap::new();
+    let mut cells: BTreeMap<(i64, i64), usize> = BTreeMap::new();
     let mut misplaced = 0;
     for (k, p) in rotated.iter().enumerate() {
         let (fx, fy) = ((p[0] - ox) / a0, (p[1] - oy) / a0);
@@ -493,7 +493,7 @@ pub fn fit_tracks(rows: &[TrackRow]) -> Result<FitReport, LatticeError> {
     let fit = fit_dispersion(&points, a)?;
 
     // Lindemann over nearest-neighbour pairs seen together (whole site set).
-    let mut by_frame: Vec<HashMap<(i64, i64), [f64; 2]>> = vec![HashMap::new(); frames];
+    let mut by_frame: Vec<BTreeMap<(i64, i64), [f64; 2]>> = vec![BTreeMap::new(); frames];
     for ((key, track), site) in keyed.iter().zip(&sites) {
         for &(fr, p) in track {
             by_frame[fr].insert(*key, displacement(fr, p, *site));
