@@ -14,20 +14,11 @@ use std::path::Path;
 
 const BASE: &str = r#"
 model = "lattice"
-[lattice]
-n = 8
-a = 1.0
-m = 1.0
-k1 = 1.0
+lattice = { n = 8, a = 1.0, m = 1.0, f_bz = 0.31830988618379067 }
+run = { seed = 5, dt = 0.05, equilibrate = 20.0, duration = 1280.0, sample_every = 20 }
 [effects]
-k2 = { k2 = 0.5 }
 langevin = { gamma = 0.05, temperature = 1e-3 }
-[run]
-dt = 0.05
-equilibrate = 20.0
-duration = 1280.0
-sample_every = 20
-seed = 5
+k2 = { k2 = 0.5 }
 [observe]
 structure = true
 dispersion = true
@@ -51,6 +42,7 @@ fn shipped_lattice_scenes_load_and_pass_scene_check() {
             continue;
         }
         let job = load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(job.summary().contains("lattice"), "{name}");
         assert!(!job.outputs().is_empty(), "{name} writes nothing");
         let path = path.to_string_lossy();
         let o = common::shaken(&["scene", "check", &path], &dir);

@@ -1,12 +1,11 @@
-//! Lattice scenes: the shipped ones load, bad ones fail naming the key, and a run
-//! writes peak tracks that `lattice fit` reads back.
+//! Lattice scenes: bad ones fail naming the key, and a run writes peak tracks
+//! that `lattice fit` reads back (the shipped scenes are loaded in
+//! `lattice_house.rs`).
 
 mod common;
 
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
-use shaken::registry::load;
 use shaken::scene::RunContext;
-use std::path::Path;
 
 fn scene(text: &str) -> Result<Box<dyn shaken::scene::Job>, String> {
     common::scene(text).map_err(|e| e.to_string())
@@ -34,22 +33,6 @@ dispersion = true
 peaks = "peaks.csv"
 dispersion = "dispersion.csv"
 "#;
-
-#[test]
-fn shipped_scenes_load() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
-    let mut count = 0;
-    for entry in std::fs::read_dir(&dir).expect("models/") {
-        let path = entry.expect("entry").path();
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        if name.starts_with("lattice-") && name.ends_with(".toml") {
-            let job = load(&path).unwrap_or_else(|e| panic!("{e}"));
-            assert!(job.summary().contains("lattice"));
-            count += 1;
-        }
-    }
-    assert!(count >= 4, "found {count} lattice scenes");
-}
 
 #[test]
 fn bad_scenes_name_the_problem() {

@@ -7,9 +7,8 @@ use std::f64::consts::PI;
 use super::LatticeParams;
 use super::dispersion::{BranchPoint, Direction, branch};
 use super::fit::FitReport;
-use super::melt::{LINDEMANN_MELT, MeltResult};
-use super::run::Frame;
 use super::spectrum::MeasuredPoint;
+use super::structure::{LINDEMANN_MELT, MeltResult};
 use crate::output::plot::{Figure, Marker, Series};
 
 /// Analytic branches along \[10\] and \[11\] (lines) with measured points (dots);
@@ -45,25 +44,23 @@ pub fn dispersion_figure(p: &LatticeParams, measured: &[MeasuredPoint], title: &
     fig
 }
 
-/// The instantaneous Lindemann ratio of `frames` with its time average `mean`
-/// and, for a harmonic lattice in a bath, the exact mode sum `harmonic`.
-pub fn lindemann_figure(frames: &[Frame], mean: f64, harmonic: Option<f64>) -> Figure {
+/// The instantaneous Lindemann ratio `series` (time, ratio) with its time
+/// average `mean` and, for a harmonic lattice in a bath, the exact mode sum
+/// `harmonic`.
+pub fn lindemann_figure(series: Vec<(f64, f64)>, mean: f64, harmonic: Option<f64>) -> Figure {
     let mut fig = Figure::new("Lindemann ratio", "time", "<|u_m - u_n|²>/a²");
-    fig.push(Series::line(
-        "nearest-neighbour pairs",
-        frames.iter().map(|f| (f.t, f.lindemann)).collect(),
-        0,
-    ));
-    if let (Some(first), Some(last)) = (frames.first(), frames.last()) {
+    let span = series.first().zip(series.last()).map(|(a, b)| (a.0, b.0));
+    fig.push(Series::line("nearest-neighbour pairs", series, 0));
+    if let Some((first, last)) = span {
         fig.push(Series::line(
             "time average",
-            vec![(first.t, mean), (last.t, mean)],
+            vec![(first, mean), (last, mean)],
             1,
         ));
         if let Some(h) = harmonic {
             fig.push(Series::line(
                 "harmonic mode sum",
-                vec![(first.t, h), (last.t, h)],
+                vec![(first, h), (last, h)],
                 2,
             ));
         }

@@ -9,13 +9,11 @@ use std::path::PathBuf;
 use super::dispersion::lindemann_analytic;
 use super::figures::melt_figure;
 use super::run::{Frame, Record, RunSpec, run};
+pub use super::structure::{LINDEMANN_MELT, MeltPoint, MeltResult, crossing};
 use super::{FrictionMap, LatticeError, LatticeParams};
 use crate::error::{ParamError, require};
 use crate::output::{Csv, Provenance};
 use crate::scene::{BoxError, Job, RunContext, RunReport};
-
-/// Lindemann ratio at which a two-dimensional solid melts.
-pub const LINDEMANN_MELT: f64 = 0.1;
 
 /// A sweep of friction μ through melting.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
@@ -29,37 +27,6 @@ pub struct MeltSweep {
     pub mu: Vec<f64>,
     /// How each point runs (the seed gives one stream per point).
     pub run: RunSpec,
-}
-
-/// One point of the sweep.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct MeltPoint {
-    /// Friction.
-    pub mu: f64,
-    /// Damping it maps to.
-    pub gamma: f64,
-    /// Fluctuation level it maps to.
-    pub temperature: f64,
-    /// Time-averaged Lindemann ratio.
-    pub lindemann: f64,
-    /// The harmonic lattice's Lindemann ratio at that temperature (mode sum).
-    pub lindemann_harmonic: Option<f64>,
-    /// Mean defect fraction.
-    pub defect_fraction: f64,
-    /// Mean Bragg intensity `S(G)`.
-    pub bragg: f64,
-    /// Mean ring intensity `S(q)`, `|q| = 2π/a`, away from the Bragg directions.
-    pub ring: f64,
-}
-
-/// Result of a sweep.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct MeltResult {
-    /// One point per μ, in increasing μ.
-    pub points: Vec<MeltPoint>,
-    /// μ where the Lindemann ratio crosses 0.1 (linear interpolation between the
-    /// bracketing points), if it does.
-    pub mu_melt: Option<f64>,
 }
 
 impl MeltSweep {
@@ -162,21 +129,6 @@ impl MeltSweep {
         let mu_melt = crossing(&points);
         Ok(MeltResult { points, mu_melt })
     }
-}
-
-/// Linear interpolation of the first crossing of [`LINDEMANN_MELT`] in μ order.
-pub fn crossing(points: &[MeltPoint]) -> Option<f64> {
-    points.windows(2).find_map(|w| {
-        let (p, q) = (w[0], w[1]);
-        let (a, b) = (p.lindemann - LINDEMANN_MELT, q.lindemann - LINDEMANN_MELT);
-        if a == 0.0 {
-            Some(p.mu)
-        } else if a * b < 0.0 {
-            Some(p.mu + (q.mu - p.mu) * a / (a - b))
-        } else {
-            None
-        }
-    })
 }
 
 /// A friction sweep through melting.

@@ -50,6 +50,22 @@
 //! of the spatial spectrum of positions on the ring `|q| = 2π/a`; the space–time
 //! spectrum and its branch peaks ([`spectrum`]); the analytic dispersion
 //! ([`dispersion`]); and the fit of measured peak tracks ([`fit`]).
+//!
+//! # Layout
+//! - [`params`]: [`LatticeParams`] (a scene's `[lattice]` and `[effects]`, and the
+//!   flags of `shaken lattice dispersion`), the bath, the friction map, and the
+//!   run's steps ([`params::RunSpec`]) and records ([`params::Record`]), each
+//!   checked by one `validate`;
+//! - [`model`]: the stepper — the lattice's state, its spring forces, velocity
+//!   Verlet and BAOAB;
+//! - [`run`]: the loop ([`run::LatticeRun`], validated once as a whole) and the
+//!   scene's run job;
+//! - [`observe`]: the observers (frame log, space–time spectrum, peak tracks),
+//!   each built only when asked for, on the crate's observer trait;
+//! - [`scene`]: the TOML schema, turned into a run or a sweep;
+//! - [`figures`]: the plots;
+//! - [`structure`], [`spectrum`], [`dispersion`], [`fit`]: the analysis;
+//!   [`melt`]: the friction sweep through melting and its job.
 
 pub mod dispersion;
 pub mod figures;

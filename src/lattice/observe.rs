@@ -15,13 +15,14 @@ use std::sync::OnceLock;
 
 use super::dispersion::Direction;
 use super::figures::{dispersion_figure, lindemann_figure};
-use super::run::{Frame, Record, RunResult, RunSpec};
+use super::params::{Record, RunSpec};
 use super::spectrum::{MeasuredPoint, ModeRecorder, ProbeGroup, measure_groups, probe_groups};
 use super::structure::{bragg_and_ring, defect_count};
 use super::{Lattice, LatticeParams};
 use crate::observe::{At, Observer, Sink};
 use crate::output::Csv;
 use crate::scene::BoxError;
+use serde::Serialize;
 
 /// What a lattice observer sees: the lattice and the time of the sample,
 /// counted in steps times `dt` (exact on the frame grid, which the fit of peak
@@ -32,6 +33,41 @@ pub struct State {
     pub lattice: Lattice,
     /// The time.
     pub t: f64,
+}
+
+/// One recorded frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Frame {
+    /// Time.
+    pub t: f64,
+    /// Instantaneous Lindemann ratio.
+    pub lindemann: f64,
+    /// Kinetic temperature.
+    pub kinetic_temperature: f64,
+    /// Total energy.
+    pub energy: f64,
+    /// Fraction of sites whose neighbour count is not 4 (if recorded).
+    pub defect_fraction: Option<f64>,
+    /// Mean structure factor `S(G)` at the four Bragg vectors (if recorded).
+    pub bragg: Option<f64>,
+    /// Mean `S(q)` on the ring `|q| = 2π/a` away from the Bragg directions.
+    pub ring: Option<f64>,
+}
+
+/// Result of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    /// Recorded frames.
+    pub frames: Vec<Frame>,
+    /// Time-averaged Lindemann ratio.
+    pub lindemann: f64,
+    /// Time-averaged kinetic temperature.
+    pub kinetic_temperature: f64,
+    /// Measured branch peaks (empty unless recorded).
+    pub dispersion: Vec<MeasuredPoint>,
+    /// Positions `R + u` of every site (index `y n + x`) at every frame, if recorded.
+    #[serde(skip)]
+    pub tracks: Vec<Vec<[f64; 2]>>,
 }
 
 /// The files a run's observers write, as its scene names them (relative
@@ -151,7 +187,8 @@ impl Observer<State> for FrameLog {
             files.push(path);
         }
         if let Some(path) = resolve(sink, &self.png) {
-            lindemann_figure(&self.frames, self.means().0, self.harmonic).save(&path)?;
+            let series = self.frames.iter().map(|f| (f.t, f.lindemann)).collect();
+            lindemann_figure(series, self.means().0, self.harmonic).save(&path)?;
             files.push(path);
         }
         Ok(files)

@@ -1,8 +1,9 @@
-//! Parameters of the lattice, the bath, and the friction mapping, with validation.
+//! Parameters of the lattice, the bath, the friction mapping and the run (its
+//! steps and what it records), each validated by one function.
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, require_memory};
 
 /// Largest lattice side accepted (memory and time stay sane below it).
 pub const MAX_N: usize = 1024;
@@ -169,5 +170,94 @@ impl Langevin {
     pub fn validate(&self) -> Result<(), ParamError> {
         non_negative("langevin.gamma", self.gamma)?;
         non_negative("langevin.temperature", self.temperature)
+    }
+}
+
+/// How to run the lattice.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Time step `dt > 0` with `ω_max dt < 2`.
+    pub dt: f64,
+    /// Time spent equilibrating before recording (`≥ 0`).
+    pub equilibrate: f64,
+    /// Time recorded after equilibration (`> 0`).
+    pub duration: f64,
+    /// Steps between recorded frames (`≥ 1`).
+    pub sample_every: usize,
+    /// Seed of the random streams.
+    pub seed: u64,
+}
+
+/// What to record (a scene's `[observe]` table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Record {
+    /// Space–time spectrum along \[10\] and \[11\] and its branch peaks.
+    pub dispersion: bool,
+    /// Defect count and Bragg/ring intensities each frame.
+    pub structure: bool,
+    /// Absolute positions of every site each frame (peak tracks).
+    pub tracks: bool,
+}
+
+impl RunSpec {
+    /// Check the fields against the lattice they will drive.
+    pub fn validate(&self, p: &LatticeParams) -> Result<(), ParamError> {
+        let limit = 2.0 / p.omega_max();
+        require(
+            "run.dt",
+            self.dt,
+            &format!("0 < dt < 2/omega_max = {limit:.4}"),
+            self.dt > 0.0 && self.dt < limit,
+        )?;
+        require(
+            "run.equilibrate",
+            self.equilibrate,
+            ">= 0 and at most 1e8 steps",
+            self.equilibrate >= 0.0 && self.equilibrate / self.dt <= 1e8,
+        )?;
+        require(
+            "run.duration",
+            self.duration,
+            "> 0 and at most 1e8 steps",
+            self.duration > 0.0 && self.duration / self.dt <= 1e8,
+        )?;
+        require(
+            "run.sample_every",
+            self.sample_every as f64,
+            "an integer from 1 to the run's steps",
+            self.sample_every >= 1
+                && self.sample_every as f64 <= (self.duration / self.dt).max(1.0),
+        )
+    }
+
+    /// What a run of `p` recording `record` will hold, in bytes: the lattice's
+    /// state, and per frame its summary, the positions of every site and their
+    /// rows in the peaks CSV (tracks), and the probed modes (dispersion).
+    pub fn memory_bytes(&self, p: &LatticeParams, record: Record) -> f64 {
+        let sites = (p.n * p.n) as f64;
+        let frames = ((self.duration / self.dt).round().max(1.0) / self.sample_every as f64).ceil();
+        let mut per_frame = 200.0;
+        if record.tracks {
+            per_frame += sites * (16.0 + 2.0 * 60.0);
+        }
+        if record.dispersion {
+            per_frame += 8.0 * p.n as f64 * 16.0;
+        }
+        sites * 100.0 + frames * per_frame
+    }
+
+    /// Refuses a run whose [`RunSpec::memory_bytes`] is above the limit.
+    pub fn check_memory(&self, p: &LatticeParams, record: Record) -> Result<(), ParamError> {
+        require_memory(
+            &format!(
+                "a {n} x {n} lattice run recording {} frames",
+                ((self.duration / self.dt).round().max(1.0) / self.sample_every as f64).ceil(),
+                n = p.n
+            ),
+            self.memory_bytes(p, record),
+            "sample less often (run.sample_every), run shorter, or use a smaller lattice",
+        )
     }
 }

@@ -8,142 +8,19 @@
 //! [`Record`] asks for and returns their records; [`RunJob`] is the scene's
 //! job, which writes the observers' files and reports the run.
 
-use serde::Serialize;
 use std::path::PathBuf;
 
 use super::dispersion::lindemann_analytic;
+pub use super::observe::{Frame, RunResult};
 use super::observe::{LatticeObservers, RunFiles, State};
 use super::params::non_negative;
-use super::spectrum::{MeasuredPoint, fit_dispersion};
+pub use super::params::{Record, RunSpec};
+use super::spectrum::fit_dispersion;
 use super::{Langevin, Lattice, LatticeError, LatticeParams, rng};
-use crate::error::{ParamError, require, require_memory};
+use crate::error::ParamError;
 use crate::observe::{At, Observer, Sink};
 use crate::output::{Progress, Provenance};
 use crate::scene::{BoxError, Job, RunContext, RunReport};
-
-/// How to run the lattice.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunSpec {
-    /// Time step `dt > 0` with `ω_max dt < 2`.
-    pub dt: f64,
-    /// Time spent equilibrating before recording (`≥ 0`).
-    pub equilibrate: f64,
-    /// Time recorded after equilibration (`> 0`).
-    pub duration: f64,
-    /// Steps between recorded frames (`≥ 1`).
-    pub sample_every: usize,
-    /// Seed of the random streams.
-    pub seed: u64,
-}
-
-/// What to record (a scene's `[observe]` table).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Record {
-    /// Space–time spectrum along \[10\] and \[11\] and its branch peaks.
-    pub dispersion: bool,
-    /// Defect count and Bragg/ring intensities each frame.
-    pub structure: bool,
-    /// Absolute positions of every site each frame (peak tracks).
-    pub tracks: bool,
-}
-
-/// One recorded frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Frame {
-    /// Time.
-    pub t: f64,
-    /// Instantaneous Lindemann ratio.
-    pub lindemann: f64,
-    /// Kinetic temperature.
-    pub kinetic_temperature: f64,
-    /// Total energy.
-    pub energy: f64,
-    /// Fraction of sites whose neighbour count is not 4 (if recorded).
-    pub defect_fraction: Option<f64>,
-    /// Mean structure factor `S(G)` at the four Bragg vectors (if recorded).
-    pub bragg: Option<f64>,
-    /// Mean `S(q)` on the ring `|q| = 2π/a` away from the Bragg directions.
-    pub ring: Option<f64>,
-}
-
-/// Result of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunResult {
-    /// Recorded frames.
-    pub frames: Vec<Frame>,
-    /// Time-averaged Lindemann ratio.
-    pub lindemann: f64,
-    /// Time-averaged kinetic temperature.
-    pub kinetic_temperature: f64,
-    /// Measured branch peaks (empty unless recorded).
-    pub dispersion: Vec<MeasuredPoint>,
-    /// Positions `R + u` of every site (index `y n + x`) at every frame, if recorded.
-    #[serde(skip)]
-    pub tracks: Vec<Vec<[f64; 2]>>,
-}
-
-impl RunSpec {
-    /// Check the fields against the lattice they will drive.
-    pub fn validate(&self, p: &LatticeParams) -> Result<(), ParamError> {
-        let limit = 2.0 / p.omega_max();
-        require(
-            "run.dt",
-            self.dt,
-            &format!("0 < dt < 2/omega_max = {limit:.4}"),
-            self.dt > 0.0 && self.dt < limit,
-        )?;
-        require(
-            "run.equilibrate",
-            self.equilibrate,
-            ">= 0 and at most 1e8 steps",
-            self.equilibrate >= 0.0 && self.equilibrate / self.dt <= 1e8,
-        )?;
-        require(
-            "run.duration",
-            self.duration,
-            "> 0 and at most 1e8 steps",
-            self.duration > 0.0 && self.duration / self.dt <= 1e8,
-        )?;
-        require(
-            "run.sample_every",
-            self.sample_every as f64,
-            "an integer from 1 to the run's steps",
-            self.sample_every >= 1
-                && self.sample_every as f64 <= (self.duration / self.dt).max(1.0),
-        )
-    }
-
-    /// What a run of `p` recording `record` will hold, in bytes: the lattice's
-    /// state, and per frame its summary, the positions of every site and their
-    /// rows in the peaks CSV (tracks), and the probed modes (dispersion).
-    pub fn memory_bytes(&self, p: &LatticeParams, record: Record) -> f64 {
-        let sites = (p.n * p.n) as f64;
-        let frames = ((self.duration / self.dt).round().max(1.0) / self.sample_every as f64).ceil();
-        let mut per_frame = 200.0;
-        if record.tracks {
-            per_frame += sites * (16.0 + 2.0 * 60.0);
-        }
-        if record.dispersion {
-            per_frame += 8.0 * p.n as f64 * 16.0;
-        }
-        sites * 100.0 + frames * per_frame
-    }
-
-    /// Refuses a run whose [`RunSpec::memory_bytes`] is above the limit.
-    pub fn check_memory(&self, p: &LatticeParams, record: Record) -> Result<(), ParamError> {
-        require_memory(
-            &format!(
-                "a {n} x {n} lattice run recording {} frames",
-                ((self.duration / self.dt).round().max(1.0) / self.sample_every as f64).ceil(),
-                n = p.n
-            ),
-            self.memory_bytes(p, record),
-            "sample less often (run.sample_every), run shorter, or use a smaller lattice",
-        )
-    }
-}
 
 /// One lattice run: what [`LatticeRun::drive`] advances.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,7 +1,9 @@
 //! The structure of a lattice snapshot: defects (sites without four nearest
 //! neighbours) and the spatial spectrum on the Bragg ring, which tell a crystal
-//! from a melted lattice.
+//! from a melted lattice; and the melting curve they make over a friction sweep,
+//! with the Lindemann threshold it crosses.
 
+use serde::Serialize;
 use std::f64::consts::PI;
 
 use super::Lattice;
@@ -75,4 +77,53 @@ pub fn bragg_and_ring(r: &[[f64; 2]], a: f64) -> (f64, f64) {
         }
     }
     (bragg, ring / count as f64)
+}
+
+/// Lindemann ratio at which a two-dimensional solid melts.
+pub const LINDEMANN_MELT: f64 = 0.1;
+
+/// One point of the sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MeltPoint {
+    /// Friction.
+    pub mu: f64,
+    /// Damping it maps to.
+    pub gamma: f64,
+    /// Fluctuation level it maps to.
+    pub temperature: f64,
+    /// Time-averaged Lindemann ratio.
+    pub lindemann: f64,
+    /// The harmonic lattice's Lindemann ratio at that temperature (mode sum).
+    pub lindemann_harmonic: Option<f64>,
+    /// Mean defect fraction.
+    pub defect_fraction: f64,
+    /// Mean Bragg intensity `S(G)`.
+    pub bragg: f64,
+    /// Mean ring intensity `S(q)`, `|q| = 2π/a`, away from the Bragg directions.
+    pub ring: f64,
+}
+
+/// Result of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeltResult {
+    /// One point per μ, in increasing μ.
+    pub points: Vec<MeltPoint>,
+    /// μ where the Lindemann ratio crosses 0.1 (linear interpolation between the
+    /// bracketing points), if it does.
+    pub mu_melt: Option<f64>,
+}
+
+/// Linear interpolation of the first crossing of [`LINDEMANN_MELT`] in μ order.
+pub fn crossing(points: &[MeltPoint]) -> Option<f64> {
+    points.windows(2).find_map(|w| {
+        let (p, q) = (w[0], w[1]);
+        let (a, b) = (p.lindemann - LINDEMANN_MELT, q.lindemann - LINDEMANN_MELT);
+        if a == 0.0 {
+            Some(p.mu)
+        } else if a * b < 0.0 {
+            Some(p.mu + (q.mu - p.mu) * a / (a - b))
+        } else {
+            None
+        }
+    })
 }
