@@ -65,12 +65,15 @@ pub fn frequency_along(p: &LatticeParams, k: [f64; 2], pol: [f64; 2]) -> f64 {
     pick.0.sqrt() / (2.0 * PI)
 }
 
-/// A direction in the zone with its polarisation labels.
+/// A direction in the zone with its polarisation labels (written `"10"` and
+/// `"11"` in outputs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Direction {
     /// Along a lattice axis, Γ → X, `|k| ≤ π/a`.
+    #[serde(rename = "10")]
     D10,
     /// Along the diagonal, Γ → M, `|k| ≤ √2 π/a`.
+    #[serde(rename = "11")]
     D11,
 }
 

@@ -32,7 +32,7 @@ pub fn dispersion_figure(p: &LatticeParams, measured: &[MeasuredPoint], title: &
         for (transverse, c) in [(true, color), (false, color + 1)] {
             let pts: Vec<(f64, f64)> = measured
                 .iter()
-                .filter(|m| m.dir == dir.label() && m.transverse == transverse)
+                .filter(|m| m.dir == dir && m.transverse == transverse)
                 .map(|m| (m.k * scale, m.f))
                 .collect();
             if !pts.is_empty() {
@@ -142,10 +142,10 @@ pub fn fit_figure(r: &FitReport) -> Figure {
     let mut fig = Figure::new("peak-track dispersion", "|k| a / π", "frequency");
     let scale = r.lattice_constant / PI;
     for (i, (dir, transverse, name)) in [
-        ("11", true, "[11] T"),
-        ("11", false, "[11] L"),
-        ("10", true, "[10] T"),
-        ("10", false, "[10] L"),
+        (Direction::D11, true, "[11] T"),
+        (Direction::D11, false, "[11] L"),
+        (Direction::D10, true, "[10] T"),
+        (Direction::D10, false, "[10] L"),
     ]
     .into_iter()
     .enumerate()

@@ -267,7 +267,7 @@ impl Observer<State> for DispersionLog {
             for m in self.points() {
                 let exact = m.analytic_frequency(&self.params);
                 csv.push_fields(&[
-                    format!("[{}]", m.dir),
+                    format!("[{}]", m.dir.label()),
                     (if m.transverse { "T" } else { "L" }).to_string(),
                     m.k.to_string(),
                     m.f.to_string(),

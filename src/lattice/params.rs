@@ -34,12 +34,6 @@ pub struct LatticeParams {
     /// Side in sites (`n × n` sites, periodic), `2 ≤ n ≤ 1024`.
     #[arg(skip = 2_usize)]
     pub n: usize,
-    /// Lattice constant a (> 0).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub a: f64,
-    /// Oscillon mass m (> 0).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub m: f64,
     /// Nearest-neighbour spring constant K1 (> 0).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub k1: f64,
@@ -47,6 +41,12 @@ pub struct LatticeParams {
     /// branch along an axis soft: no shear rigidity).
     #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub k2: f64,
+    /// Oscillon mass m (> 0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub m: f64,
+    /// Lattice constant a (> 0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub a: f64,
     /// Quartic bond coefficient β (bond energy `K s²/2 + β s⁴/4`); `None` is harmonic.
     #[arg(skip)]
     pub beta: Option<f64>,

@@ -204,8 +204,8 @@ pub fn peak_frequency(power: &[f64], df: f64, half: usize) -> Option<f64> {
 /// One measured branch point.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct MeasuredPoint {
-    /// Direction label, `"10"` or `"11"`.
-    pub dir: &'static str,
+    /// Direction of the branch.
+    pub dir: Direction,
     /// `true` for transverse.
     pub transverse: bool,
     /// `|k|`.
@@ -218,13 +218,12 @@ impl MeasuredPoint {
     /// The analytic frequency of the harmonic lattice `p` at this point's
     /// wavevector, on the branch of this point's polarisation.
     pub fn analytic_frequency(&self, p: &LatticeParams) -> f64 {
-        let dir = if self.dir == "11" {
-            Direction::D11
+        let u = self.dir.unit();
+        let pol = if self.transverse {
+            self.dir.transverse()
         } else {
-            Direction::D10
+            u
         };
-        let u = dir.unit();
-        let pol = if self.transverse { dir.transverse() } else { u };
         frequency_along(p, [self.k * u[0], self.k * u[1]], pol)
     }
 }
@@ -269,7 +268,7 @@ pub fn measure_groups(
         let half = (len / 2048).max(1);
         if let Some(f) = peak_frequency(&total, df, half) {
             out.push(MeasuredPoint {
-                dir: g.dir.label(),
+                dir: g.dir,
                 transverse: g.transverse,
                 k: g.k(l, a),
                 f,
@@ -354,7 +353,7 @@ pub fn fit_dispersion(points: &[MeasuredPoint], a: f64) -> Result<DispersionFit,
     let pick = |dir: Direction, transverse: bool| -> Vec<(f64, f64)> {
         points
             .iter()
-            .filter(|p| p.dir == dir.label() && p.transverse == transverse)
+            .filter(|p| p.dir == dir && p.transverse == transverse)
             .map(|p| (dir.shape(p.k, a), p.f))
             .collect()
     };
