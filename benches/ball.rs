@@ -4,8 +4,9 @@
 //! command line's default grid for e > 0 (500 points, 13 starts each).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use shaken::ball::locate::locate;
 use shaken::ball::sweep::{SweepOptions, bifurcation};
-use shaken::ball::transitions::{TransitionOptions, locate};
+use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{Ball, BallParams, Tolerances};
 use shaken::output::Progress;
 use std::hint::black_box;

@@ -4,9 +4,10 @@
 //! `cargo run --release --example ball_bifurcation`
 
 use shaken::ball::Tolerances;
+use shaken::ball::locate::locate;
 use shaken::ball::scene::bifurcation_figure;
 use shaken::ball::sweep::{SweepOptions, bifurcation};
-use shaken::ball::transitions::{TransitionOptions, locate};
+use shaken::ball::transitions::TransitionOptions;
 use shaken::output::Progress;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

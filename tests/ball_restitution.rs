@@ -8,9 +8,10 @@ use shaken::ball::impact::{
     first_contact_is_the_periodic_one, flight_jacobian, monodromy, period_n_birth,
     period_n_closed_form, period_n_doubling,
 };
+use shaken::ball::locate::locate;
 use shaken::ball::orbit::{Attractor, SearchOptions, bouncing, find_attractor, rest_orbit};
 use shaken::ball::sim::ChatterMode;
-use shaken::ball::transitions::{Transition, TransitionOptions, locate};
+use shaken::ball::transitions::{Transition, TransitionOptions};
 use shaken::ball::{Ball, BallParams, Tolerances};
 use shaken::output::Progress;
 use std::f64::consts::{PI, TAU};

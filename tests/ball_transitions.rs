@@ -1,8 +1,9 @@
 //! Located transitions checked against closed forms and against brute-force
 //! simulation — not against the code path that located them.
 
+use shaken::ball::locate::locate;
 use shaken::ball::orbit::{Attractor, SearchOptions, find_attractor};
-use shaken::ball::transitions::{Transition, TransitionOptions, locate};
+use shaken::ball::transitions::{Transition, TransitionOptions};
 use shaken::ball::{BallParams, Tolerances};
 use shaken::output::Progress;
 use std::f64::consts::PI;

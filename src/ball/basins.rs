@@ -11,9 +11,9 @@
 //! or both are periodic without rest with the same flights per period, cycles per
 //! period and landing phases (to 1e-6 rad, in any cyclic order).
 
+use super::orbit::describe;
 use super::orbit::{Attractor, SearchOptions, find_attractor_from};
 use super::sim::Tolerances;
-use super::transitions::describe;
 use super::{BallError, BallParams};
 use crate::error::{ParamError, require_count};
 use std::f64::consts::{PI, TAU};

@@ -10,10 +10,10 @@
 //! superstable orbit through rest), longer rest periods, periodic orbits
 //! without rest, aperiodic.
 
+use super::check_gamma_range;
+use super::orbit::describe;
 use super::orbit::{Attractor, SearchOptions, find_attractor};
 use super::sim::Tolerances;
-use super::sweep::check_gamma_range;
-use super::transitions::describe;
 use super::{BallError, BallParams};
 use crate::error::{ParamError, require, require_count};
 use crate::output::plot::{Figure, PALETTE, Series};

@@ -32,6 +32,7 @@ pub mod basins;
 pub mod bouncing;
 pub mod flight;
 pub mod impact;
+pub mod locate;
 pub mod map;
 pub mod orbit;
 pub mod scene;
@@ -42,7 +43,7 @@ pub mod transitions;
 pub use orbit::{Attractor, Orbit, find_attractor};
 pub use sim::{Ball, ChatterMode, Flight, Outcome, Tolerances};
 
-use crate::error::{ParamError, require};
+use crate::error::{ParamError, require, short};
 use thiserror::Error;
 
 /// Largest plate acceleration Γ accepted: vibrated layers are driven at a few g,
@@ -102,4 +103,29 @@ pub enum BallError {
         /// Launch phase.
         theta: f64,
     },
+}
+
+/// Checks a Γ range: a finite `gamma_min >= 0`, and a finite `gamma_max` above
+/// both `gamma_min` and 1. `note` is appended to the allowed range of `gamma_max`
+/// in the error message.
+pub(crate) fn check_gamma_range(
+    gamma_min: f64,
+    gamma_max: f64,
+    note: &str,
+) -> Result<(), ParamError> {
+    require(
+        "gamma_min",
+        gamma_min,
+        "a finite gamma_min >= 0, at most 100",
+        (0.0..=MAX_GAMMA).contains(&gamma_min),
+    )?;
+    require(
+        "gamma_max",
+        gamma_max,
+        &format!(
+            "gamma_max > gamma_min = {} and gamma_max > 1, at most 100{note}",
+            short(gamma_min)
+        ),
+        gamma_max > gamma_min && gamma_max > 1.0 && gamma_max <= MAX_GAMMA,
+    )
 }

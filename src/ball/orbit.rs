@@ -414,3 +414,23 @@ pub fn multiplier(gamma: f64, flights: &[Flight]) -> Option<f64> {
     }
     m.is_finite().then_some(m)
 }
+
+/// A short description of an attractor, e.g. `P2 (3 cycles)` or `P1 rest (1 cycle)`.
+pub fn describe(a: &Attractor) -> String {
+    match a {
+        Attractor::Aperiodic(_) => "aperiodic".to_string(),
+        Attractor::Periodic(o) if o.params.restitution > 0.0 && o.rests() => {
+            let c = o.period_cycles;
+            format!("chatter ({c} cycle{})", if c == 1 { "" } else { "s" })
+        }
+        Attractor::Periodic(o) => {
+            let c = o.period_cycles;
+            format!(
+                "P{}{} ({c} cycle{})",
+                o.flights.len(),
+                if o.rests() { " rest" } else { "" },
+                if c == 1 { "" } else { "s" }
+            )
+        }
+    }
+}

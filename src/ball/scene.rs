@@ -37,11 +37,13 @@
 //! noise, …) is an error naming the effects the ball has.
 
 use super::basins::{BasinOptions, Coexistence, coexistence};
+use super::locate::locate;
 use super::map::{MapJob, MapOptions};
+use super::orbit::describe;
 use super::orbit::{Attractor, SearchOptions, find_attractor};
 use super::sim::{Ball, Tolerances};
 use super::sweep::{CSV_COLUMNS, CSV_COLUMNS_BASINS, SweepOptions, diagram};
-use super::transitions::{Transition, TransitionOptions, describe, locate, refine};
+use super::transitions::{Transition, TransitionOptions, refine};
 use super::{BallError, BallParams};
 use crate::error::{ParamError, require, require_count, require_memory};
 use crate::output::plot::{Figure, Marker, Series};

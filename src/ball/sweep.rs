@@ -12,8 +12,8 @@
 use super::basins::{BasinOptions, scan};
 use super::orbit::{Attractor, SearchOptions, classify_flights};
 use super::sim::{Ball, Tolerances};
-use super::{BallError, BallParams, MAX_GAMMA};
-use crate::error::{ParamError, require, require_count, require_memory, short};
+use super::{BallError, BallParams, check_gamma_range};
+use crate::error::{ParamError, require_count, require_memory};
 use crate::output::Progress;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
@@ -52,31 +52,6 @@ impl Default for SweepOptions {
             basins: None,
         }
     }
-}
-
-/// Checks a Γ range: a finite `gamma_min >= 0`, and a finite `gamma_max` above
-/// both `gamma_min` and 1. `note` is appended to the allowed range of `gamma_max`
-/// in the error message.
-pub(crate) fn check_gamma_range(
-    gamma_min: f64,
-    gamma_max: f64,
-    note: &str,
-) -> Result<(), ParamError> {
-    require(
-        "gamma_min",
-        gamma_min,
-        "a finite gamma_min >= 0, at most 100",
-        (0.0..=MAX_GAMMA).contains(&gamma_min),
-    )?;
-    require(
-        "gamma_max",
-        gamma_max,
-        &format!(
-            "gamma_max > gamma_min = {} and gamma_max > 1, at most 100{note}",
-            short(gamma_min)
-        ),
-        gamma_max > gamma_min && gamma_max > 1.0 && gamma_max <= MAX_GAMMA,
-    )
 }
 
 /// Bytes a bifurcation diagram holds per recorded flight: the sample, its CSV

@@ -35,13 +35,13 @@
 
 use super::basins::BasinOptions;
 use super::impact::Multiplier;
+pub use super::orbit::describe;
 use super::orbit::{
     Attractor, Orbit, SearchOptions, Step, bouncing, find_attractor, orbit_from_rest,
     relaunch_orbit, rest_orbit,
 };
 use super::sim::{Ball, Flight, Tolerances};
-use super::sweep::check_gamma_range;
-use super::{BallError, BallParams};
+use super::{BallError, BallParams, check_gamma_range};
 use crate::error::{ParamError, require, require_count};
 use crate::output::Progress;
 use rayon::prelude::*;
@@ -149,26 +149,6 @@ impl TransitionOptions {
         (0..n)
             .map(|i| lo + (self.gamma_max - lo) * i as f64 / (n - 1) as f64)
             .collect()
-    }
-}
-
-/// A short description of an attractor, e.g. `P2 (3 cycles)` or `P1 rest (1 cycle)`.
-pub fn describe(a: &Attractor) -> String {
-    match a {
-        Attractor::Aperiodic(_) => "aperiodic".to_string(),
-        Attractor::Periodic(o) if o.params.restitution > 0.0 && o.rests() => {
-            let c = o.period_cycles;
-            format!("chatter ({c} cycle{})", if c == 1 { "" } else { "s" })
-        }
-        Attractor::Periodic(o) => {
-            let c = o.period_cycles;
-            format!(
-                "P{}{} ({c} cycle{})",
-                o.flights.len(),
-                if o.rests() { " rest" } else { "" },
-                if c == 1 { "" } else { "s" }
-            )
-        }
     }
 }
 
@@ -387,16 +367,13 @@ pub(super) fn end_of_orbit(
     Some((0.5 * (good + bad), last, bad))
 }
 
-/// Locates every transition of the `e = 0` attractor in the range.
-pub fn locate(
+/// Locates every transition of the `e = 0` attractor in the range (the
+/// options validated by the caller, [`super::locate::locate`]).
+pub fn locate_inelastic(
     opts: &TransitionOptions,
     tol: Tolerances,
     progress: &Progress,
 ) -> Result<Vec<Transition>, BallError> {
-    opts.validate()?;
-    if opts.restitution > 0.0 {
-        return Ok(super::bouncing::locate(opts, tol, progress)?.transitions);
-    }
     let gammas = opts.gammas();
     let attractors: Vec<Attractor> = gammas
         .par_iter()

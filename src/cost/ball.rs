@@ -11,8 +11,9 @@
 use super::Point;
 use crate::ball::BallError;
 use crate::ball::flight::{Arcs, Gap, first_contact};
+use crate::ball::locate::locate;
 use crate::ball::sim::Tolerances;
-use crate::ball::transitions::{TransitionOptions, locate};
+use crate::ball::transitions::TransitionOptions;
 use crate::output::Progress;
 use std::time::Instant;
 
