@@ -10,7 +10,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use shaken::swift_hohenberg::{Grid, Numerics, Params, Scheme, Solver};
+use shaken::swift_hohenberg::{Grid, Numerics, Scheme, ShParams, Solver};
 
 fn steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("sh_etdrk2_step");
@@ -19,7 +19,7 @@ fn steps(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(4));
     for n in [128usize, 256, 512] {
         for (epsilon, noise) in [(-0.05, 0.01), (0.3, 0.0)] {
-            let mut p = Params::standard(epsilon);
+            let mut p = ShParams::standard(epsilon);
             p.noise = noise;
             let l = (n / 4) as f64 * 2.0 * PI;
             let grid = Grid::new(n, n, l, l).expect("grid");

@@ -2,9 +2,10 @@
 //! one saturated 2D drive cycle, and the Floquet onset search.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use shaken::shallow::Numerics;
 use shaken::shallow::scheme::{self, Field, Workspace};
-use shaken::shallow::sim::{self, Layer, Numerics};
-use shaken::shallow::{Cycle, Params, analysis, linear};
+use shaken::shallow::sim::{self, Layer};
+use shaken::shallow::{Cycle, ShallowParams, analysis, linear};
 use std::hint::black_box;
 
 fn transport(c: &mut Criterion) {
@@ -29,7 +30,7 @@ fn transport(c: &mut Criterion) {
 
 fn drive_cycle(c: &mut Criterion) {
     // A saturated 2D pattern (peaks ~3 h), so the CFL bound sets the steps.
-    let cycle = Cycle::new(&Params::default()).unwrap();
+    let cycle = Cycle::new(&ShallowParams::default()).unwrap();
     let mut f = Field::flat(64, 64, 24.0, 24.0);
     sim::add_noise(&mut f, 1e-2, 5);
     let mut layer = Layer::new(cycle, f, Numerics::default());
@@ -48,7 +49,7 @@ fn drive_cycle(c: &mut Criterion) {
 }
 
 fn floquet(c: &mut Criterion) {
-    let p = Params::default();
+    let p = ShallowParams::default();
     let mut group = c.benchmark_group("shallow floquet");
     group.bench_function("multiplier, one k", |b| {
         let cycle = Cycle::new(&p).unwrap();

@@ -166,6 +166,28 @@ impl<V: ?Sized, E: ?Sized> Observers<V, E> {
     }
 }
 
+/// For a model that advances whole intervals (a time step, an orbit period)
+/// and holds its observers one by one, to read their results back: hands
+/// `observer` the state `view` at the end of interval `interval`, once for
+/// each moment it asks for.
+pub fn sample_at_end<V: ?Sized, E: ?Sized, O: Observer<V, E> + ?Sized>(
+    observer: &mut O,
+    view: &V,
+    interval: u64,
+) -> Result<(), BoxError> {
+    for (moment, fraction) in observer.moments(interval).into_iter().enumerate() {
+        observer.sample(
+            view,
+            At {
+                interval,
+                moment,
+                fraction,
+            },
+        )?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,10 +4,10 @@
 
 use std::f64::consts::PI;
 
-use shaken::swift_hohenberg::{Grid, Numerics, Params, Scheme, Solver};
+use shaken::swift_hohenberg::{Grid, Numerics, Scheme, ShParams, Solver};
 
-fn nonlinear_params() -> Params {
-    let mut p = Params::standard(0.3);
+fn nonlinear_params() -> ShParams {
+    let mut p = ShParams::standard(0.3);
     p.g2 = 0.5;
     p
 }
@@ -108,7 +108,7 @@ fn stable_far_beyond_the_explicit_limit() {
     // 16 wavelengths on 128² (dx = λ/8): forward Euler would need dt < ~2e-3.
     let l = 16.0 * 2.0 * PI;
     let grid = Grid::new(128, 128, l, l).unwrap();
-    let params = Params::standard(0.3);
+    let params = ShParams::standard(0.3);
     let run = |scheme: Scheme, dt: f64| {
         let mut s = Solver::new(
             grid,

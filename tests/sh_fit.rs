@@ -11,7 +11,7 @@ use shaken::swift_hohenberg::fit::{
     FitForm, MeasuredSpectrum, SpectrumFit, SpectrumFitError, fit_spectrum,
 };
 use shaken::swift_hohenberg::observe::SpectrumAverage;
-use shaken::swift_hohenberg::{Form, Grid, Numerics, Params, Scheme, Solver, rng_for};
+use shaken::swift_hohenberg::{Form, Grid, Numerics, Scheme, ShParams, Solver, rng_for};
 
 fn standard(k: f64, eps: f64, k0: f64, f: f64) -> f64 {
     f / (-eps + (k * k - k0 * k0).powi(2))
@@ -57,7 +57,7 @@ fn exact_data_give_exact_parameters() {
         "{fit:?}"
     );
     // The Goldman parameters reproduce the data through the solver's own formula.
-    let mut p = Params::standard(eps);
+    let mut p = ShParams::standard(eps);
     p.k0 = k0;
     p.noise = f;
     p.form = Form::Goldman { xi0, tau0: 1.0 };
@@ -111,7 +111,7 @@ fn uncertainties_have_unit_pulls() {
 /// the same shells (noise-free, so it shows the bias of shell averaging alone)
 /// and the time-averaged <ψ²>.
 fn simulate_and_fit(eps: f64, f: f64, seed: u64) -> (SpectrumFit, SpectrumFit, f64) {
-    let mut p = Params::standard(eps);
+    let mut p = ShParams::standard(eps);
     p.noise = f;
     let l = 32.0 * 2.0 * PI;
     let grid = Grid::new(128, 128, l, l).unwrap();

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use rustfft::num_complex::Complex64;
 use shaken::analysis::peak::find_peak;
 use shaken::swift_hohenberg::observe::SpectrumAverage;
-use shaken::swift_hohenberg::{Form, Grid, Numerics, Params, Scheme, Solver};
+use shaken::swift_hohenberg::{Form, Grid, Numerics, Scheme, ShParams, Solver};
 
 /// Amplitude of `cos(kx x + ky y)` in a real field, by projection.
 fn project(field: &[f64], grid: &Grid, kx: f64, ky: f64) -> f64 {
@@ -20,7 +20,7 @@ fn project(field: &[f64], grid: &Grid, kx: f64, ky: f64) -> f64 {
     2.0 * sum / grid.n_points() as f64
 }
 
-fn growth_rates_match(params: Params, amplitude: f64, tol: f64) {
+fn growth_rates_match(params: ShParams, amplitude: f64, tol: f64) {
     let grid2 = Grid::new(32, 16, 4.0 * 2.0 * PI, 2.0 * 2.0 * PI).unwrap();
     let grid1 = Grid::new(64, 1, 8.0 * 2.0 * PI, 1.0).unwrap();
     let coeff = params.coefficients().unwrap();
@@ -67,7 +67,7 @@ fn growth_rates_match(params: Params, amplitude: f64, tol: f64) {
 
 #[test]
 fn single_modes_grow_at_the_linear_rate() {
-    let mut p = Params::standard(0.2);
+    let mut p = ShParams::standard(0.2);
     p.g3 = 0.0;
     growth_rates_match(p, 1.0, 1e-10);
 }
@@ -76,7 +76,7 @@ fn single_modes_grow_at_the_linear_rate() {
 fn small_modes_grow_at_the_linear_rate_with_nonlinear_terms_on() {
     // At amplitude 1e-6 the cubic shifts the rate by ~(3/4)g3·A² ≈ 1e-12 and the
     // quadratic only feeds other modes at O(1e-12).
-    let mut p = Params::standard(0.2);
+    let mut p = ShParams::standard(0.2);
     p.g2 = 0.5;
     p.gs = 0.3;
     growth_rates_match(p, 1e-6, 1e-10);
@@ -84,7 +84,7 @@ fn small_modes_grow_at_the_linear_rate_with_nonlinear_terms_on() {
 
 #[test]
 fn goldman_form_growth_rate() {
-    let mut p = Params::standard(-0.1);
+    let mut p = ShParams::standard(-0.1);
     p.g3 = 0.0;
     p.k0 = 1.3;
     p.form = Form::Goldman {
@@ -110,7 +110,7 @@ struct Measured {
 
 /// Runs `batches × batch_time` after a transient of `10/|ε|`, sampling every step.
 fn measure(
-    params: Params,
+    params: ShParams,
     grid: Grid,
     scheme: Scheme,
     dt: f64,
@@ -169,8 +169,8 @@ fn worst_over_peak(m: &Measured) -> (f64, f64) {
     worst
 }
 
-fn linear(epsilon: f64) -> Params {
-    let mut p = Params::standard(epsilon);
+fn linear(epsilon: f64) -> ShParams {
+    let mut p = ShParams::standard(epsilon);
     p.g3 = 0.0;
     p.noise = 1.0;
     p
@@ -251,7 +251,7 @@ fn goldman_form_structure_factor() {
 fn nonlinear_solver_at_weak_noise_follows_linear_theory() {
     // Full pseudo-spectral pipeline (g3 = 1, ETDRK2, dealiased) at F = 1e-5:
     // the Hartree shift 3g3<ψ²> ≈ 3g3·F/(4√|ε|) ≈ 2e-5 is 0.02% of |ε|.
-    let mut p = Params::standard(-0.1);
+    let mut p = ShParams::standard(-0.1);
     p.noise = 1e-5;
     let m = measure(p, box32(), Scheme::Etdrk2, 1.0, 10, 400.0, 7);
     let (dev, err) = worst_over_peak(&m);
@@ -320,7 +320,7 @@ fn noise_is_reproducible_and_keeps_the_field_real() {
         scheme: Scheme::Etdrk2,
         dealias: true,
     };
-    let mut p = Params::standard(-0.1);
+    let mut p = ShParams::standard(-0.1);
     p.noise = 0.5;
     p.g2 = 0.3;
     let run = |seed: u64| {

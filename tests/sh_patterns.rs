@@ -7,11 +7,11 @@ use std::f64::consts::PI;
 
 use shaken::analysis::order::{Orientation, Symmetry};
 use shaken::swift_hohenberg::observe::pattern_summary;
-use shaken::swift_hohenberg::{Grid, Numerics, Params, Scheme, Solver};
+use shaken::swift_hohenberg::{Grid, Numerics, Scheme, ShParams, Solver};
 
 /// Runs on a 64² grid of `wx × wy` wavelengths from a small random field and
 /// returns the class of the final pattern and a description for messages.
-fn grow(params: Params, wx: f64, wy: f64, dt: f64, time: f64, seed: u64) -> (Symmetry, String) {
+fn grow(params: ShParams, wx: f64, wy: f64, dt: f64, time: f64, seed: u64) -> (Symmetry, String) {
     let lambda = 2.0 * PI / params.k0;
     let grid = Grid::new(64, 64, wx * lambda, wy * lambda).unwrap();
     let num = Numerics {
@@ -35,7 +35,7 @@ fn grow(params: Params, wx: f64, wy: f64, dt: f64, time: f64, seed: u64) -> (Sym
 
 #[test]
 fn quadratic_term_gives_hexagons() {
-    let mut p = Params::standard(0.05);
+    let mut p = ShParams::standard(0.05);
     p.g2 = 0.5;
     // 8 × 14/√3 wavelengths: a box that holds an undistorted hexagonal lattice.
     // Not every random start anneals to one domain: some (seed 11 here) freeze
@@ -47,14 +47,14 @@ fn quadratic_term_gives_hexagons() {
 
 #[test]
 fn cubic_only_gives_stripes() {
-    let p = Params::standard(0.3);
+    let p = ShParams::standard(0.3);
     let (sym, info) = grow(p, 8.0, 8.0, 0.5, 1000.0, 1);
     assert_eq!(sym, Symmetry::Stripes, "{info}");
 }
 
 #[test]
 fn gradient_term_gives_squares() {
-    let mut p = Params::standard(0.3);
+    let mut p = ShParams::standard(0.3);
     p.g3 = 0.0;
     p.gs = 1.0;
     let (sym, info) = grow(p, 8.0, 8.0, 0.2, 800.0, 1);

@@ -6,7 +6,7 @@
 use proptest::prelude::*;
 use shaken::analysis::spectrum::PowerSpectrum2d;
 use shaken::swift_hohenberg::observe::SpectrumAverage;
-use shaken::swift_hohenberg::{Grid, Numerics, Params, Scheme, Solver};
+use shaken::swift_hohenberg::{Grid, Numerics, Scheme, ShParams, Solver};
 
 fn field(nx: usize, ny: usize, seed: u64) -> Vec<f64> {
     // A cheap deterministic pseudo-random field (LCG), independent of the solver's RNG.
@@ -31,7 +31,7 @@ proptest! {
         let (nx, ny) = (2 * hx, 2 * hy);
         let grid = Grid::new(nx, ny, lx, ly).unwrap();
         let f = field(nx, ny, seed);
-        let mut s = Solver::new(grid, &Params::standard(-0.1), Numerics { dt: 0.1, scheme: Scheme::Etd1, dealias: false }, 0).unwrap();
+        let mut s = Solver::new(grid, &ShParams::standard(-0.1), Numerics { dt: 0.1, scheme: Scheme::Etd1, dealias: false }, 0).unwrap();
         s.set_field(&f).unwrap();
         let back = s.field();
         for (a, b) in f.iter().zip(&back) {

@@ -1,11 +1,11 @@
 //! Mass to round-off, h ≥ 0 with dry spots, and a flat layer staying flat.
-use shaken::shallow::{Cycle, Params, scheme, scheme::Field, sim};
+use shaken::shallow::{Cycle, Numerics, ShallowParams, scheme, scheme::Field, sim};
 
 /// A strongly driven layer (three times the default kick) whose troughs run dry.
-fn strong() -> Params {
-    Params {
+fn strong() -> ShallowParams {
+    ShallowParams {
         lateral: 3.0,
-        ..Params::default()
+        ..ShallowParams::default()
     }
 }
 
@@ -17,7 +17,7 @@ fn mass_is_conserved_and_depth_stays_non_negative_through_saturation() {
     let mut f = Field::flat(32, 32, 20.0, 20.0);
     sim::add_noise(&mut f, 0.05, 7);
     let m0 = f.mass();
-    let mut layer = sim::Layer::new(cycle.clone(), f, sim::Numerics::default());
+    let mut layer = sim::Layer::new(cycle.clone(), f, Numerics::default());
     let mut worst = 0.0f64;
     for _ in 0..20 {
         layer.advance_period();
@@ -65,7 +65,7 @@ fn flat_layer_stays_exactly_flat_without_noise() {
     let cycle = Cycle::new(&strong()).unwrap();
     for &(nx, ny) in &[(64, 1), (16, 16)] {
         let f = Field::flat(nx, ny, 12.0, 12.0);
-        let mut layer = sim::Layer::new(cycle.clone(), f, sim::Numerics::default());
+        let mut layer = sim::Layer::new(cycle.clone(), f, Numerics::default());
         for _ in 0..10 {
             layer.advance_period();
         }

@@ -1,20 +1,20 @@
 //! Floquet analysis: closed forms, an independent integrator, and direct
 //! simulation of small perturbations.
-use shaken::shallow::{Cycle, Params, linear, scheme::Field, sim};
+use shaken::shallow::{Cycle, Numerics, ShallowParams, linear, scheme::Field, sim};
 use std::f64::consts::TAU;
 
-fn params(gamma: f64, f_star: f64) -> Params {
-    Params {
+fn params(gamma: f64, f_star: f64) -> ShallowParams {
+    ShallowParams {
         gamma,
         f_star,
-        ..Params::default()
+        ..ShallowParams::default()
     }
 }
 
 #[test]
 fn pressureless_multiplier_matches_closed_form() {
     // r = 0, c² = 0: μ = 1 − K w k tanh k [D_c + e^{−λ_c T_c} D_f].
-    let p = Params {
+    let p = ShallowParams {
         temperature: 0.0,
         ..params(2.7, 0.5)
     };
@@ -102,7 +102,7 @@ fn direct_ratio(cycle: Cycle, nx: usize, ny: usize, lx: f64, ly: f64, mode: (f64
             f.h[j * nx + i] += 1e-7 * (mode.0 * x + mode.1 * y).cos();
         }
     }
-    let mut layer = sim::Layer::new(cycle.clone(), f, sim::Numerics::default());
+    let mut layer = sim::Layer::new(cycle.clone(), f, Numerics::default());
     let amp = |l: &sim::Layer| {
         let f = &l.field;
         let mut s = 0.0;
@@ -132,7 +132,7 @@ fn floquet_growth_matches_direct_simulation() {
         (3.5, 0.5, 0.0),
         (3.9, 0.5, 0.0),
     ] {
-        let p = Params {
+        let p = ShallowParams {
             impact_memory: r,
             ..params(g, fs)
         };

@@ -1,15 +1,15 @@
 //! From noise to the f/2 standing wave at the Floquet wavelength.
-use shaken::shallow::{Cycle, Params, linear, scheme::Field, sim};
+use shaken::shallow::{Cycle, Numerics, ShallowParams, linear, scheme::Field, sim};
 
 #[test]
 fn noise_grows_into_a_subharmonic_wave_at_the_most_unstable_wavelength() {
-    let cycle = Cycle::new(&Params::default()).unwrap();
+    let cycle = Cycle::new(&ShallowParams::default()).unwrap();
     let (k, mu) = linear::most_unstable(&cycle, 20.0);
     assert!(mu.is_subharmonic());
     let lx = 80.0;
     let mut f = Field::flat(640, 1, lx, 1.0);
     sim::add_noise(&mut f, 1e-9, 11);
-    let mut layer = sim::Layer::new(cycle.clone(), f, sim::Numerics::default());
+    let mut layer = sim::Layer::new(cycle.clone(), f, Numerics::default());
     for _ in 0..6 {
         layer.advance_period();
     }

@@ -66,6 +66,7 @@ pub enum Cmd {
     },
     /// Swift–Hohenberg: error against wall time for each ETD scheme over dt, and
     /// for the grid resolution.
+    #[command(name = "swift-hohenberg", visible_alias = "sh")]
     Sh {
         /// Print the points as JSON instead of a table.
         #[arg(long)]

@@ -61,7 +61,7 @@ pub enum Command {
     #[command(subcommand)]
     Shallow(shallow::Cmd),
     /// Stochastic Swift–Hohenberg: pre-onset structure factors, patterns, spectrum fits.
-    #[command(subcommand)]
+    #[command(subcommand, name = "swift-hohenberg", visible_alias = "sh")]
     Sh(sh::Cmd),
     /// Work-precision: each model's error against wall time over its accuracy knobs.
     #[command(subcommand)]

@@ -1,16 +1,16 @@
-//! `shaken sh …`: the stochastic Swift–Hohenberg model.
+//! `shaken swift-hohenberg …` (alias `shaken sh …`): the stochastic
+//! Swift–Hohenberg model.
 
 use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::output::check_output_file;
-use shaken::output::plot::{Figure, Series};
 use shaken::registry;
 use shaken::scene::{RunContext, SceneFile};
+use shaken::swift_hohenberg::figures::fit_figure;
 use shaken::swift_hohenberg::fit::{FitForm, MeasuredSpectrum, fit_spectrum};
-use shaken::swift_hohenberg::run::RunSpec;
-use shaken::swift_hohenberg::scene::{Outputs, ShJob, summary_line};
-use shaken::swift_hohenberg::{Form, Numerics, Params, Scheme};
+use shaken::swift_hohenberg::run::{Outputs, RunSpec, ShJob, summary_line};
+use shaken::swift_hohenberg::{FormName, Numerics, ShParams};
 use std::path::PathBuf;
 
 /// Swift–Hohenberg subcommands.
@@ -27,21 +27,9 @@ pub enum Cmd {
     /// Time-averaged, radially averaged structure factor of a noisy run
     /// started from ψ = 0; the first fifth of the run (or --transient) is discarded.
     Spectrum {
-        /// Distance from onset ε.
-        #[arg(long, allow_hyphen_values = true)]
-        epsilon: f64,
-        /// Noise strength F (<ηη> = 2F δδ).
-        #[arg(long, allow_negative_numbers = true)]
-        noise: f64,
-        /// Critical wavenumber k0.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        k0: f64,
-        /// Quadratic coefficient g2.
-        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-        g2: f64,
-        /// Cubic coefficient g3.
-        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-        g3: f64,
+        /// The equation (standard form).
+        #[command(flatten)]
+        params: ShParams,
         /// Grid points per side (N × N).
         #[arg(long, default_value_t = 128)]
         n: usize,
@@ -54,18 +42,12 @@ pub enum Cmd {
         /// Time discarded before averaging [default: time/5].
         #[arg(long, allow_negative_numbers = true)]
         transient: Option<f64>,
-        /// Time step (the linear part and the noise are exact for any dt).
-        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
-        dt: f64,
-        /// Scheme: etd1, etdrk2, etdrk4.
-        #[arg(long, default_value = "etdrk2")]
-        scheme: String,
+        /// Time step, scheme, dealiasing.
+        #[command(flatten)]
+        numerics: Numerics,
         /// Random seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Apply the 2/3 rule to the nonlinear term.
-        #[arg(long)]
-        dealias: bool,
         /// CSV of the spectrum: k,S,S_err[,S_linear].
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -83,8 +65,8 @@ pub enum Cmd {
         spectrum: PathBuf,
         /// standard: fit ε, k0, F of F/(−ε + (k² − k0²)²); goldman: fit k0, ξ0, F of
         /// F/(−ε + ξ0²(k² − k0²)²/(4k0²)) at the known ε given by --epsilon.
-        #[arg(long, default_value = "standard", value_parser = ["standard", "goldman"])]
-        form: String,
+        #[arg(long, value_enum, default_value_t = FormName::Standard)]
+        form: FormName,
         /// The known distance from onset (< 0) for --form goldman.
         #[arg(long, allow_hyphen_values = true)]
         epsilon: Option<f64>,
@@ -97,7 +79,7 @@ pub enum Cmd {
     },
 }
 
-/// Runs an `sh` subcommand.
+/// Runs a `swift-hohenberg` subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
         Cmd::Run { scene, out } => {
@@ -113,58 +95,37 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             super::run_scene(&file, out, g.quiet)
         }
         Cmd::Spectrum {
-            epsilon,
-            noise,
-            k0,
-            g2,
-            g3,
+            params,
             n,
             periods,
             time,
             transient,
-            dt,
-            scheme,
+            numerics,
             seed,
-            dealias,
             csv,
             png,
             json,
         } => {
-            let scheme = Scheme::parse(&scheme)?;
-            let params = Params {
-                epsilon,
-                k0,
-                g2,
-                g3,
-                gs: 0.0,
-                noise,
-                form: Form::Standard,
-            };
             let spec = RunSpec {
                 params,
                 n,
                 periods,
-                numerics: Numerics {
-                    dt,
-                    scheme,
-                    dealias,
-                },
+                numerics,
                 time,
                 transient: transient.unwrap_or(time / 5.0),
                 seed,
                 initial_amplitude: 0.0,
                 snapshots: 0,
             };
-            spec.validate()?;
-            let job = ShJob {
+            let job = ShJob::new(
                 spec,
-                source: std::env::args().collect::<Vec<_>>().join(" "),
-                outputs: Outputs {
+                std::env::args().collect::<Vec<_>>().join(" "),
+                Outputs {
                     csv,
                     png,
                     ..Outputs::default()
                 },
-            };
+            )?;
             let ctx = RunContext {
                 out_dir: PathBuf::from("."),
                 quiet: g.quiet,
@@ -192,9 +153,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             check_output_file(&png)?;
             let data = MeasuredSpectrum::read(&spectrum)
                 .with_context(|| format!("reading {}", spectrum.display()))?;
-            let form = match (form.as_str(), epsilon) {
-                ("goldman", Some(epsilon)) => FitForm::Goldman { epsilon },
-                ("goldman", None) => {
+            let form = match (form, epsilon) {
+                (FormName::Goldman, Some(epsilon)) => FitForm::Goldman { epsilon },
+                (FormName::Goldman, None) => {
                     bail!("--form goldman needs --epsilon E (the known distance from onset, < 0)")
                 }
                 (_, Some(_)) => {
@@ -204,25 +165,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             };
             let fit = fit_spectrum(&data, form)
                 .with_context(|| format!("fitting {}", spectrum.display()))?;
-            let mut fig = Figure::new(
-                format!("Swift–Hohenberg fit of {}", spectrum.display()),
-                "wavenumber k",
-                "S(k)",
-            );
-            fig.y_log = true;
-            fig.push(Series::dots(
-                "data",
-                data.k.iter().copied().zip(data.s.iter().copied()).collect(),
-                0,
-                3,
-            ));
-            let (lo, hi) = (data.k[0], data.k[data.k.len() - 1]);
-            let curve = (0..=400)
-                .map(|i| lo + (hi - lo) * i as f64 / 400.0)
-                .map(|k| (k, fit.eval(k)))
-                .filter(|p| p.1 > 0.0)
-                .collect();
-            fig.push(Series::line("fit", curve, 1));
+            let fig = fit_figure(&spectrum.display().to_string(), &data, &fit);
             fig.save(&png)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&fit)?);

@@ -6,8 +6,9 @@ use clap::Subcommand;
 use shaken::output::{Provenance, check_output_files};
 use shaken::registry;
 use shaken::scene::SceneFile;
-use shaken::shallow::scene::{DispersionJob, dispersion_outputs, neutral_csv, neutral_figure};
-use shaken::shallow::{Params, analysis, linear};
+use shaken::shallow::figures::{dispersion_figure, neutral_figure};
+use shaken::shallow::run::{DispersionJob, Keys, NeutralJob, dispersion_table, neutral_csv};
+use shaken::shallow::{ShallowParams, analysis, linear};
 use std::f64::consts::TAU;
 use std::path::PathBuf;
 
@@ -36,6 +37,9 @@ pub enum Cmd {
         /// Print JSON (lambda_over_h, gamma_c, …) instead of text.
         #[arg(long)]
         json: bool,
+        /// The model's closure (defaults: the module's calibration).
+        #[command(flatten)]
+        model: ShallowParams,
     },
     /// Neutral curve Γc(λ) at one f*.
     Neutral {
@@ -93,11 +97,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             depth,
             gamma,
             json,
+            model,
         } => {
-            let p = Params {
+            let p = ShallowParams {
                 gamma,
                 f_star,
-                ..Params::default()
+                ..model
             };
             let w = analysis::selected_wavelength(&p, depth)?;
             if json {
@@ -124,14 +129,15 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             png,
             csv,
         } => {
-            let p = Params {
+            let source = format!("shaken shallow neutral --f-star {f_star}");
+            let p = ShallowParams {
                 f_star,
                 gamma: 2.0,
-                ..Params::default()
+                ..ShallowParams::default()
             };
-            p.validate()?;
+            let job = NeutralJob::new(p, points, k_max, source.clone(), Keys::Plain)?;
             check_output_files([png.as_deref(), csv.as_deref()])?;
-            let curve = analysis::neutral(&p, k_max, points)?;
+            let curve = job.curve()?;
             println!(
                 "{:>10} {:>12} {:>10} {:>12}",
                 "k h", "lambda/h", "gamma_c", "subharmonic"
@@ -145,7 +151,6 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     q.subharmonic
                 );
             }
-            let source = format!("shaken shallow neutral --f-star {f_star}");
             if let Some(path) = csv {
                 neutral_csv(&curve).write(
                     &path,
@@ -167,23 +172,19 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             csv,
             json,
         } => {
-            let params = Params {
+            let params = ShallowParams {
                 gamma,
-                ..Params::default()
+                ..ShallowParams::default()
             };
-            params.validate()?;
-            check_output_files([png.as_deref(), csv.as_deref()])?;
-            let job = DispersionJob {
+            let job = DispersionJob::new(
                 params,
                 depth,
-                f_stars: analysis::standard_f_stars(),
-                source: format!("shaken shallow dispersion --gamma {gamma}"),
-                csv: None,
-                png: None,
-                svg: None,
-            };
-            let rows = analysis::dispersion(&job.params, &job.f_stars, depth)?;
-            let (table, fig, lines) = dispersion_outputs(&rows, gamma);
+                format!("shaken shallow dispersion --gamma {gamma}"),
+                Keys::Plain,
+            )?;
+            check_output_files([png.as_deref(), csv.as_deref()])?;
+            let rows = job.rows()?;
+            let (table, lines) = dispersion_table(&rows);
             if json {
                 println!("{}", serde_json::to_string_pretty(&rows)?);
             } else {
@@ -200,7 +201,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 eprintln!("wrote {}", path.display());
             }
             if let Some(path) = png {
-                fig.save(&path)?;
+                dispersion_figure(&rows, gamma).save(&path)?;
                 eprintln!("wrote {}", path.display());
             }
             Ok(())

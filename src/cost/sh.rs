@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use super::Point;
 use crate::output::Progress;
-use crate::swift_hohenberg::{Grid, Numerics, Params, Scheme, Solver, SolverError};
+use crate::swift_hohenberg::{Grid, Numerics, Scheme, ShParams, Solver, SolverError};
 
 const TIME: f64 = 8.0;
 /// Steps per run of the time-step curves.
@@ -31,15 +31,15 @@ pub fn runs() -> u64 {
     (STEPS.len() * Scheme::ALL.len() + 2 * SIZES.len() + 2) as u64
 }
 
-fn params() -> Params {
-    let mut p = Params::standard(0.3);
+fn params() -> ShParams {
+    let mut p = ShParams::standard(0.3);
     p.g2 = 0.5;
     p
 }
 
 fn grid(n: usize) -> Result<Grid, SolverError> {
     let l = 4.0 * 2.0 * PI;
-    Grid::new(n, n, l, l)
+    Ok(Grid::new(n, n, l, l)?)
 }
 
 /// Runs to `TIME`; returns the solver and the wall time of the stepping.

@@ -18,9 +18,10 @@
 //! of steps per cycle (at 64 cells per wavelength).
 
 use super::Point;
+use crate::shallow::Numerics;
 use crate::shallow::scheme::Field;
-use crate::shallow::sim::{self, Layer, Numerics};
-use crate::shallow::{Cycle, Params, ShallowError, analysis, linear};
+use crate::shallow::sim::{self, Layer};
+use crate::shallow::{Cycle, ShallowError, ShallowParams, analysis, linear};
 use std::f64::consts::TAU;
 use std::time::Instant;
 
@@ -33,10 +34,10 @@ const GAMMA: f64 = 3.0;
 
 /// The reference values: (λ/h at Γ = 3, Γc, k_c).
 pub fn reference() -> Result<(f64, f64, f64), ShallowError> {
-    let p = Params {
+    let p = ShallowParams {
         gamma: GAMMA,
         f_star: F_STAR,
-        ..Params::default()
+        ..ShallowParams::default()
     };
     let (k, _) = linear::most_unstable(&Cycle::new(&p)?, analysis::K_MAX);
     let on = linear::onset(&p, analysis::K_MAX, analysis::D_GAMMA)?
@@ -76,10 +77,10 @@ fn gamma_c_estimate(
 }
 
 fn floquet_rate(gamma: f64, k: f64) -> Result<f64, ShallowError> {
-    let p = Params {
+    let p = ShallowParams {
         gamma,
         f_star: F_STAR,
-        ..Params::default()
+        ..ShallowParams::default()
     };
     Ok(Cycle::new(&p)?.multiplier(k).growth_rate())
 }
@@ -90,10 +91,10 @@ fn growth_direct(
     cells: usize,
     numerics: Numerics,
 ) -> Result<f64, ShallowError> {
-    let p = Params {
+    let p = ShallowParams {
         gamma,
         f_star: F_STAR,
-        ..Params::default()
+        ..ShallowParams::default()
     };
     let cycle = Cycle::new(&p)?;
     let period = cycle.period_cycles as f64;

@@ -2,7 +2,7 @@
 //! curve and the dispersion relation λ(f*) against Umbanhowar & Swinney.
 
 use super::linear;
-use super::{Cycle, Params, ShallowError};
+use super::{Cycle, ShallowError, ShallowParams};
 use serde::Serialize;
 use std::f64::consts::TAU;
 
@@ -51,7 +51,7 @@ pub struct Wavelength {
 }
 
 /// Wavelength and onset at `p` (Γ = `p.gamma` for the fastest mode).
-pub fn wavelength(p: &Params, depth: f64) -> Result<Wavelength, ShallowError> {
+pub fn wavelength(p: &ShallowParams, depth: f64) -> Result<Wavelength, ShallowError> {
     crate::error::require(
         "depth",
         depth,
@@ -81,7 +81,7 @@ pub fn wavelength(p: &Params, depth: f64) -> Result<Wavelength, ShallowError> {
 
 /// [`wavelength`], refusing a Γ below onset, where every mode decays and no
 /// wavelength is selected ([`ShallowError::BelowOnset`] gives Γc).
-pub fn selected_wavelength(p: &Params, depth: f64) -> Result<Wavelength, ShallowError> {
+pub fn selected_wavelength(p: &ShallowParams, depth: f64) -> Result<Wavelength, ShallowError> {
     let w = wavelength(p, depth)?;
     if w.lambda_over_h.is_finite() {
         return Ok(w);
@@ -101,14 +101,14 @@ pub fn selected_wavelength(p: &Params, depth: f64) -> Result<Wavelength, Shallow
 
 /// The dispersion relation: [`wavelength`] at each f* (in parallel).
 pub fn dispersion(
-    base: &Params,
+    base: &ShallowParams,
     f_stars: &[f64],
     depth: f64,
 ) -> Result<Vec<Wavelength>, ShallowError> {
     use rayon::prelude::*;
     f_stars
         .par_iter()
-        .map(|&f_star| wavelength(&Params { f_star, ..*base }, depth))
+        .map(|&f_star| wavelength(&ShallowParams { f_star, ..*base }, depth))
         .collect()
 }
 
@@ -129,7 +129,7 @@ pub fn rms_log_error(rows: &[Wavelength]) -> f64 {
 
 /// The neutral curve Γc(k) on `n` wavenumbers in (0, `k_max`], Γ ≤ 3.7.
 pub fn neutral(
-    base: &Params,
+    base: &ShallowParams,
     k_max: f64,
     n: usize,
 ) -> Result<Vec<linear::NeutralPoint>, ShallowError> {

@@ -219,7 +219,7 @@ pub struct NeutralPoint {
 
 /// The layer's cycle at each Γ of a scan grid: `GAMMA_MIN`, then steps of
 /// `d_gamma` up to `GAMMA_MAX`. Built once and shared by every wavenumber.
-pub fn gamma_grid(base: &super::Params, d_gamma: f64) -> Result<Vec<Cycle>, ShallowError> {
+pub fn gamma_grid(base: &super::ShallowParams, d_gamma: f64) -> Result<Vec<Cycle>, ShallowError> {
     crate::error::require(
         "d_gamma",
         d_gamma,
@@ -230,7 +230,7 @@ pub fn gamma_grid(base: &super::Params, d_gamma: f64) -> Result<Vec<Cycle>, Shal
     (0..=n)
         .map(|i| {
             let gamma = (GAMMA_MIN + d_gamma * i as f64).min(GAMMA_MAX);
-            Cycle::new(&super::Params { gamma, ..*base })
+            Cycle::new(&super::ShallowParams { gamma, ..*base })
         })
         .collect()
 }
@@ -238,7 +238,7 @@ pub fn gamma_grid(base: &super::Params, d_gamma: f64) -> Result<Vec<Cycle>, Shal
 /// First crossing of `excess(Γ) = 0` from below on the grid, refined by
 /// bisection to 1e−9 in Γ; `None` if `excess` stays ≤ 0.
 fn first_crossing(
-    base: &super::Params,
+    base: &super::ShallowParams,
     grid: &[Cycle],
     excess: impl Fn(&Cycle) -> f64,
 ) -> Result<Option<f64>, ShallowError> {
@@ -256,7 +256,7 @@ fn first_crossing(
             let (mut lo, mut hi) = (w[0].gamma, w[1].gamma);
             while hi - lo > 1e-9 {
                 let mid = 0.5 * (lo + hi);
-                if excess(&Cycle::new(&super::Params {
+                if excess(&Cycle::new(&super::ShallowParams {
                     gamma: mid,
                     ..*base
                 })?) > 0.0
@@ -275,7 +275,7 @@ fn first_crossing(
 /// Smallest Γ ≤ [`GAMMA_MAX`] at which mode `k` is unstable, on a precomputed
 /// [`gamma_grid`].
 pub fn neutral_gamma(
-    base: &super::Params,
+    base: &super::ShallowParams,
     grid: &[Cycle],
     k: f64,
 ) -> Result<NeutralPoint, ShallowError> {
@@ -287,7 +287,7 @@ pub fn neutral_gamma(
             other => other,
         })?;
     let subharmonic = match gamma_c {
-        Some(g) => Cycle::new(&super::Params { gamma: g, ..*base })?
+        Some(g) => Cycle::new(&super::ShallowParams { gamma: g, ..*base })?
             .multiplier(k)
             .is_subharmonic(),
         None => false,
@@ -308,7 +308,7 @@ pub const GAMMA_MIN: f64 = 1.0 + 1e-6;
 
 /// The neutral curve Γc(k) on the wavenumbers `ks`, in parallel.
 pub fn neutral_curve(
-    base: &super::Params,
+    base: &super::ShallowParams,
     ks: &[f64],
     d_gamma: f64,
 ) -> Result<Vec<NeutralPoint>, ShallowError> {
@@ -335,7 +335,7 @@ pub struct Onset {
 /// and bisected; k_c is the fastest mode there. `None` if no mode becomes
 /// unstable below [`GAMMA_MAX`].
 pub fn onset(
-    base: &super::Params,
+    base: &super::ShallowParams,
     k_max: f64,
     d_gamma: f64,
 ) -> Result<Option<Onset>, ShallowError> {
@@ -345,7 +345,7 @@ pub fn onset(
         return Ok(None);
     };
     let (k_c, m) = most_unstable(
-        &Cycle::new(&super::Params {
+        &Cycle::new(&super::ShallowParams {
             gamma: gamma_c,
             ..*base
         })?,

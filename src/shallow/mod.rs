@@ -137,13 +137,29 @@
 //!   granular sound speed (∝ w ∝ f*⁻²) makes the multipliers of long waves
 //!   complex and the selected λ irregular (at f* = 0.05 no mode grows at Γ = 3).
 
+//!
+//! # Layout
+//!
+//! [`params`] (the closure, [`ShallowParams`], and the simulation's
+//! [`Numerics`]), [`scheme`] (the fields and their finite-volume and
+//! spectral operators, on the grid shared with Swift–Hohenberg,
+//! [`crate::analysis::grid`]), [`sim`] (the driven [`sim::Layer`] and what
+//! is measured on a field), [`linear`] and [`analysis`] (the Floquet theory
+//! and what it predicts), [`run`] (the jobs: the simulation loop, the
+//! neutral curve, the dispersion relation), [`observe`] (the simulation's
+//! observers), [`scene`] (the TOML schema → a job) and [`figures`] (the plots).
+
 pub mod analysis;
+pub mod figures;
 pub mod linear;
+pub mod observe;
+pub mod params;
+pub mod run;
 pub mod scene;
 pub mod scheme;
 pub mod sim;
 
-use serde::{Deserialize, Serialize};
+pub use params::{Numerics, ShallowParams};
 
 /// Errors of the shallow-layer model.
 #[derive(Debug, thiserror::Error)]
@@ -184,90 +200,6 @@ pub enum ShallowError {
         /// Γ at the start of the scan.
         gamma: f64,
     },
-}
-
-/// Parameters of the model (scene-facing), see the module docs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Params {
-    /// Plate acceleration Γ, 1 < Γ ≤ 8.
-    pub gamma: f64,
-    /// Dimensionless frequency f* = f sqrt(h₀/g) > 0.
-    pub f_star: f64,
-    /// Lateral stress coefficient K ≥ 0 of the impact kick.
-    pub lateral: f64,
-    /// Viscosity coefficient ν̂ > 0: ν = ν̂ w h₀.
-    pub viscosity: f64,
-    /// Fraction r ∈ [0, 1] of the horizontal velocity kept through an impact.
-    pub impact_memory: f64,
-    /// Basal friction rate γ ≥ 0 on the plate, per drive period.
-    pub friction: f64,
-    /// Granular temperature coefficient θ̂ ≥ 0: pressure c² h with c² = θ̂ w².
-    pub temperature: f64,
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Params {
-            gamma: 3.0,
-            f_star: 0.44,
-            lateral: 1.0,
-            viscosity: 0.1,
-            impact_memory: 0.0,
-            friction: 2.0,
-            temperature: 0.02,
-        }
-    }
-}
-
-impl Params {
-    /// Check every parameter against its allowed range.
-    pub fn validate(&self) -> Result<(), crate::error::ParamError> {
-        let check = crate::error::require;
-        check(
-            "gamma",
-            self.gamma,
-            "1 < gamma <= 8 (at gamma <= 1 the layer never leaves the plate)",
-            self.gamma > 1.0 && self.gamma <= 8.0,
-        )?;
-        check(
-            "f_star",
-            self.f_star,
-            "0 < f_star <= 10",
-            self.f_star > 0.0 && self.f_star <= 10.0,
-        )?;
-        check(
-            "lateral",
-            self.lateral,
-            "0 <= lateral <= 100",
-            (0.0..=100.0).contains(&self.lateral),
-        )?;
-        check(
-            "viscosity",
-            self.viscosity,
-            "0 < viscosity <= 100",
-            self.viscosity > 0.0 && self.viscosity <= 100.0,
-        )?;
-        check(
-            "impact_memory",
-            self.impact_memory,
-            "0 <= impact_memory <= 1",
-            (0.0..=1.0).contains(&self.impact_memory),
-        )?;
-        check(
-            "friction",
-            self.friction,
-            "0 <= friction <= 1000",
-            (0.0..=1000.0).contains(&self.friction),
-        )?;
-        check(
-            "temperature",
-            self.temperature,
-            "0 <= temperature <= 10",
-            (0.0..=10.0).contains(&self.temperature),
-        )?;
-        Ok(())
-    }
 }
 
 /// One flight of the layer's orbit and what follows it, in model units.
@@ -313,7 +245,7 @@ impl Cycle {
     /// Build from parameters (validated first): the attractor of the completely
     /// inelastic ball at Γ from [`crate::ball`], converted to model units. The
     /// ball's impact speed u (units Aω) is Γu in units g/ω, so w = Γ u g/(2π).
-    pub fn new(p: &Params) -> Result<Self, ShallowError> {
+    pub fn new(p: &ShallowParams) -> Result<Self, ShallowError> {
         use crate::ball::{
             Attractor, BallParams, Tolerances, find_attractor, orbit::SearchOptions,
         };

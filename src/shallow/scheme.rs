@@ -12,14 +12,13 @@
 //! the velocity of a cell with `h ≤ DRY` is taken as zero. Mass changes only by
 //! flux differences, so total mass is conserved to round-off.
 //!
-//! Spectral operators (rustfft, periodic): the impact kick `−K w ∇ 𝒯 h`, with
+//! Spectral operators (the complex FFT of the shared periodic grid,
+//! [`crate::analysis::grid`]): the impact kick `−K w ∇ 𝒯 h`, with
 //! 𝒯 the finite-depth multiplier tanh(|k|)/|k|, and the exact decay
 //! `u ← exp(−(γ + ν|k|²) dt) u` of friction and viscosity.
 
+use crate::analysis::grid::{ComplexTransform, Grid};
 use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
-use std::f64::consts::TAU;
-use std::sync::Arc;
 
 /// Depth below which a cell counts as dry (velocity zero).
 pub const DRY: f64 = 1e-12;
@@ -66,6 +65,16 @@ impl Field {
     /// Smallest thickness.
     pub fn min_h(&self) -> f64 {
         self.h.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Largest thickness.
+    pub fn max_h(&self) -> f64 {
+        self.h.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Root-mean-square of the thickness deviation h − 1 from the rest depth.
+    pub fn deviation_rms(&self) -> f64 {
+        (self.h.iter().map(|h| (h - 1.0) * (h - 1.0)).sum::<f64>() / self.h.len() as f64).sqrt()
     }
 
     /// Velocity of cell `c` (zero if dry).
@@ -249,107 +258,47 @@ pub fn transport_step(f: &mut Field, dt: f64, c2: f64, ws: &mut Workspace) {
     }
 }
 
-/// FFT plans and wavenumbers of a grid.
+/// The spectral operators of the model on the shared periodic grid
+/// ([`crate::analysis::grid`]): its complex FFT and the wavenumbers.
 pub struct Spectral {
-    nx: usize,
-    ny: usize,
-    fx: Arc<dyn Fft<f64>>,
-    ix: Arc<dyn Fft<f64>>,
-    fy: Arc<dyn Fft<f64>>,
-    iy: Arc<dyn Fft<f64>>,
+    tr: ComplexTransform,
     kx: Vec<f64>,
     ky: Vec<f64>,
     kx2: Vec<f64>,
     ky2: Vec<f64>,
-    buf: Vec<Complex64>,
-    col: Vec<Complex64>,
 }
 
 impl std::fmt::Debug for Spectral {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Spectral({} x {})", self.nx, self.ny)
+        let g = self.tr.grid();
+        write!(f, "Spectral({} x {})", g.nx, g.ny)
     }
 }
 
-/// Wavenumbers for derivatives (the sign-less Nyquist mode of an even grid
-/// gets zero) and their squares for the Laplacian (Nyquist kept).
-fn wavenumbers(n: usize, len: f64) -> (Vec<f64>, Vec<f64>) {
-    let full = |i: usize| {
-        let m = if i <= n / 2 {
-            i as f64
-        } else {
-            i as f64 - n as f64
-        };
-        TAU * m / len
-    };
-    let d = (0..n)
-        .map(|i| {
-            if n.is_multiple_of(2) && i == n / 2 {
-                0.0
-            } else {
-                full(i)
-            }
-        })
-        .collect();
-    let sq = (0..n).map(|i| full(i) * full(i)).collect();
-    (d, sq)
+impl Field {
+    /// The periodic grid the field lives on (side lengths `nx·dx`, `ny·dy`).
+    pub fn grid(&self) -> Grid {
+        Grid {
+            nx: self.nx,
+            ny: self.ny,
+            lx: self.dx * self.nx as f64,
+            ly: self.dy * self.ny as f64,
+        }
+    }
 }
 
 impl Spectral {
-    /// Plans for the grid of `f`.
+    /// Plans for the grid of `f`: wavenumbers for derivatives (the sign-less
+    /// Nyquist mode of an even side gets zero) and their squares for the
+    /// Laplacian (Nyquist kept).
     pub fn new(f: &Field) -> Self {
-        let mut planner = FftPlanner::new();
-        let (kx, kx2) = wavenumbers(f.nx, f.dx * f.nx as f64);
-        let (ky, ky2) = wavenumbers(f.ny, f.dy * f.ny as f64);
+        let g = f.grid();
         Spectral {
-            nx: f.nx,
-            ny: f.ny,
-            fx: planner.plan_fft_forward(f.nx),
-            ix: planner.plan_fft_inverse(f.nx),
-            fy: planner.plan_fft_forward(f.ny),
-            iy: planner.plan_fft_inverse(f.ny),
-            kx,
-            ky,
-            kx2,
-            ky2,
-            buf: vec![Complex64::new(0.0, 0.0); f.nx * f.ny],
-            col: vec![Complex64::new(0.0, 0.0); f.ny],
-        }
-    }
-
-    fn forward(&mut self) {
-        for row in self.buf.chunks_mut(self.nx) {
-            self.fx.process(row);
-        }
-        if self.ny > 1 {
-            self.columns(true);
-        }
-    }
-
-    fn inverse(&mut self) {
-        if self.ny > 1 {
-            self.columns(false);
-        }
-        for row in self.buf.chunks_mut(self.nx) {
-            self.ix.process(row);
-        }
-        let scale = 1.0 / (self.nx * self.ny) as f64;
-        self.buf.iter_mut().for_each(|z| *z *= scale);
-    }
-
-    fn columns(&mut self, forward: bool) {
-        for i in 0..self.nx {
-            for j in 0..self.ny {
-                self.col[j] = self.buf[j * self.nx + i];
-            }
-            if forward {
-                self.fy.process(&mut self.col)
-            } else {
-                self.iy.process(&mut self.col)
-            }
-            for j in 0..self.ny {
-                self.buf[j * self.nx + i] = self.col[j];
-            }
+            tr: ComplexTransform::new(g),
+            kx: (0..g.nx).map(|i| g.derivative_kx(i)).collect(),
+            ky: (0..g.ny).map(|j| g.derivative_ky(j)).collect(),
+            kx2: (0..g.nx).map(|i| g.kx(i) * g.kx(i)).collect(),
+            ky2: (0..g.ny).map(|j| g.ky(j) * g.ky(j)).collect(),
         }
     }
 
@@ -359,26 +308,28 @@ impl Spectral {
     pub fn impact(&mut self, f: &mut Field, r: f64, s: f64) {
         let n = f.h.len();
         let mean = f.h.iter().sum::<f64>() / n as f64;
-        for (z, &h) in self.buf.iter_mut().zip(&f.h) {
+        for (z, &h) in self.tr.buffer_mut().iter_mut().zip(&f.h) {
             *z = Complex64::new(h - mean, 0.0);
         }
-        self.forward();
-        let spec = self.buf.clone();
+        self.tr.forward();
+        let spec = self.tr.buffer().to_vec();
+        let (nx, ny) = (f.nx, f.ny);
         let mut grad = [vec![0.0; n], vec![0.0; n]];
-        let comps = if self.ny > 1 { 2 } else { 1 };
+        let comps = if ny > 1 { 2 } else { 1 };
         for (comp, g) in grad.iter_mut().enumerate().take(comps) {
-            for j in 0..self.ny {
-                for i in 0..self.nx {
+            let buf = self.tr.buffer_mut();
+            for j in 0..ny {
+                for i in 0..nx {
                     let (kx, ky) = (self.kx[i], self.ky[j]);
                     let kk = kx.hypot(ky);
                     let t = if kk > 0.0 { kk.tanh() / kk } else { 0.0 };
                     let kc = if comp == 0 { kx } else { ky };
                     // ∂ → i k.
-                    self.buf[j * self.nx + i] = spec[j * self.nx + i] * Complex64::new(0.0, kc * t);
+                    buf[j * nx + i] = spec[j * nx + i] * Complex64::new(0.0, kc * t);
                 }
             }
-            self.inverse();
-            for (gc, z) in g.iter_mut().zip(&self.buf) {
+            self.tr.inverse();
+            for (gc, z) in g.iter_mut().zip(self.tr.buffer()) {
                 *gc = z.re;
             }
         }
@@ -400,20 +351,22 @@ impl Spectral {
             if comp == 1 && f.ny == 1 && f.my.iter().all(|&m| m == 0.0) {
                 continue;
             }
-            for c in 0..n {
+            let buf = self.tr.buffer_mut();
+            for (c, z) in buf.iter_mut().enumerate().take(n) {
                 let (u, v) = f.vel(c);
-                self.buf[c] = Complex64::new(if comp == 0 { u } else { v }, 0.0);
+                *z = Complex64::new(if comp == 0 { u } else { v }, 0.0);
             }
-            self.forward();
-            for j in 0..self.ny {
-                for i in 0..self.nx {
+            self.tr.forward();
+            let buf = self.tr.buffer_mut();
+            for j in 0..f.ny {
+                for i in 0..f.nx {
                     let k2 = self.kx2[i] + self.ky2[j];
-                    self.buf[j * self.nx + i] *= (-(rate + nu * k2) * dt).exp();
+                    buf[j * f.nx + i] *= (-(rate + nu * k2) * dt).exp();
                 }
             }
-            self.inverse();
+            self.tr.inverse();
             for c in 0..n {
-                let m = f.h[c] * self.buf[c].re;
+                let m = f.h[c] * self.tr.buffer()[c].re;
                 if comp == 0 { f.mx[c] = m } else { f.my[c] = m }
             }
         }
@@ -422,17 +375,18 @@ impl Spectral {
     /// Power spectrum |ĥ|² of h − ⟨h⟩ in FFT order (row-major like the grid).
     pub fn power(&mut self, f: &Field) -> Vec<f64> {
         let mean = f.h.iter().sum::<f64>() / f.h.len() as f64;
-        for (z, &h) in self.buf.iter_mut().zip(&f.h) {
+        for (z, &h) in self.tr.buffer_mut().iter_mut().zip(&f.h) {
             *z = Complex64::new(h - mean, 0.0);
         }
-        self.forward();
-        self.buf.iter().map(|z| z.norm_sqr()).collect()
+        self.tr.forward();
+        self.tr.buffer().iter().map(|z| z.norm_sqr()).collect()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::TAU;
 
     #[test]
     fn impact_kick_is_the_finite_depth_pressure_impulse() {

@@ -1,29 +1,26 @@
 //! Time integration of the nonlinear model over drive cycles.
 
-use super::Cycle;
 use super::scheme::{self, Field, Spectral, Workspace};
+use super::{Cycle, Numerics};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
-/// Accuracy knobs of the direct simulation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Numerics {
-    /// Courant number of the transport (0 < cfl ≤ 0.5).
-    pub cfl: f64,
-    /// Smallest number of time steps per drive cycle (bounds dt when the flow is slow).
-    pub min_steps: usize,
-}
-
-impl Default for Numerics {
-    fn default() -> Self {
-        Numerics {
-            cfl: 0.4,
-            min_steps: 200,
-        }
-    }
-}
-
 /// A layer being driven: the field, the orbit it follows and the clock.
+///
+/// ```
+/// use shaken::shallow::scheme::Field;
+/// use shaken::shallow::sim::{Layer, add_noise};
+/// use shaken::shallow::{Cycle, Numerics, ShallowParams};
+///
+/// let cycle = Cycle::new(&ShallowParams::default()).unwrap();
+/// let mut field = Field::flat(32, 1, 8.0, 1.0);
+/// add_noise(&mut field, 1e-3, 7);
+/// let mass = field.mass();
+/// let mut layer = Layer::new(cycle, field, Numerics::default());
+/// layer.advance_period();
+/// assert_eq!(layer.cycles_done, layer.cycle.period_cycles);
+/// assert!((layer.field.mass() - mass).abs() < 1e-12 * mass);
+/// ```
 #[derive(Debug)]
 pub struct Layer {
     /// The drive cycle in model units.

@@ -31,7 +31,7 @@
 //! # Numerics
 //!
 //! Pseudo-spectral on a periodic box (2D, or 1D with `ny = 1`), real FFTs
-//! planned once ([`grid::Transform`]), nonlinear terms evaluated on the grid with
+//! planned once ([`Transform`], on the grid shared with the shallow layer), nonlinear terms evaluated on the grid with
 //! optional 2/3-rule dealiasing of the nonlinear term. The linear operator
 //! `L(k) = r − c(k² − k0²)²` is integrated exactly by exponential time
 //! differencing (Cox & Matthews, J. Comput. Phys. 176, 430, 2002): ETD1,
@@ -56,9 +56,23 @@
 //! variance `2d/(dV·dt)` per cell). In the standard form `S = F/(−ε + (k² − k0²)²)`:
 //! the peak stays at k0, its height is `F/|ε|`, its full width at half maximum
 //! `≈ √|ε|/k0`.
+//!
+//! # Layout
+//!
+//! [`params`] (the equation, [`ShParams`], and the [`Numerics`]; the command
+//! line fills the same structs), [`solver`] (the state and its ETD step),
+//! [`run`] (what to run, [`run::RunSpec`], validated once; the loop; the job
+//! [`run::ShJob`]), [`observe`] (the observers of a run), [`scene`] (the
+//! TOML schema → a job), [`figures`] (the plots), [`fit`] (the linear
+//! structure factor fitted to a measured spectrum) and [`phi`] (the
+//! φ-functions). The grid and its FFTs are shared with the shallow layer
+//! ([`crate::analysis::grid`]).
+//!
+//! The model's one name is `swift-hohenberg`: the scene's `model` value and
+//! the command `shaken swift-hohenberg` (alias `shaken sh`).
 
+pub mod figures;
 pub mod fit;
-pub mod grid;
 pub mod observe;
 pub mod params;
 pub mod phi;
@@ -66,8 +80,8 @@ pub mod run;
 pub mod scene;
 pub mod solver;
 
-pub use grid::{Grid, Transform};
-pub use params::{Coefficients, Form, Numerics, Params, Scheme};
+pub use crate::analysis::grid::{Grid, Transform};
+pub use params::{Coefficients, Form, FormName, Numerics, Scheme, ShParams};
 pub use solver::{INITIAL_STREAM, NOISE_STREAM, Solver, rng_for};
 
 /// Errors of the Swift–Hohenberg model.
@@ -77,11 +91,8 @@ pub enum SolverError {
     #[error(transparent)]
     Param(#[from] crate::error::ParamError),
     /// A bad grid.
-    #[error("grid: {0}")]
-    Grid(String),
-    /// An unknown scheme name.
-    #[error("`scheme` = {0:?} is not a scheme: allowed etd1, etdrk2, etdrk4")]
-    Scheme(String),
+    #[error(transparent)]
+    Grid(#[from] crate::analysis::grid::GridError),
     /// The field stopped being a number (or grew past what `f64` holds) during
     /// a run.
     #[error(

@@ -1,11 +1,24 @@
-//! Time-averaged structure factors and pattern observables of a running solver.
+//! What a Swift–Hohenberg run measures: observers of the running [`Solver`]
+//! on the shared [`crate::observe::Observer`] trait, and the spectral
+//! averages and pattern observables they are made of.
+//!
+//! The run's interval is one time step; an observer samples at its end.
+//! [`SpectrumObserver`] (the time-averaged structure factor, its batch means
+//! and the rms of ψ) is always on, since every run reports its peak;
+//! [`SnapshotObserver`] is built only when a run keeps field snapshots.
+
+use std::path::PathBuf;
 
 use serde::Serialize;
 
-use super::{Grid, Solver};
+use super::figures::field_heatmap;
+use super::{Grid, Solver, Transform};
 use crate::analysis::order::{Orientation, orientational_order};
 use crate::analysis::peak::{Peak, PeakError, find_peak};
 use crate::analysis::spectrum::{RadialProfile, radial_average};
+use crate::observe::{At, Observer, Sink};
+use crate::output::npy::{NpyArray, NpyData, write_npy, write_npz};
+use crate::scene::BoxError;
 
 /// Running time average of `S_k = |ψ̂(k)|²/V` over the stored modes.
 #[derive(Debug, Clone)]
@@ -128,4 +141,224 @@ pub fn pattern_summary(solver: &Solver) -> Option<PatternSummary> {
         q4: o.q4,
         q6: o.q6,
     })
+}
+
+/// Unfolds a half-plane per-mode array into the full `ny × nx` plane with the
+/// zero wavenumber at `(ny/2, nx/2)`.
+pub fn full_plane_array(grid: &Grid, half: &[f64]) -> Vec<f64> {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let mut out = vec![0.0; nx * ny];
+    let wrap = |m: i64, n: usize| ((m + (n / 2) as i64).rem_euclid(n as i64)) as usize;
+    for ikx in 0..grid.nkx() {
+        for iy in 0..ny {
+            let v = half[grid.index(ikx, iy)];
+            let (mx, my) = (ikx as i64, grid.my(iy));
+            out[wrap(my, ny) * nx + wrap(mx, nx)] = v;
+            out[wrap(-my, ny) * nx + wrap(-mx, nx)] = v;
+        }
+    }
+    out
+}
+
+/// Number of batches for the batch-means standard error of the spectrum.
+pub const BATCHES: usize = 10;
+
+/// The time-averaged structure factor after the transient, the radial
+/// spectra of [`BATCHES`] consecutive batches of it (for its standard
+/// error) and the mean square of ψ; writes the time-averaged 2D structure
+/// factor (NPY, `ny × nx`, `k = 0` at the centre) when a path is given.
+#[derive(Debug, Clone)]
+pub struct SpectrumObserver {
+    transient: u64,
+    per_batch: u64,
+    total: SpectrumAverage,
+    batch: SpectrumAverage,
+    batches: Vec<Vec<f64>>,
+    rms2: f64,
+    npy: Option<PathBuf>,
+}
+
+impl SpectrumObserver {
+    /// Samples every step after the first `transient` of `steps`.
+    pub fn new(grid: Grid, steps: u64, transient: u64, npy: Option<PathBuf>) -> Self {
+        Self {
+            transient,
+            per_batch: (steps - transient) / BATCHES as u64,
+            total: SpectrumAverage::new(grid),
+            batch: SpectrumAverage::new(grid),
+            batches: Vec::with_capacity(BATCHES),
+            rms2: 0.0,
+            npy,
+        }
+    }
+
+    /// The average over every sample.
+    pub fn average(&self) -> &SpectrumAverage {
+        &self.total
+    }
+
+    /// The radial spectrum of each completed batch.
+    pub fn batches(&self) -> &[Vec<f64>] {
+        &self.batches
+    }
+
+    /// Root-mean-square of ψ over the samples.
+    pub fn rms(&self) -> f64 {
+        (self.rms2 / self.total.samples().max(1) as f64).sqrt()
+    }
+}
+
+impl Observer<Solver> for SpectrumObserver {
+    fn moments(&self, interval: u64) -> Vec<f64> {
+        if interval >= self.transient {
+            vec![1.0]
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn sample(&mut self, solver: &Solver, _at: At) -> Result<(), BoxError> {
+        self.total.sample(solver);
+        self.batch.sample(solver);
+        self.rms2 += solver.rms().powi(2);
+        if self.batch.samples() == self.per_batch && self.batches.len() < BATCHES {
+            self.batches.push(self.batch.radial().value);
+            self.batch = SpectrumAverage::new(*solver.grid());
+        }
+        Ok(())
+    }
+
+    fn write(&self, sink: &Sink<'_>) -> Result<Vec<PathBuf>, BoxError> {
+        let Some(p) = &self.npy else {
+            return Ok(Vec::new());
+        };
+        let path = sink.dir.join(p);
+        let g = self.total.grid;
+        let map = full_plane_array(&g, &self.total.mean());
+        write_npy(&path, &[g.ny, g.nx], NpyData::F64(&map))?;
+        Ok(vec![path])
+    }
+}
+
+/// Field snapshots `(time, ψ)`, evenly spaced over the run, the last at its
+/// end; writes them (NPZ: `field`, snapshots × ny × nx, and `time`) and the
+/// last as a diverging heat map when paths are given.
+pub struct SnapshotObserver {
+    steps: u64,
+    every: u64,
+    keep: usize,
+    tr: Transform,
+    snapshots: Vec<(f64, Vec<f64>)>,
+    npz: Option<PathBuf>,
+    png: Option<PathBuf>,
+}
+
+impl SnapshotObserver {
+    /// Keeps `keep` snapshots of a run of `steps` steps on `grid`.
+    pub fn new(
+        grid: Grid,
+        steps: u64,
+        keep: usize,
+        npz: Option<PathBuf>,
+        png: Option<PathBuf>,
+    ) -> Self {
+        Self {
+            steps,
+            every: if keep > 0 {
+                (steps / keep as u64).max(1)
+            } else {
+                0
+            },
+            keep,
+            tr: Transform::new(grid),
+            snapshots: Vec::new(),
+            npz,
+            png,
+        }
+    }
+
+    /// The snapshots taken.
+    pub fn snapshots(&self) -> &[(f64, Vec<f64>)] {
+        &self.snapshots
+    }
+
+    fn field(&mut self, solver: &Solver) -> Vec<f64> {
+        let mut out = vec![0.0; solver.grid().n_points()];
+        self.tr.inverse(solver.spectrum(), &mut out);
+        out
+    }
+
+    /// At the end of the run: makes the last snapshot the final state.
+    pub fn finish(&mut self, solver: &Solver) {
+        if self.keep > 0
+            && self
+                .snapshots
+                .last()
+                .is_none_or(|(t, _)| *t < solver.time())
+        {
+            if self.snapshots.len() == self.keep {
+                self.snapshots.pop();
+            }
+            let f = self.field(solver);
+            self.snapshots.push((solver.time(), f));
+        }
+    }
+}
+
+impl Observer<Solver> for SnapshotObserver {
+    fn moments(&self, interval: u64) -> Vec<f64> {
+        let step = interval + 1;
+        if self.every > 0
+            && (step.is_multiple_of(self.every) || step == self.steps)
+            && self.snapshots.len() < self.keep
+        {
+            vec![1.0]
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn sample(&mut self, solver: &Solver, _at: At) -> Result<(), BoxError> {
+        let f = self.field(solver);
+        self.snapshots.push((solver.time(), f));
+        Ok(())
+    }
+
+    fn write(&self, sink: &Sink<'_>) -> Result<Vec<PathBuf>, BoxError> {
+        let g = self.tr.grid();
+        let mut files = Vec::new();
+        if let Some(p) = &self.npz {
+            let path = sink.dir.join(p);
+            let field: Vec<f64> = self
+                .snapshots
+                .iter()
+                .flat_map(|(_, f)| f.iter().copied())
+                .collect();
+            let time: Vec<f64> = self.snapshots.iter().map(|(t, _)| *t).collect();
+            let shape = [self.snapshots.len(), g.ny, g.nx];
+            let tshape = [time.len()];
+            write_npz(
+                &path,
+                &[
+                    NpyArray {
+                        name: "field",
+                        shape: &shape,
+                        data: NpyData::F64(&field),
+                    },
+                    NpyArray {
+                        name: "time",
+                        shape: &tshape,
+                        data: NpyData::F64(&time),
+                    },
+                ],
+            )?;
+            files.push(path);
+        }
+        if let (Some(p), Some((t, f))) = (&self.png, self.snapshots.last()) {
+            let path = sink.dir.join(p);
+            field_heatmap(*t, f, g).save(&path)?;
+            files.push(path);
+        }
+        Ok(files)
+    }
 }

@@ -1,4 +1,7 @@
-//! Parameters of the stochastic Swift–Hohenberg model and their validation.
+//! Parameters of the stochastic Swift–Hohenberg model and their validation:
+//! the equation ([`ShParams`], checked by [`ShParams::coefficients`]) and the
+//! numerics ([`Numerics`]). The command line fills the same structs a scene
+//! does (they derive `clap::Args`).
 
 use serde::{Deserialize, Serialize};
 
@@ -7,6 +10,18 @@ use crate::error::{ParamError, require, require_within};
 
 /// Largest magnitude of `k0`, `g2`, `g3`, `gs` and the noise strength `F`.
 pub const MAX_COEFFICIENT: f64 = 100.0;
+
+/// The name of a [`Form`], as a scene's `params.form` and the command line's
+/// `--form` spell it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum FormName {
+    /// [`Form::Standard`].
+    #[default]
+    Standard,
+    /// [`Form::Goldman`].
+    Goldman,
+}
 
 /// Which way the linear operator and the noise are written.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -25,26 +40,34 @@ pub enum Form {
 }
 
 /// Physical parameters. The nonlinearity is
-/// `N(ψ) = g2 ψ² − g3 ψ³ + gs ∇·(|∇ψ|²∇ψ)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Params {
+/// `N(ψ) = g2 ψ² − g3 ψ³ + gs ∇·(|∇ψ|²∇ψ)`. As command-line flags
+/// (`--epsilon`, `--noise`, …) the form is always the standard one.
+#[derive(Debug, Clone, Copy, PartialEq, clap::Args)]
+pub struct ShParams {
     /// Distance from onset ε.
+    #[arg(long, allow_hyphen_values = true)]
     pub epsilon: f64,
     /// Critical wavenumber k0 (> 0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub k0: f64,
     /// Quadratic coefficient g2 (favours hexagons).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub g2: f64,
     /// Cubic coefficient g3 (≥ 0; alone it gives stripes).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub g3: f64,
     /// Coefficient gs (≥ 0) of the square-selecting term `∇·(|∇ψ|²∇ψ)`.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub gs: f64,
-    /// Noise strength F (≥ 0).
+    /// Noise strength F (≥ 0) of `<ηη> = 2F δδ`.
+    #[arg(long, allow_negative_numbers = true)]
     pub noise: f64,
     /// Standard or Goldman form.
+    #[arg(skip)]
     pub form: Form,
 }
 
-impl Params {
+impl ShParams {
     /// Standard form with `k0 = 1`, `g3 = 1`, no quadratic term, no square term, no noise.
     pub fn standard(epsilon: f64) -> Self {
         Self {
@@ -168,7 +191,7 @@ impl Coefficients {
 }
 
 /// Exponential time-differencing scheme.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Scheme {
     /// Exponential Euler, first order.
@@ -201,24 +224,19 @@ impl Scheme {
             Scheme::Etdrk4 => 4,
         }
     }
-
-    /// Parses a scheme name.
-    pub fn parse(name: &str) -> Result<Self, SolverError> {
-        Self::ALL
-            .into_iter()
-            .find(|s| s.name() == name)
-            .ok_or_else(|| SolverError::Scheme(name.to_string()))
-    }
 }
 
 /// Numerical knobs: time step, scheme, dealiasing.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, clap::Args)]
 pub struct Numerics {
-    /// Time step (> 0).
+    /// Time step (> 0; the linear part and the noise are exact for any dt).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub dt: f64,
     /// Time-stepping scheme.
+    #[arg(long, value_enum, default_value_t = Scheme::Etdrk2)]
     pub scheme: Scheme,
     /// Apply the 2/3 rule to the nonlinear term.
+    #[arg(long)]
     pub dealias: bool,
 }
 

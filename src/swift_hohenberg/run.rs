@@ -1,22 +1,28 @@
-//! A complete run: transient, time-averaged structure factor with batch-means
-//! errors, snapshots and pattern observables. Shared by scenes and the CLI.
+//! A complete run: what to run ([`RunSpec`], validated by
+//! [`RunSpec::validate`] alone), the loop ([`run`]: advance, hand each step
+//! to the observers, stop on divergence) and the job a scene or the command
+//! line makes of it ([`ShJob`], built by [`ShJob::new`]).
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use serde::Serialize;
 
-use super::observe::{SpectrumAverage, shell_width};
-use super::{Grid, Numerics, Params, Scheme, Solver, SolverError};
+use super::figures::spectrum_figure;
+use super::observe::{BATCHES, SnapshotObserver, SpectrumAverage, SpectrumObserver, shell_width};
+use super::{Form, Grid, Numerics, Scheme, ShParams, Solver, SolverError};
 use crate::analysis::order::Orientation;
 use crate::analysis::peak::find_peak;
 use crate::error::{ParamError, require, require_memory};
-use crate::output::Progress;
+use crate::observe::{Observer, Sink, sample_at_end};
+use crate::output::{Csv, Progress, Provenance, write_atomic};
+use crate::scene::{BoxError, Job, RunContext, RunReport};
 
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSpec {
     /// Physical parameters.
-    pub params: Params,
+    pub params: ShParams,
     /// Grid points per side (the box is square, `n × n`).
     pub n: usize,
     /// Box side in wavelengths `2π/k0`.
@@ -41,14 +47,11 @@ pub const MAX_TIME: f64 = 1e7;
 /// Most steps of a run.
 pub const MAX_STEPS: f64 = 1e9;
 
-/// Number of batches for the batch-means standard error of the spectrum.
-pub const BATCHES: usize = 10;
-
 impl RunSpec {
     /// The grid of this run.
     pub fn grid(&self) -> Result<Grid, SolverError> {
         let l = self.periods * 2.0 * std::f64::consts::PI / self.params.k0;
-        Grid::new(self.n, self.n, l, l)
+        Ok(Grid::new(self.n, self.n, l, l)?)
     }
 
     /// Number of steps of the whole run and of the transient.
@@ -203,7 +206,6 @@ pub struct Summary {
 }
 
 /// Everything a run produces.
-#[derive(Debug, Clone)]
 pub struct RunOutput {
     /// The grid.
     pub grid: Grid,
@@ -215,16 +217,40 @@ pub struct RunOutput {
     pub s_err: Vec<f64>,
     /// Linear theory binned into the same shells (below onset with noise only).
     pub s_linear: Option<Vec<f64>>,
-    /// Time-averaged full-plane S, `ny × nx`, zero wavenumber at `(ny/2, nx/2)`.
-    pub spectrum_2d: Vec<f64>,
-    /// Snapshots `(time, field)`.
-    pub snapshots: Vec<(f64, Vec<f64>)>,
+    /// The structure-factor observer (its time average, batches and files).
+    pub spectrum: SpectrumObserver,
+    /// The snapshot observer, if the run kept snapshots or writes them.
+    pub snapshots: Option<SnapshotObserver>,
     /// Summary numbers.
     pub summary: Summary,
 }
 
-/// Runs `spec`, advancing `progress` by one unit per step.
-pub fn run(spec: &RunSpec, progress: &Progress) -> Result<RunOutput, SolverError> {
+/// Runs `spec`, advancing `progress` by one unit per step; `outputs` says
+/// which observers' files are wanted (the snapshot observer is built only
+/// when the run keeps snapshots or writes them).
+///
+/// ```
+/// use shaken::output::Progress;
+/// use shaken::swift_hohenberg::run::{Outputs, RunSpec, run};
+/// use shaken::swift_hohenberg::{Numerics, Scheme, ShParams};
+///
+/// let spec = RunSpec {
+///     params: ShParams { noise: 0.01, ..ShParams::standard(-0.1) },
+///     n: 16,
+///     periods: 4.0,
+///     numerics: Numerics { dt: 1.0, scheme: Scheme::Etdrk2, dealias: false },
+///     time: 60.0,
+///     transient: 10.0,
+///     seed: 1,
+///     initial_amplitude: 0.0,
+///     snapshots: 0,
+/// };
+/// let out = run(&spec, &Outputs::default(), &Progress::new(60, "sh", true)).unwrap();
+/// assert_eq!(out.summary.steps, 60);
+/// assert_eq!(out.summary.samples, 50);
+/// assert!(out.summary.peak_s > 0.0);
+/// ```
+pub fn run(spec: &RunSpec, outputs: &Outputs, progress: &Progress) -> Result<RunOutput, BoxError> {
     spec.validate()?;
     let grid = spec.grid()?;
     let mut solver = Solver::new(grid, &spec.params, spec.numerics, spec.seed)?;
@@ -232,34 +258,25 @@ pub fn run(spec: &RunSpec, progress: &Progress) -> Result<RunOutput, SolverError
         solver.set_random_field(spec.initial_amplitude, spec.seed);
     }
     let (steps, transient) = spec.steps();
-    let per_batch = (steps - transient) / BATCHES as u64;
-    let snap_every = if spec.snapshots > 0 {
-        (steps / spec.snapshots as u64).max(1)
-    } else {
-        0
-    };
-    let mut snapshots = Vec::new();
-    let mut total = SpectrumAverage::new(grid);
-    let mut batches: Vec<Vec<f64>> = Vec::with_capacity(BATCHES);
-    let mut batch = SpectrumAverage::new(grid);
-    let mut rms2 = 0.0;
+    let mut spectrum = SpectrumObserver::new(grid, steps, transient, outputs.spectrum_npy.clone());
+    let mut snapshots = (spec.snapshots > 0
+        || outputs.field_npz.is_some()
+        || outputs.field_png.is_some())
+    .then(|| {
+        SnapshotObserver::new(
+            grid,
+            steps,
+            spec.snapshots,
+            outputs.field_npz.clone(),
+            outputs.field_png.clone(),
+        )
+    });
     let start = Instant::now();
     for step in 1..=steps {
         solver.step();
-        if step > transient {
-            total.sample(&solver);
-            batch.sample(&solver);
-            rms2 += solver.rms().powi(2);
-            if batch.samples() == per_batch && batches.len() < BATCHES {
-                batches.push(batch.radial().value);
-                batch = SpectrumAverage::new(grid);
-            }
-        }
-        if snap_every > 0
-            && (step % snap_every == 0 || step == steps)
-            && snapshots.len() < spec.snapshots
-        {
-            snapshots.push((solver.time(), solver.field()));
+        sample_at_end(&mut spectrum, &solver, step - 1)?;
+        if let Some(s) = snapshots.as_mut() {
+            sample_at_end(s, &solver, step - 1)?;
         }
         if step % 64 == 0 || step == steps {
             check_finite(&solver, spec.numerics.dt)?;
@@ -269,12 +286,11 @@ pub fn run(spec: &RunSpec, progress: &Progress) -> Result<RunOutput, SolverError
         }
     }
     let wall_seconds = start.elapsed().as_secs_f64();
-    if spec.snapshots > 0 && snapshots.last().is_none_or(|(t, _)| *t < solver.time()) {
-        if snapshots.len() == spec.snapshots {
-            snapshots.pop();
-        }
-        snapshots.push((solver.time(), solver.field()));
+    if let Some(s) = snapshots.as_mut() {
+        s.finish(&solver);
     }
+    let total = spectrum.average();
+    let batches = spectrum.batches();
     let radial = total.radial();
     let skip = usize::from(radial.k.first().is_some_and(|&k| k == 0.0));
     let nb = batches.len() as f64;
@@ -309,7 +325,7 @@ pub fn run(spec: &RunSpec, progress: &Progress) -> Result<RunOutput, SolverError
         width: peak.and_then(|p| p.fwhm),
         linear_peak_s: below.then(|| spec.params.noise / spec.params.epsilon.abs()),
         linear_width: linear_peak.and_then(|p| p.fwhm),
-        rms: (rms2 / samples.max(1) as f64).sqrt(),
+        rms: spectrum.rms(),
         order,
         steps,
         samples,
@@ -321,7 +337,7 @@ pub fn run(spec: &RunSpec, progress: &Progress) -> Result<RunOutput, SolverError
         s,
         s_err,
         s_linear,
-        spectrum_2d: full_plane_array(&grid, &total.mean()),
+        spectrum,
         snapshots,
         summary,
     })
@@ -343,19 +359,202 @@ fn check_finite(solver: &Solver, dt: f64) -> Result<(), SolverError> {
     }
 }
 
-/// Unfolds a half-plane per-mode array into the full `ny × nx` plane with the
-/// zero wavenumber at `(ny/2, nx/2)`.
-pub fn full_plane_array(grid: &Grid, half: &[f64]) -> Vec<f64> {
-    let (nx, ny) = (grid.nx, grid.ny);
-    let mut out = vec![0.0; nx * ny];
-    let wrap = |m: i64, n: usize| ((m + (n / 2) as i64).rem_euclid(n as i64)) as usize;
-    for ikx in 0..grid.nkx() {
-        for iy in 0..ny {
-            let v = half[grid.index(ikx, iy)];
-            let (mx, my) = (ikx as i64, grid.my(iy));
-            out[wrap(my, ny) * nx + wrap(mx, nx)] = v;
-            out[wrap(-my, ny) * nx + wrap(-mx, nx)] = v;
+/// Where a run's outputs go; every path optional.
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    /// Radial spectrum CSV `k,S,S_err[,S_linear]`.
+    pub csv: Option<PathBuf>,
+    /// Spectrum figure (PNG).
+    pub png: Option<PathBuf>,
+    /// Spectrum figure (SVG).
+    pub svg: Option<PathBuf>,
+    /// Field snapshots (NPZ: `field`, `time`).
+    pub field_npz: Option<PathBuf>,
+    /// Last snapshot as a diverging heat map.
+    pub field_png: Option<PathBuf>,
+    /// Time-averaged 2D structure factor (NPY).
+    pub spectrum_npy: Option<PathBuf>,
+    /// Summary JSON.
+    pub json: Option<PathBuf>,
+}
+
+/// A validated Swift–Hohenberg run and where its outputs go.
+#[derive(Debug, Clone)]
+pub struct ShJob {
+    spec: RunSpec,
+    source: String,
+    outputs: Outputs,
+}
+
+impl ShJob {
+    /// The one way in, for scenes and the command line alike: checks `spec`
+    /// ([`RunSpec::validate`]); `source` (scene file or command line) goes
+    /// into every file's provenance.
+    pub fn new(spec: RunSpec, source: String, outputs: Outputs) -> Result<Self, SolverError> {
+        spec.validate()?;
+        Ok(Self {
+            spec,
+            source,
+            outputs,
+        })
+    }
+
+    /// The run.
+    pub fn spec(&self) -> &RunSpec {
+        &self.spec
+    }
+
+    /// Runs the solver with a progress bar.
+    pub fn compute(&self, quiet: bool) -> Result<RunOutput, BoxError> {
+        let (steps, _) = self.spec.steps();
+        let progress = Progress::new(steps, "swift-hohenberg", quiet);
+        let out = run(&self.spec, &self.outputs, &progress)?;
+        progress.finish();
+        Ok(out)
+    }
+
+    fn provenance(&self, what: &str) -> Provenance {
+        let s = &self.spec;
+        let p = &s.params;
+        let mut prov = Provenance::new(what, &self.source)
+            .seed(s.seed)
+            .with("epsilon", p.epsilon)
+            .with("k0", p.k0)
+            .with("g2", p.g2)
+            .with("g3", p.g3)
+            .with("gs", p.gs)
+            .with("noise_F", p.noise);
+        if let Form::Goldman { xi0, tau0 } = p.form {
+            prov = prov
+                .with("form", "goldman")
+                .with("xi0", xi0)
+                .with("tau0", tau0);
+        }
+        prov.with("grid", format!("{0} x {0}", s.n))
+            .with("periods", s.periods)
+            .with("dt", s.numerics.dt)
+            .with("scheme", s.numerics.scheme.name())
+            .with("dealias", s.numerics.dealias)
+            .with("time", s.time)
+            .with("transient", s.transient)
+    }
+
+    /// Writes every requested output of `out`; returns the paths written.
+    pub fn write(&self, out: &RunOutput, ctx: &RunContext) -> Result<Vec<PathBuf>, BoxError> {
+        let o = &self.outputs;
+        let mut files = Vec::new();
+        if let Some(p) = &o.csv {
+            let path = ctx.path(p);
+            spectrum_csv(out).write(
+                &path,
+                &self.provenance("time-averaged radially averaged structure factor S(k) = <|psi_hat|^2>/L^2; S_err: batch-means standard error")
+                    .with("samples", out.summary.samples),
+            )?;
+            files.push(path);
+        }
+        let fig = spectrum_figure(&out.k, &out.s, out.s_linear.as_deref(), &self.spec.params);
+        ctx.save_figure(&fig, [&o.png, &o.svg], &mut files)?;
+        let provenance = self.provenance("Swift–Hohenberg run");
+        let sink = Sink {
+            dir: &ctx.out_dir,
+            suffix: "",
+            provenance: &provenance,
+        };
+        if let Some(s) = &out.snapshots {
+            files.extend(s.write(&sink)?);
+        }
+        files.extend(out.spectrum.write(&sink)?);
+        if let Some(p) = &o.json {
+            let path = ctx.path(p);
+            write_atomic(
+                &path,
+                serde_json::to_string_pretty(&out.summary)?.as_bytes(),
+            )?;
+            files.push(path);
+        }
+        Ok(files)
+    }
+}
+
+/// `k,S,S_err[,S_linear]` table of a run.
+pub fn spectrum_csv(out: &RunOutput) -> Csv {
+    let mut csv = if out.s_linear.is_some() {
+        Csv::new(&["k", "S", "S_err", "S_linear"])
+    } else {
+        Csv::new(&["k", "S", "S_err"])
+    };
+    for i in 0..out.k.len() {
+        match &out.s_linear {
+            Some(l) => csv.push(&[out.k[i], out.s[i], out.s_err[i], l[i]]),
+            None => csv.push(&[out.k[i], out.s[i], out.s_err[i]]),
         }
     }
-    out
+    csv
+}
+
+impl Job for ShJob {
+    fn summary(&self) -> String {
+        let s = &self.spec;
+        let p = &s.params;
+        format!(
+            "swift-hohenberg: epsilon = {}, F = {}, g2 = {}, g3 = {}, gs = {}; {n} x {n} grid over {} wavelengths; t = {} (transient {}), dt = {}, {}{}",
+            p.epsilon,
+            p.noise,
+            p.g2,
+            p.g3,
+            p.gs,
+            s.periods,
+            s.time,
+            s.transient,
+            s.numerics.dt,
+            s.numerics.scheme.name(),
+            if s.numerics.dealias {
+                ", dealiased"
+            } else {
+                ""
+            },
+            n = s.n,
+        )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        let o = &self.outputs;
+        crate::scene::given(&[
+            &o.csv,
+            &o.png,
+            &o.svg,
+            &o.field_npz,
+            &o.field_png,
+            &o.spectrum_npy,
+            &o.json,
+        ])
+    }
+
+    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
+        let out = self.compute(ctx.quiet)?;
+        let mut report = RunReport::default();
+        report.lines.push(summary_line(&out));
+        report.files = self.write(&out, ctx)?;
+        Ok(report)
+    }
+}
+
+/// One line with the peak, width, order and cost of a run.
+pub fn summary_line(out: &RunOutput) -> String {
+    let s = &out.summary;
+    let width = s.width.map_or("n/a".to_string(), |w| format!("{w:.4}"));
+    let order = s.order.map_or(String::new(), |o| {
+        format!(
+            ", order q2 = {:.3}, q4 = {:.3}, q6 = {:.3}",
+            o.q2, o.q4, o.q6
+        )
+    });
+    let linear = match (s.linear_peak_s, s.linear_width) {
+        (Some(h), Some(w)) => format!(" (linear theory {h:.4e}, width {w:.4})"),
+        _ => String::new(),
+    };
+    format!(
+        "peak k = {:.4}, S = {:.4e}, width = {width}{linear}; rms = {:.4}{order}; {} steps in {:.2} s",
+        s.peak_k, s.peak_s, s.rms, s.steps, s.wall_seconds
+    )
 }

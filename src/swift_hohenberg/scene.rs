@@ -1,4 +1,5 @@
-//! Scenes of the Swift–Hohenberg model.
+//! Scenes of the Swift–Hohenberg model: the TOML schema, and the
+//! [`ShJob`] it becomes (through [`ShJob::new`], the command line's way in too).
 //!
 //! ```toml
 //! model = "swift-hohenberg"
@@ -44,13 +45,10 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
-use super::run::{RunOutput, RunSpec, run};
-use super::{Form, Numerics, Params, Scheme};
+use super::run::{Outputs, RunSpec, ShJob};
+use super::{Form, FormName, Numerics, Scheme, ShParams};
 use crate::error::ParamError;
-use crate::output::npy::{NpyArray, NpyData, write_npy, write_npz};
-use crate::output::plot::{ColorMap, Figure, Heatmap, Series};
-use crate::output::{Csv, Progress, Provenance, write_atomic};
-use crate::scene::{BoxError, Job, ModelEntry, RunContext, RunReport, SceneError, SceneFile};
+use crate::scene::{Job, ModelEntry, SceneError, SceneFile};
 
 /// The model's entry in the scene registry.
 pub const ENTRY: ModelEntry = ModelEntry {
@@ -91,14 +89,6 @@ struct ParamsSpec {
 
 fn one() -> f64 {
     1.0
-}
-
-#[derive(Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-enum FormName {
-    #[default]
-    Standard,
-    Goldman,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -187,25 +177,6 @@ struct OutputSpec {
     json: Option<PathBuf>,
 }
 
-/// Where a run's outputs go; every path optional.
-#[derive(Debug, Clone, Default)]
-pub struct Outputs {
-    /// Radial spectrum CSV `k,S,S_err[,S_linear]`.
-    pub csv: Option<PathBuf>,
-    /// Spectrum figure (PNG).
-    pub png: Option<PathBuf>,
-    /// Spectrum figure (SVG).
-    pub svg: Option<PathBuf>,
-    /// Field snapshots (NPZ: `field`, `time`).
-    pub field_npz: Option<PathBuf>,
-    /// Last snapshot as a diverging heat map.
-    pub field_png: Option<PathBuf>,
-    /// Time-averaged 2D structure factor (NPY).
-    pub spectrum_npy: Option<PathBuf>,
-    /// Summary JSON.
-    pub json: Option<PathBuf>,
-}
-
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let spec: SceneSpec = file.parse()?;
     let p = &spec.params;
@@ -224,7 +195,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
         }
     };
     let e = &spec.effects;
-    let params = Params {
+    let params = ShParams {
         epsilon: p.epsilon,
         k0: p.k0,
         g2: e.quadratic.as_ref().map_or(0.0, |q| q.g2),
@@ -263,24 +234,21 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
         initial_amplitude: r.initial_amplitude,
         snapshots: r.snapshots,
     };
-    run_spec.validate().map_err(|err| match err {
+    let o = spec.output;
+    let outputs = Outputs {
+        csv: o.csv,
+        png: o.png,
+        svg: o.svg,
+        field_npz: o.field_npz,
+        field_png: o.field_png,
+        spectrum_npy: o.spectrum_npy,
+        json: o.json,
+    };
+    let job = ShJob::new(run_spec, file.file(), outputs).map_err(|err| match err {
         super::SolverError::Param(p) => file.param_error(scene_key(p)),
         other => file.param_error(ParamError::Inconsistent(other.to_string())),
     })?;
-    let o = spec.output;
-    Ok(Box::new(ShJob {
-        spec: run_spec,
-        source: file.file(),
-        outputs: Outputs {
-            csv: o.csv,
-            png: o.png,
-            svg: o.svg,
-            field_npz: o.field_npz,
-            field_png: o.field_png,
-            spectrum_npy: o.spectrum_npy,
-            json: o.json,
-        },
-    }))
+    Ok(Box::new(job))
 }
 
 /// Renames a parameter key to where it lives in a scene file.
@@ -307,242 +275,4 @@ fn scene_key(err: ParamError) -> ParamError {
         }
         other => other,
     }
-}
-
-/// A validated Swift–Hohenberg run and where its outputs go.
-#[derive(Debug, Clone)]
-pub struct ShJob {
-    /// The run.
-    pub spec: RunSpec,
-    /// Scene file or command line, for provenance.
-    pub source: String,
-    /// Output paths.
-    pub outputs: Outputs,
-}
-
-impl ShJob {
-    /// Runs the solver with a progress bar.
-    pub fn compute(&self, quiet: bool) -> Result<RunOutput, BoxError> {
-        let (steps, _) = self.spec.steps();
-        let progress = Progress::new(steps, "swift-hohenberg", quiet);
-        let out = run(&self.spec, &progress)?;
-        progress.finish();
-        Ok(out)
-    }
-
-    fn provenance(&self, what: &str) -> Provenance {
-        let s = &self.spec;
-        let p = &s.params;
-        let mut prov = Provenance::new(what, &self.source)
-            .seed(s.seed)
-            .with("epsilon", p.epsilon)
-            .with("k0", p.k0)
-            .with("g2", p.g2)
-            .with("g3", p.g3)
-            .with("gs", p.gs)
-            .with("noise_F", p.noise);
-        if let Form::Goldman { xi0, tau0 } = p.form {
-            prov = prov
-                .with("form", "goldman")
-                .with("xi0", xi0)
-                .with("tau0", tau0);
-        }
-        prov.with("grid", format!("{0} x {0}", s.n))
-            .with("periods", s.periods)
-            .with("dt", s.numerics.dt)
-            .with("scheme", s.numerics.scheme.name())
-            .with("dealias", s.numerics.dealias)
-            .with("time", s.time)
-            .with("transient", s.transient)
-    }
-
-    /// Writes every requested output of `out`; returns the paths written.
-    pub fn write(&self, out: &RunOutput, ctx: &RunContext) -> Result<Vec<PathBuf>, BoxError> {
-        let o = &self.outputs;
-        let mut files = Vec::new();
-        if let Some(p) = &o.csv {
-            let path = ctx.path(p);
-            spectrum_csv(out).write(
-                &path,
-                &self.provenance("time-averaged radially averaged structure factor S(k) = <|psi_hat|^2>/L^2; S_err: batch-means standard error")
-                    .with("samples", out.summary.samples),
-            )?;
-            files.push(path);
-        }
-        let fig = spectrum_figure(out, &self.spec);
-        ctx.save_figure(&fig, [&o.png, &o.svg], &mut files)?;
-        let n = out.grid.nx;
-        if let Some(p) = &o.field_npz {
-            let path = ctx.path(p);
-            let field: Vec<f64> = out
-                .snapshots
-                .iter()
-                .flat_map(|(_, f)| f.iter().copied())
-                .collect();
-            let time: Vec<f64> = out.snapshots.iter().map(|(t, _)| *t).collect();
-            let shape = [out.snapshots.len(), out.grid.ny, n];
-            let tshape = [time.len()];
-            write_npz(
-                &path,
-                &[
-                    NpyArray {
-                        name: "field",
-                        shape: &shape,
-                        data: NpyData::F64(&field),
-                    },
-                    NpyArray {
-                        name: "time",
-                        shape: &tshape,
-                        data: NpyData::F64(&time),
-                    },
-                ],
-            )?;
-            files.push(path);
-        }
-        if let (Some(p), Some((t, f))) = (&o.field_png, out.snapshots.last()) {
-            let path = ctx.path(p);
-            Heatmap {
-                title: format!("psi at t = {t}"),
-                values: f.clone(),
-                nx: n,
-                ny: out.grid.ny,
-                colormap: ColorMap::Diverging,
-                scale: (512 / n as u32).max(1),
-            }
-            .save(&path)?;
-            files.push(path);
-        }
-        if let Some(p) = &o.spectrum_npy {
-            let path = ctx.path(p);
-            write_npy(&path, &[out.grid.ny, n], NpyData::F64(&out.spectrum_2d))?;
-            files.push(path);
-        }
-        if let Some(p) = &o.json {
-            let path = ctx.path(p);
-            write_atomic(
-                &path,
-                serde_json::to_string_pretty(&out.summary)?.as_bytes(),
-            )?;
-            files.push(path);
-        }
-        Ok(files)
-    }
-}
-
-/// `k,S,S_err[,S_linear]` table of a run.
-pub fn spectrum_csv(out: &RunOutput) -> Csv {
-    let mut csv = if out.s_linear.is_some() {
-        Csv::new(&["k", "S", "S_err", "S_linear"])
-    } else {
-        Csv::new(&["k", "S", "S_err"])
-    };
-    for i in 0..out.k.len() {
-        match &out.s_linear {
-            Some(l) => csv.push(&[out.k[i], out.s[i], out.s_err[i], l[i]]),
-            None => csv.push(&[out.k[i], out.s[i], out.s_err[i]]),
-        }
-    }
-    csv
-}
-
-/// S(k) on a log axis, with the binned linear theory below onset.
-pub fn spectrum_figure(out: &RunOutput, spec: &RunSpec) -> Figure {
-    let p = &spec.params;
-    let mut fig = Figure::new(
-        format!(
-            "Swift–Hohenberg structure factor: ε = {}, F = {}",
-            p.epsilon, p.noise
-        ),
-        "wavenumber k",
-        "S(k)",
-    );
-    fig.y_log = true;
-    let pts = |v: &[f64]| -> Vec<(f64, f64)> {
-        out.k
-            .iter()
-            .copied()
-            .zip(v.iter().copied())
-            .filter(|(_, s)| *s > 0.0)
-            .collect()
-    };
-    fig.push(Series::dots("simulation", pts(&out.s), 0, 3));
-    if let Some(l) = &out.s_linear {
-        fig.push(Series::line(
-            "linear theory F/(−ε + ξ0²(k² − k0²)²/4k0²)",
-            pts(l),
-            1,
-        ));
-    }
-    fig
-}
-
-impl Job for ShJob {
-    fn summary(&self) -> String {
-        let s = &self.spec;
-        let p = &s.params;
-        format!(
-            "swift-hohenberg: epsilon = {}, F = {}, g2 = {}, g3 = {}, gs = {}; {n} x {n} grid over {} wavelengths; t = {} (transient {}), dt = {}, {}{}",
-            p.epsilon,
-            p.noise,
-            p.g2,
-            p.g3,
-            p.gs,
-            s.periods,
-            s.time,
-            s.transient,
-            s.numerics.dt,
-            s.numerics.scheme.name(),
-            if s.numerics.dealias {
-                ", dealiased"
-            } else {
-                ""
-            },
-            n = s.n,
-        )
-    }
-
-    fn outputs(&self) -> Vec<PathBuf> {
-        let o = &self.outputs;
-        [
-            &o.csv,
-            &o.png,
-            &o.svg,
-            &o.field_npz,
-            &o.field_png,
-            &o.spectrum_npy,
-            &o.json,
-        ]
-        .into_iter()
-        .flatten()
-        .cloned()
-        .collect()
-    }
-
-    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
-        let out = self.compute(ctx.quiet)?;
-        let mut report = RunReport::default();
-        report.lines.push(summary_line(&out));
-        report.files = self.write(&out, ctx)?;
-        Ok(report)
-    }
-}
-
-/// One line with the peak, width, order and cost of a run.
-pub fn summary_line(out: &RunOutput) -> String {
-    let s = &out.summary;
-    let width = s.width.map_or("n/a".to_string(), |w| format!("{w:.4}"));
-    let order = s.order.map_or(String::new(), |o| {
-        format!(
-            ", order q2 = {:.3}, q4 = {:.3}, q6 = {:.3}",
-            o.q2, o.q4, o.q6
-        )
-    });
-    let linear = match (s.linear_peak_s, s.linear_width) {
-        (Some(h), Some(w)) => format!(" (linear theory {h:.4e}, width {w:.4})"),
-        _ => String::new(),
-    };
-    format!(
-        "peak k = {:.4}, S = {:.4e}, width = {width}{linear}; rms = {:.4}{order}; {} steps in {:.2} s",
-        s.peak_k, s.peak_s, s.rms, s.steps, s.wall_seconds
-    )
 }

@@ -5,9 +5,9 @@ use rand_pcg::Pcg64;
 use rustfft::num_complex::Complex64;
 
 use super::SolverError;
-use super::grid::{Grid, Transform};
-use super::params::{Coefficients, Numerics, Params, Scheme};
+use super::params::{Coefficients, Numerics, Scheme, ShParams};
 use super::phi::phi123;
+use super::{Grid, Transform};
 
 const ZERO: Complex64 = Complex64::new(0.0, 0.0);
 
@@ -72,16 +72,8 @@ impl Nonlinear {
         for ikx in 0..grid.nkx() {
             for iy in 0..grid.ny {
                 let i = grid.index(ikx, iy);
-                dkx[i] = if 2 * ikx == grid.nx {
-                    0.0
-                } else {
-                    grid.kx(ikx)
-                };
-                dky[i] = if grid.ny > 1 && 2 * iy == grid.ny {
-                    0.0
-                } else {
-                    grid.ky(iy)
-                };
+                dkx[i] = grid.derivative_kx(ikx);
+                dky[i] = grid.derivative_ky(iy);
             }
         }
         if dealias {
@@ -155,7 +147,7 @@ impl Nonlinear {
 
 /// State and stepper of one stochastic Swift–Hohenberg run.
 ///
-/// The state is the DFT `Y_k` of the field (see [`super::grid`]); one call of
+/// The state is the DFT `Y_k` of the field (see [`Transform`]); one call of
 /// [`Solver::step`] advances it by `dt` with the chosen ETD scheme and then adds
 /// the exact Ornstein–Uhlenbeck noise increment of every mode.
 pub struct Solver {
@@ -180,7 +172,7 @@ impl Solver {
     /// A solver at ψ = 0, `t = 0`. `seed` drives the noise (stream [`NOISE_STREAM`]).
     pub fn new(
         grid: Grid,
-        params: &Params,
+        params: &ShParams,
         numerics: Numerics,
         seed: u64,
     ) -> Result<Self, SolverError> {
@@ -300,7 +292,7 @@ impl Solver {
         self.steps
     }
 
-    /// The spectral state `Y_k` (half-plane layout of [`super::grid`]).
+    /// The spectral state `Y_k` (half-plane layout of [`Transform`]).
     pub fn spectrum(&self) -> &[Complex64] {
         &self.state
     }

@@ -15,7 +15,7 @@
 use crate::edmd::pattern::HeightSpectrum;
 use crate::edmd::scene::EdmdScene;
 use crate::scene::SceneFile;
-use crate::shallow::Params;
+use crate::shallow::ShallowParams;
 use crate::shallow::analysis::{law_lambda_over_h, wavelength};
 use serde::Serialize;
 use std::path::Path;
@@ -85,10 +85,10 @@ pub fn compare(dir: Option<&Path>) -> Result<Comparison, BoxError> {
         .dominant()
         .ok_or_else(|| format!("{name}: the spectrum has no shell at k > 0"))?;
     let h = sc.depth;
-    let p = Params {
+    let p = ShallowParams {
         gamma,
         f_star,
-        ..Params::default()
+        ..ShallowParams::default()
     };
     let w = wavelength(&p, h)?;
     let [c1, c2] = sp.corr;

@@ -1,25 +1,47 @@
-//! Periodic grid, wavenumbers and the real 2D FFT used by the solver.
+//! The periodic spectral grid of the field models: one box, its mode numbers
+//! and wavenumbers, and the two FFTs planned on it.
 //!
-//! Real fields are stored row-major, `field[iy * nx + ix]`, with `x` the fast
-//! axis. Spectra hold the non-negative `kx` half-plane only (the field is real,
-//! so `ψ̂(−k) = ψ̂(k)*`), stored *column-major*: `spec[ikx * ny + iy]` for
-//! `ikx = 0..=nx/2` and `iy = 0..ny`. That layout makes the complex transform
-//! along `y` a batch of contiguous FFTs. A 1D problem is the same grid with
-//! `ny = 1`.
+//! Fields are stored row-major, `field[iy * nx + ix]`, with `x` the fast axis;
+//! a 1D problem is the same grid with `ny = 1`. Mode numbers follow the FFT
+//! order, `0, 1, …, n/2, −(n/2 − 1), …, −1` ([`mode`]), and the wavenumber of
+//! mode `m` along a side of length `l` is `2π m / l` ([`Grid::kx`], [`Grid::ky`]);
+//! derivatives drop the sign-less Nyquist mode of an even side
+//! ([`Grid::derivative_kx`], [`Grid::derivative_ky`]).
 //!
-//! The transforms are unnormalised in the forward direction, like the DFT
+//! * [`Transform`] (Swift–Hohenberg): a real field to the non-negative `kx`
+//!   half-plane of its spectrum (the field is real, so `ψ̂(−k) = ψ̂(k)*`),
+//!   stored *column-major*, `spec[ikx * ny + iy]` for `ikx = 0..=nx/2` and
+//!   `iy = 0..ny`, which makes the complex transform along `y` a batch of
+//!   contiguous FFTs. It needs even sides ([`Grid::new`] checks them).
+//! * [`ComplexTransform`] (the shallow layer): a complex field of any size
+//!   transformed in place over the full plane, row-major like the field.
+//!
+//! Both are unnormalised in the forward direction, like the DFT
 //! `Y_k = Σ_j ψ_j e^{−i k·x_j}`, and the inverse divides by `nx·ny`, so
 //! `inverse(forward(ψ)) = ψ`. The continuum transform is `ψ̂(k) = dV · Y_k`
 //! with `dV` the cell area (length in 1D).
 
-use std::f64::consts::PI;
+use std::f64::consts::TAU;
 use std::sync::Arc;
 
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
-use super::SolverError;
+/// A grid the half-plane [`Transform`] cannot hold.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("grid: {0}")]
+pub struct GridError(pub String);
+
+/// Signed FFT mode number of index `i` on a side of `n` points:
+/// `i` up to `n/2`, `i − n` above.
+pub fn mode(i: usize, n: usize) -> i64 {
+    if i <= n / 2 {
+        i as i64
+    } else {
+        i as i64 - n as i64
+    }
+}
 
 /// A periodic `lx × ly` box sampled on `nx × ny` points (`ny = 1`: 1D, `ly` unused).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,20 +57,22 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A checked grid; sizes must be even (or `ny = 1`) and lengths finite and positive.
-    pub fn new(nx: usize, ny: usize, lx: f64, ly: f64) -> Result<Self, SolverError> {
+    /// A checked grid for the half-plane [`Transform`]: sizes even and at
+    /// least 4 (or `ny = 1`), lengths finite and positive. (A
+    /// [`ComplexTransform`] takes any grid written out field by field.)
+    pub fn new(nx: usize, ny: usize, lx: f64, ly: f64) -> Result<Self, GridError> {
         if nx < 4 || !nx.is_multiple_of(2) {
-            return Err(SolverError::Grid(format!(
+            return Err(GridError(format!(
                 "nx = {nx}: need an even number of points, at least 4"
             )));
         }
         if ny != 1 && (ny < 4 || !ny.is_multiple_of(2)) {
-            return Err(SolverError::Grid(format!(
+            return Err(GridError(format!(
                 "ny = {ny}: need 1 (a 1D problem) or an even number of points, at least 4"
             )));
         }
         if !(lx.is_finite() && lx > 0.0) || (ny > 1 && !(ly.is_finite() && ly > 0.0)) {
-            return Err(SolverError::Grid(format!(
+            return Err(GridError(format!(
                 "box {lx} × {ly}: lengths must be finite and positive"
             )));
         }
@@ -101,16 +125,13 @@ impl Grid {
 
     /// Signed integer mode number along y for row `iy`.
     pub fn my(&self, iy: usize) -> i64 {
-        if iy <= self.ny / 2 {
-            iy as i64
-        } else {
-            iy as i64 - self.ny as i64
-        }
+        mode(iy, self.ny)
     }
 
-    /// Wavenumber along x of column `ikx`.
-    pub fn kx(&self, ikx: usize) -> f64 {
-        2.0 * PI * ikx as f64 / self.lx
+    /// Wavenumber along x of column `ix` (`0..nx`, FFT order; the half-plane
+    /// columns `0..=nx/2` are the non-negative ones).
+    pub fn kx(&self, ix: usize) -> f64 {
+        TAU * mode(ix, self.nx) as f64 / self.lx
     }
 
     /// Wavenumber along y of row `iy` (0 in 1D).
@@ -118,7 +139,22 @@ impl Grid {
         if self.is_1d() {
             0.0
         } else {
-            2.0 * PI * self.my(iy) as f64 / self.ly
+            TAU * self.my(iy) as f64 / self.ly
+        }
+    }
+
+    /// [`Grid::kx`] for a derivative: zero on the Nyquist column of an even
+    /// side, whose mode has no sign.
+    pub fn derivative_kx(&self, ix: usize) -> f64 {
+        if 2 * ix == self.nx { 0.0 } else { self.kx(ix) }
+    }
+
+    /// [`Grid::ky`] for a derivative: zero on the Nyquist row of an even side.
+    pub fn derivative_ky(&self, iy: usize) -> f64 {
+        if self.ny > 1 && 2 * iy == self.ny {
+            0.0
+        } else {
+            self.ky(iy)
         }
     }
 
@@ -269,6 +305,92 @@ impl Transform {
                 .expect(LENGTHS);
             for v in out.iter_mut() {
                 *v *= scale;
+            }
+        }
+    }
+}
+
+/// Complex FFT plans of one grid and the buffer they work on, in place over
+/// the full plane (row-major, `buf[iy * nx + ix]`): rows along x, then
+/// columns along y.
+pub struct ComplexTransform {
+    grid: Grid,
+    fx: Arc<dyn Fft<f64>>,
+    ix: Arc<dyn Fft<f64>>,
+    fy: Arc<dyn Fft<f64>>,
+    iy: Arc<dyn Fft<f64>>,
+    buf: Vec<Complex64>,
+    col: Vec<Complex64>,
+}
+
+impl ComplexTransform {
+    /// Plans the transforms for `grid` (any `nx`, `ny` ≥ 1).
+    pub fn new(grid: Grid) -> Self {
+        let mut planner = FftPlanner::new();
+        let zero = Complex64::new(0.0, 0.0);
+        Self {
+            grid,
+            fx: planner.plan_fft_forward(grid.nx),
+            ix: planner.plan_fft_inverse(grid.nx),
+            fy: planner.plan_fft_forward(grid.ny),
+            iy: planner.plan_fft_inverse(grid.ny),
+            buf: vec![zero; grid.n_points()],
+            col: vec![zero; grid.ny],
+        }
+    }
+
+    /// The grid this transform was planned for.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The buffer, a field before [`ComplexTransform::forward`] and its
+    /// spectrum after (in FFT order on both axes).
+    pub fn buffer(&self) -> &[Complex64] {
+        &self.buf
+    }
+
+    /// The buffer, to fill or to change.
+    pub fn buffer_mut(&mut self) -> &mut [Complex64] {
+        &mut self.buf
+    }
+
+    /// Forward DFT of the buffer, in place.
+    pub fn forward(&mut self) {
+        for row in self.buf.chunks_mut(self.grid.nx) {
+            self.fx.process(row);
+        }
+        if self.grid.ny > 1 {
+            self.columns(true);
+        }
+    }
+
+    /// Inverse DFT of the buffer, in place, normalised so that
+    /// `inverse(forward(ψ)) = ψ`.
+    pub fn inverse(&mut self) {
+        if self.grid.ny > 1 {
+            self.columns(false);
+        }
+        for row in self.buf.chunks_mut(self.grid.nx) {
+            self.ix.process(row);
+        }
+        let scale = 1.0 / (self.grid.nx * self.grid.ny) as f64;
+        self.buf.iter_mut().for_each(|z| *z *= scale);
+    }
+
+    fn columns(&mut self, forward: bool) {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        for i in 0..nx {
+            for j in 0..ny {
+                self.col[j] = self.buf[j * nx + i];
+            }
+            if forward {
+                self.fy.process(&mut self.col)
+            } else {
+                self.iy.process(&mut self.col)
+            }
+            for j in 0..ny {
+                self.buf[j * nx + i] = self.col[j];
             }
         }
     }

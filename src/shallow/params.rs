@@ -1,0 +1,139 @@
+//! Parameters of the shallow-layer model ([`ShallowParams`]) and the
+//! accuracy knobs of its direct simulation ([`Numerics`]), each checked by
+//! its own `validate`.
+
+use crate::error::{ParamError, require, require_count};
+use serde::Deserialize;
+
+/// Parameters of the model, see the module docs. A scene's `[params]` table
+/// and the command line's flags (`--lateral`, …) fill the closure; Γ and f*
+/// come from a scene's `[drive]` and from each command's own flags.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, clap::Args)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShallowParams {
+    /// Plate acceleration Γ, 1 < Γ ≤ 8.
+    #[serde(skip)]
+    #[arg(skip = 3.0)]
+    pub gamma: f64,
+    /// Dimensionless frequency f* = f sqrt(h₀/g) > 0.
+    #[serde(skip)]
+    #[arg(skip = 0.44)]
+    pub f_star: f64,
+    /// Lateral stress coefficient K ≥ 0 of the impact kick.
+    #[arg(long, default_value_t = 1.0)]
+    pub lateral: f64,
+    /// Viscosity coefficient ν̂ > 0: ν = ν̂ w h₀.
+    #[arg(long, default_value_t = 0.1)]
+    pub viscosity: f64,
+    /// Granular temperature coefficient θ̂ ≥ 0: pressure c² h with c² = θ̂ w².
+    #[arg(long, default_value_t = 0.02)]
+    pub temperature: f64,
+    /// Basal friction rate γ ≥ 0 on the plate, per drive period.
+    #[arg(long, default_value_t = 2.0)]
+    pub friction: f64,
+    /// Fraction r ∈ [0, 1] of the horizontal velocity kept through an impact.
+    #[arg(long, default_value_t = 0.0)]
+    pub impact_memory: f64,
+}
+
+impl Default for ShallowParams {
+    fn default() -> Self {
+        ShallowParams {
+            gamma: 3.0,
+            f_star: 0.44,
+            lateral: 1.0,
+            viscosity: 0.1,
+            impact_memory: 0.0,
+            friction: 2.0,
+            temperature: 0.02,
+        }
+    }
+}
+
+impl ShallowParams {
+    /// Check every parameter against its allowed range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let check = require;
+        check(
+            "gamma",
+            self.gamma,
+            "1 < gamma <= 8 (at gamma <= 1 the layer never leaves the plate)",
+            self.gamma > 1.0 && self.gamma <= 8.0,
+        )?;
+        check(
+            "f_star",
+            self.f_star,
+            "0 < f_star <= 10",
+            self.f_star > 0.0 && self.f_star <= 10.0,
+        )?;
+        check(
+            "lateral",
+            self.lateral,
+            "0 <= lateral <= 100",
+            (0.0..=100.0).contains(&self.lateral),
+        )?;
+        check(
+            "viscosity",
+            self.viscosity,
+            "0 < viscosity <= 100",
+            self.viscosity > 0.0 && self.viscosity <= 100.0,
+        )?;
+        check(
+            "impact_memory",
+            self.impact_memory,
+            "0 <= impact_memory <= 1",
+            (0.0..=1.0).contains(&self.impact_memory),
+        )?;
+        check(
+            "friction",
+            self.friction,
+            "0 <= friction <= 1000",
+            (0.0..=1000.0).contains(&self.friction),
+        )?;
+        check(
+            "temperature",
+            self.temperature,
+            "0 <= temperature <= 10",
+            (0.0..=10.0).contains(&self.temperature),
+        )?;
+        Ok(())
+    }
+}
+
+/// Accuracy knobs of the direct simulation (a scene's `[accuracy]`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Numerics {
+    /// Courant number of the transport (0 < cfl ≤ 0.5).
+    pub cfl: f64,
+    /// Smallest number of time steps per drive cycle (bounds dt when the flow is slow).
+    pub min_steps: usize,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Numerics {
+            cfl: 0.4,
+            min_steps: 200,
+        }
+    }
+}
+
+impl Numerics {
+    /// Checks the knobs.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        require(
+            "cfl",
+            self.cfl,
+            "0 < cfl <= 0.5",
+            self.cfl > 0.0 && self.cfl <= 0.5,
+        )?;
+        require_count(
+            "min_steps",
+            self.min_steps as u64,
+            10,
+            1_000_000,
+            " steps per cycle",
+        )
+    }
+}
