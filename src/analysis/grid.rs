@@ -211,13 +211,27 @@ impl Grid {
     }
 }
 
+/// A forward and an inverse complex FFT of one length, planned together.
+struct Plans {
+    forward: Arc<dyn Fft<f64>>,
+    inverse: Arc<dyn Fft<f64>>,
+}
+
+impl Plans {
+    fn new(planner: &mut FftPlanner<f64>, n: usize) -> Self {
+        Self {
+            forward: planner.plan_fft_forward(n),
+            inverse: planner.plan_fft_inverse(n),
+        }
+    }
+}
+
 /// FFT plans and scratch for one grid: made once, no allocation per transform.
 pub struct Transform {
     grid: Grid,
     r2c: Arc<dyn RealToComplex<f64>>,
     c2r: Arc<dyn ComplexToReal<f64>>,
-    fwd_y: Arc<dyn Fft<f64>>,
-    inv_y: Arc<dyn Fft<f64>>,
+    y: Plans,
     rows: Vec<Complex64>,
     cols: Vec<Complex64>,
     line: Vec<f64>,
@@ -232,21 +246,18 @@ impl Transform {
         let mut real = RealFftPlanner::<f64>::new();
         let r2c = real.plan_fft_forward(grid.nx);
         let c2r = real.plan_fft_inverse(grid.nx);
-        let mut cplx = FftPlanner::<f64>::new();
-        let fwd_y = cplx.plan_fft_forward(grid.ny);
-        let inv_y = cplx.plan_fft_inverse(grid.ny);
+        let y = Plans::new(&mut FftPlanner::<f64>::new(), grid.ny);
         let scratch_len = r2c
             .get_scratch_len()
             .max(c2r.get_scratch_len())
-            .max(fwd_y.get_inplace_scratch_len())
-            .max(inv_y.get_inplace_scratch_len());
+            .max(y.forward.get_inplace_scratch_len())
+            .max(y.inverse.get_inplace_scratch_len());
         let zero = Complex64::new(0.0, 0.0);
         Self {
             grid,
             r2c,
             c2r,
-            fwd_y,
-            inv_y,
+            y,
             rows: vec![zero; grid.n_modes()],
             cols: vec![zero; grid.n_modes()],
             line: vec![0.0; grid.nx],
@@ -276,7 +287,7 @@ impl Transform {
         }
         transpose(&self.rows, spec, ny, nkx);
         if ny > 1 {
-            self.fwd_y.process_with_scratch(spec, &mut self.scratch);
+            self.y.forward.process_with_scratch(spec, &mut self.scratch);
         }
         self.grid.make_hermitian(spec);
     }
@@ -288,7 +299,8 @@ impl Transform {
         assert_eq!(spec.len(), nkx * ny, "spectrum length");
         self.cols.copy_from_slice(spec);
         if ny > 1 {
-            self.inv_y
+            self.y
+                .inverse
                 .process_with_scratch(&mut self.cols, &mut self.scratch);
         }
         transpose(&self.cols, &mut self.rows, nkx, ny);
@@ -315,10 +327,8 @@ impl Transform {
 /// columns along y.
 pub struct ComplexTransform {
     grid: Grid,
-    fx: Arc<dyn Fft<f64>>,
-    ix: Arc<dyn Fft<f64>>,
-    fy: Arc<dyn Fft<f64>>,
-    iy: Arc<dyn Fft<f64>>,
+    x: Plans,
+    y: Plans,
     buf: Vec<Complex64>,
     col: Vec<Complex64>,
 }
@@ -330,10 +340,8 @@ impl ComplexTransform {
         let zero = Complex64::new(0.0, 0.0);
         Self {
             grid,
-            fx: planner.plan_fft_forward(grid.nx),
-            ix: planner.plan_fft_inverse(grid.nx),
-            fy: planner.plan_fft_forward(grid.ny),
-            iy: planner.plan_fft_inverse(grid.ny),
+            x: Plans::new(&mut planner, grid.nx),
+            y: Plans::new(&mut planner, grid.ny),
             buf: vec![zero; grid.n_points()],
             col: vec![zero; grid.ny],
         }
@@ -358,7 +366,7 @@ impl ComplexTransform {
     /// Forward DFT of the buffer, in place.
     pub fn forward(&mut self) {
         for row in self.buf.chunks_mut(self.grid.nx) {
-            self.fx.process(row);
+            self.x.forward.process(row);
         }
         if self.grid.ny > 1 {
             self.columns(true);
@@ -372,7 +380,7 @@ impl ComplexTransform {
             self.columns(false);
         }
         for row in self.buf.chunks_mut(self.grid.nx) {
-            self.ix.process(row);
+            self.x.inverse.process(row);
         }
         let scale = 1.0 / (self.grid.nx * self.grid.ny) as f64;
         self.buf.iter_mut().for_each(|z| *z *= scale);
@@ -385,9 +393,9 @@ impl ComplexTransform {
                 self.col[j] = self.buf[j * nx + i];
             }
             if forward {
-                self.fy.process(&mut self.col)
+                self.y.forward.process(&mut self.col)
             } else {
-                self.iy.process(&mut self.col)
+                self.y.inverse.process(&mut self.col)
             }
             for j in 0..ny {
                 self.buf[j * nx + i] = self.col[j];
@@ -450,6 +458,39 @@ mod tests {
             tr.inverse(&s, &mut back);
             for (a, b) in f.iter().zip(&back) {
                 assert!((a - b).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn the_complex_transform_agrees_with_the_half_plane_one_and_inverts() {
+        // Odd sizes too: the complex transform takes any grid.
+        for &(nx, ny) in &[(8usize, 1usize), (8, 6), (9, 5)] {
+            let grid = Grid {
+                nx,
+                ny,
+                lx: 3.0,
+                ly: 2.0,
+            };
+            let f: Vec<f64> = (0..nx * ny).map(|i| ((i * 7) % 11) as f64 - 5.0).collect();
+            let mut c = ComplexTransform::new(grid);
+            for (z, &v) in c.buffer_mut().iter_mut().zip(&f) {
+                *z = Complex64::new(v, 0.0);
+            }
+            c.forward();
+            if nx % 2 == 0 && (ny == 1 || ny % 2 == 0) {
+                let mut half = vec![Complex64::new(0.0, 0.0); grid.n_modes()];
+                Transform::new(grid).forward(&f, &mut half);
+                for ikx in 0..grid.nkx() {
+                    for iy in 0..ny {
+                        let d = half[grid.index(ikx, iy)] - c.buffer()[iy * nx + ikx];
+                        assert!(d.norm() < 1e-9, "({ikx}, {iy}): {d}");
+                    }
+                }
+            }
+            c.inverse();
+            for (z, &v) in c.buffer().iter().zip(&f) {
+                assert!((z.re - v).abs() < 1e-12 && z.im.abs() < 1e-12);
             }
         }
     }
