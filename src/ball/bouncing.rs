@@ -17,7 +17,7 @@ use super::basins::{Basin, scan};
 use super::orbit::{Attractor, Orbit, find_attractor_from};
 use super::sim::Tolerances;
 use super::transitions::{
-    Transition, TransitionOptions, classify, describe, end_of_orbit, merge, probe,
+    Transition, TransitionOptions, describe, end_of_orbit, merge, transition,
 };
 use super::{BallError, BallParams};
 use crate::output::Progress;
@@ -132,17 +132,7 @@ pub fn locate(
                 })
                 .find(|a| matches!(a, Attractor::Periodic(_)))
                 .map_or("aperiodic".to_string(), |a| describe(&a));
-            let this = describe(&Attractor::Periodic(end.clone()));
-            let (below, above) = if upward { (this, other) } else { (other, this) };
-            Some(Transition {
-                kind: classify(&end, &probe(&end, bad, tol), upward),
-                gamma: g,
-                below,
-                above,
-                flight_periods: end.flights.iter().map(|f| f.periods()).collect(),
-                multiplier: end.multiplier,
-                multipliers: end.floquet,
-            })
+            Some(transition(&end, other, upward, g, bad, tol))
         })
         .collect();
     Ok(Located {

@@ -444,20 +444,33 @@ pub fn refine(
                 .take(20)
                 .find(|&k| matches!(attractors[k], Attractor::Periodic(_)))
                 .map_or("aperiodic".to_string(), |k| describe(&attractors[k]));
-            let this = describe(&Attractor::Periodic(end.clone()));
-            let (below, above) = if upward { (this, other) } else { (other, this) };
-            Some(Transition {
-                kind: classify(&end, &probe(&end, bad, tol), upward),
-                gamma: g,
-                below,
-                above,
-                flight_periods: end.flights.iter().map(|f| f.periods()).collect(),
-                multiplier: end.multiplier,
-                multipliers: end.floquet,
-            })
+            Some(transition(&end, other, upward, g, bad, tol))
         })
         .collect();
     merge(found, precision)
+}
+
+/// The transition where the continued orbit `end` ends at `gamma` (first
+/// lost at `bad`), going up in Γ or down, with `other` the attractor beyond.
+pub(super) fn transition(
+    end: &Orbit,
+    other: String,
+    upward: bool,
+    gamma: f64,
+    bad: f64,
+    tol: Tolerances,
+) -> Transition {
+    let this = describe(&Attractor::Periodic(end.clone()));
+    let (below, above) = if upward { (this, other) } else { (other, this) };
+    Transition {
+        kind: classify(end, &probe(end, bad, tol), upward),
+        gamma,
+        below,
+        above,
+        flight_periods: end.flights.iter().map(|f| f.periods()).collect(),
+        multiplier: end.multiplier,
+        multipliers: end.floquet,
+    }
 }
 
 /// The same bifurcation reached from several grid points, or from both sides, is
