@@ -87,8 +87,12 @@ fn kind_of(c: u64) -> Result<EventKind, EdmdError> {
 
 /// FNV-1a hash of the configuration's debug text.
 fn config_hash(cfg: &EdmdConfig) -> u64 {
+    // The text is hashed under the name the configuration had when the
+    // format was set (`Config`), so that the files written since then load.
+    let text = format!("{cfg:?}");
+    let fields = text.strip_prefix("EdmdConfig").unwrap_or(&text);
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in format!("{cfg:?}").bytes() {
+    for b in "Config".bytes().chain(fields.bytes()) {
         h ^= b as u64;
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
