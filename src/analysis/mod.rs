@@ -1,6 +1,7 @@
 //! Shared numerics for spectra of 2D fields: the periodic spectral grid and
 //! its FFTs ([`grid`]), power spectra and radial
-//! averages ([`spectrum`]), peak position, height and width ([`peak`]), the
+//! averages ([`spectrum`]), peaks of periodic fields tracked from frame to frame
+//! ([`tracks`]), peak position, height and width ([`peak`]), the
 //! orientational order of a spectral shell ([`order`]) and a thin
 //! Levenberg–Marquardt curve-fitting wrapper with parameter uncertainties ([`fit`]).
 //!
@@ -14,3 +15,4 @@ pub mod grid;
 pub mod order;
 pub mod peak;
 pub mod spectrum;
+pub mod tracks;

@@ -6,6 +6,7 @@ use clap::Subcommand;
 use shaken::edmd::bench::{BenchResult, elastic_gas, vibrated};
 use shaken::edmd::figures::{last_field_maps, spectrum_figure};
 use shaken::edmd::pattern::{HeightFields, HeightSpectrum};
+use shaken::edmd::peaks::{PeakOptions, PeakTracks};
 use shaken::edmd::run::RunOptions;
 use shaken::edmd::run_dir;
 use shaken::edmd::run_dir::SCENE_FILE;
@@ -70,6 +71,54 @@ pub enum Cmd {
         #[arg(long, allow_negative_numbers = true)]
         from_cycle: Option<f64>,
         /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Peaks of a run's height fields tracked from frame to frame, written as
+    /// rows `time,id,x,y` (time in drive cycles, positions in σ, unwrapped
+    /// across the periodic sides): the input of `shaken lattice fit`.
+    ///
+    /// Frames are the fields at one recorded phase, one every --every cycles
+    /// (2: an f/2 pattern has its peaks on the same sites every other cycle).
+    /// Each is smoothed with a Gaussian of --smooth σ; its maxima higher than
+    /// --min-height standard deviations are its peaks, placed to a fraction of
+    /// a cell by a parabola through the top cells; a peak is linked to the
+    /// nearest track seen within --max-gap frames and --max-step σ. Writes
+    /// DIR/peaks.csv and a figure of the long tracks, DIR/peaks.png.
+    #[command(verbatim_doc_comment)]
+    Peaks {
+        /// Output directory of `shaken edmd run` (resumed segments included).
+        dir: PathBuf,
+        /// The recorded phase to use (default: the first of the scene's phases).
+        #[arg(long)]
+        phase: Option<f64>,
+        /// Cycles between frames.
+        #[arg(long, default_value_t = 2)]
+        every: u64,
+        /// First cycle used (default: the second half of the recorded cycles,
+        /// once the pattern has grown).
+        #[arg(long, allow_negative_numbers = true)]
+        from_cycle: Option<f64>,
+        /// Smoothing length in σ (default: λ/8, λ the dominant wavelength).
+        #[arg(long, value_name = "SIGMA")]
+        smooth: Option<f64>,
+        /// Minimum height of a peak above the mean, in standard deviations of
+        /// the smoothed field.
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        min_height: f64,
+        /// Longest move from frame to frame in σ (default: 0.3 λ).
+        #[arg(long, value_name = "SIGMA")]
+        max_step: Option<f64>,
+        /// Frames a track may miss before it ends.
+        #[arg(long, default_value_t = 2)]
+        max_gap: usize,
+        /// The tracks file (default: DIR/peaks.csv).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The figure of the tracks (default: DIR/peaks.png; .svg for SVG).
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
     },
@@ -217,6 +266,30 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             from_cycle,
             json,
         } => pattern(&dir, from_cycle, json, g),
+        Cmd::Peaks {
+            dir,
+            phase,
+            every,
+            from_cycle,
+            smooth,
+            min_height,
+            max_step,
+            max_gap,
+            out,
+            png,
+            json,
+        } => {
+            let opts = PeakOptions {
+                phase,
+                every,
+                from_cycle,
+                smooth,
+                min_height,
+                max_step,
+                max_gap,
+            };
+            peaks(&dir, &opts, out, png, json, g)
+        }
         Cmd::Bundle {
             dir,
             to,
@@ -414,6 +487,72 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
     }
     if !g.quiet {
         for f in [&csv, &png, &raw_png, &part_png] {
+            eprintln!("wrote {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+fn peaks(
+    dir: &Path,
+    opts: &PeakOptions,
+    out: Option<PathBuf>,
+    png: Option<PathBuf>,
+    json: bool,
+    g: Global,
+) -> Result<()> {
+    let csv = out.unwrap_or_else(|| dir.join("peaks.csv"));
+    let png = png.unwrap_or_else(|| dir.join("peaks.png"));
+    shaken::output::check_output_files([Some(csv.as_path()), Some(png.as_path())])?;
+    let sc = load(&dir.join(SCENE_FILE))?;
+    let fields = HeightFields::read_run(dir).map_err(|e| anyhow::anyhow!(e))?;
+    let t = PeakTracks::of_fields(&fields, opts).map_err(|e| anyhow::anyhow!(e))?;
+    let prov = Provenance::new("EDMD peak tracks", dir.display().to_string()).seed(sc.seed());
+    t.write(&csv, prov)
+        .with_context(|| format!("writing {}", csv.display()))?;
+    t.figure(format!(
+        "tracks of the peaks seen in half the frames or more ({} frames)",
+        t.frames
+    ))
+    .save(&png)
+    .with_context(|| format!("writing {}", png.display()))?;
+    if json {
+        let v = serde_json::json!({
+            "frames": t.frames,
+            "first_cycle": t.first_cycle,
+            "every": t.every,
+            "phase": t.phase,
+            "lambda": t.lambda,
+            "smooth": t.smooth,
+            "max_step": t.max_step,
+            "peaks_per_frame": t.peaks_per_frame(),
+            "tracks": t.tracks,
+            "long_tracks": t.long_tracks,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{} frames at phase {} every {} cycles from cycle {}: {:.1} peaks per frame \
+             (λ = {:.2} σ, smoothing {:.2} σ, links up to {:.2} σ)",
+            t.frames,
+            t.phase,
+            t.every,
+            t.first_cycle,
+            t.peaks_per_frame(),
+            t.lambda,
+            t.smooth,
+            t.max_step
+        );
+        println!(
+            "{} tracks, {} of them in at least half the frames; fit them with \
+             `shaken lattice fit {}`",
+            t.tracks,
+            t.long_tracks,
+            csv.display()
+        );
+    }
+    if !g.quiet {
+        for f in [&csv, &png] {
             eprintln!("wrote {}", f.display());
         }
     }

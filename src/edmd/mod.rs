@@ -53,6 +53,7 @@ pub mod observe;
 pub mod params;
 pub mod particle;
 pub mod pattern;
+pub mod peaks;
 pub mod plate;
 pub mod rules;
 pub mod run;
