@@ -4,7 +4,7 @@ use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::output::check_output_files;
-use shaken::validate::{ball, figure1, onset, shallow};
+use shaken::validate::{ball, figure1, lattice, onset, shallow};
 use std::path::PathBuf;
 
 /// Validation subcommands.
@@ -47,6 +47,27 @@ pub enum Cmd {
         reference: Option<PathBuf>,
         /// Figure of the variance against Γ with the fits (PNG or SVG).
         #[arg(long, default_value = "onset.png")]
+        png: PathBuf,
+    },
+    /// The oscillon lattice against the bundled EDMD square patterns (160σ
+    /// box, Γ = 3, f* = 0.25, one run per grain friction): `lattice fit` of the
+    /// peak tracks, PASS or FAIL per friction; exits non-zero on a FAIL.
+    ///
+    /// Criteria: the peaks' four-fold bond order ψ4 > 0.8 (square), and the
+    /// [11] transverse branch resolved (every point more than a frequency bin
+    /// below Nyquist) and following f_BZ |sin(ka/(2√2))| with χ²/dof ≤ 2 (one
+    /// bin as each point's error). Reported: f_BZ/f beside the experiments'
+    /// f/20, K2/K1, and the Lindemann ratio against the 0.1 of melting.
+    #[command(verbatim_doc_comment)]
+    Lattice {
+        /// One JSON object per friction, one per line.
+        #[arg(long)]
+        json: bool,
+        /// Directory of the bundles (default: models/reference/lattice).
+        #[arg(long)]
+        reference: Option<PathBuf>,
+        /// Figure of the Lindemann ratio against friction (PNG or SVG).
+        #[arg(long, default_value = "lattice-lindemann.png")]
         png: PathBuf,
     },
     /// The layer's take-off phase and flight time against the inelastic ball.
@@ -107,6 +128,28 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 .collect();
             if !failed.is_empty() {
                 anyhow::bail!("onset: FAIL for {}", failed.join(", "));
+            }
+            Ok(())
+        }
+        Cmd::Lattice {
+            json,
+            reference,
+            png,
+        } => {
+            check_output_files([Some(png.as_path())])?;
+            let (cases, refused) =
+                lattice::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+            print_lattice(&cases, &refused, json)?;
+            lattice::figure(&cases).save(&png)?;
+            if !g.quiet {
+                eprintln!("wrote {}", png.display());
+            }
+            let failed = cases.iter().filter(|c| !c.pass).count() + refused.len();
+            if failed > 0 {
+                anyhow::bail!(
+                    "lattice: {failed} of {} frictions FAIL",
+                    cases.len() + refused.len()
+                );
             }
             Ok(())
         }
@@ -320,6 +363,80 @@ fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
     Ok(())
 }
 
+fn print_lattice(
+    cases: &[lattice::LatticeCase],
+    refused: &[lattice::Refused],
+    json: bool,
+) -> Result<()> {
+    if json {
+        for c in cases {
+            println!("{}", serde_json::to_string(c)?);
+        }
+        for r in refused {
+            println!("{}", serde_json::to_string(r)?);
+        }
+        return Ok(());
+    }
+    let verdict = |ok: bool| if ok { "PASS" } else { "FAIL" };
+    println!(
+        "{:>4} {:>6} {:>5} {:>6} {:>6}  {:<8} {:>17} {:>7} {:>9} {:<10} {:>9} {:>10} {:>8}",
+        "μ",
+        "frames",
+        "sites",
+        "a (σ)",
+        "ψ4",
+        "square",
+        "f_BZ/f",
+        "χ²/dof",
+        "@Nyquist",
+        "[11] T",
+        "Lindemann",
+        "1/e cycles",
+        "min C(t)"
+    );
+    for c in cases {
+        println!(
+            "{:>4} {:>6} {:>5} {:>6.2} {:>6.3}  {:<8} {:>8.4} ± {:<6.4} {:>7} {:>5}/{:<3} {:<10} {:>9.4} {:>10} {:>+8.2}",
+            c.mu,
+            c.frames,
+            c.sites,
+            c.lattice_constant,
+            c.psi4,
+            verdict(c.square),
+            c.f_bz_over_f,
+            c.f_bz_err,
+            c.chi2_dof.map_or("-".into(), |x| format!("{x:.1}")),
+            c.at_nyquist,
+            c.points,
+            verdict(c.dispersion),
+            c.lindemann_edmd,
+            c.relaxation_cycles
+                .map_or("longer".into(), |t| format!("{t}")),
+            c.autocorrelation_min
+        );
+    }
+    for r in refused {
+        println!(
+            "{:>4} FAIL: lattice fit refused the tracks: {}",
+            r.mu, r.reason
+        );
+    }
+    println!(
+        "criteria: square ψ4 > {}; [11] transverse branch resolved (no point within a bin of \
+         Nyquist, {:.3} f here) and f_BZ |sin(ka/(2√2))| with χ²/dof ≤ {} (one bin as each \
+         point's error). Reported: f_BZ/f (experiments about {}), Lindemann ratio (melting at \
+         {}), the displacement autocorrelation C(t) over lags up to a quarter of the frames (its 1/e time; a negative \
+         minimum means the peaks oscillate); the model's Lindemann ratio from a bath fitted to \
+         EDMD: not computed yet",
+        lattice::PSI4_MIN,
+        cases.first().map_or(0.25, |c| c.nyquist),
+        lattice::CHI2_MAX,
+        lattice::F_BZ_EXPERIMENT,
+        lattice::LINDEMANN_MELT
+    );
+    Ok(())
+}
+
 fn print_onset(onsets: &[onset::Onset], json: bool) -> Result<()> {
     if json {
         let obj: serde_json::Map<String, serde_json::Value> = onsets
@@ -440,6 +557,44 @@ pub fn run_all() -> Result<()> {
         c.edmd_lambda_over_h_range[1],
         c.shallow_gamma_c
     );
+    match lattice::validate(None) {
+        Ok((cases, refused)) => {
+            let pass = refused.is_empty() && cases.iter().all(|c| c.pass);
+            let line: Vec<String> = cases
+                .iter()
+                .map(|c| {
+                    format!(
+                        "μ = {}: ψ4 {:.2}, {}, Lindemann {:.3}",
+                        c.mu,
+                        c.psi4,
+                        if c.dispersion {
+                            "[11] branch fitted"
+                        } else {
+                            "[11] branch not resolved"
+                        },
+                        c.lindemann_edmd
+                    )
+                })
+                .chain(
+                    refused
+                        .iter()
+                        .map(|r| format!("μ = {}: not a lattice", r.mu)),
+                )
+                .collect();
+            println!(
+                "lattice   {}  {}",
+                if pass { "PASS" } else { "FAIL" },
+                line.join("; ")
+            );
+            if !pass {
+                failed.push("lattice");
+            }
+        }
+        Err(e) => {
+            println!("lattice   FAIL  {e}");
+            failed.push("lattice");
+        }
+    }
     println!("sh        (no EDMD reference yet)");
     println!("lattice   (no EDMD reference yet)");
     if !failed.is_empty() {

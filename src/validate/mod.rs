@@ -5,6 +5,8 @@
 //! - [`figure1`]: the seven patterns of Bizon et al.'s Figure 1 on the bundled
 //!   full-size EDMD runs, against the published kinds and periods and the
 //!   wavelength law.
+//! - [`lattice`]: the oscillon lattice's square order, dispersion and
+//!   Lindemann ratio on the peak tracks of bundled EDMD square patterns.
 //! - [`onset`]: the onset of patterns with and without friction, and its
 //!   hysteresis, on the bundled EDMD sweeps.
 //! - [`shallow`]: the dominant wavelength and period of the pattern of a
@@ -12,5 +14,6 @@
 
 pub mod ball;
 pub mod figure1;
+pub mod lattice;
 pub mod onset;
 pub mod shallow;

@@ -1,0 +1,323 @@
+//! The oscillon lattice against EDMD square patterns: the bundled runs of
+//! `models/reference/lattice/run.sh` (`models/reference/lattice/mu-MU/`: a
+//! 160σ box of 84,275 grains at Γ = 3.0, f* = 0.25, h = 2.97σ, grain
+//! friction μ = MU), whose peak tracks (`peaks.csv`, from `shaken edmd
+//! peaks`, time in drive cycles) are fitted here with `lattice fit`'s
+//! [`fit_tracks`].
+//!
+//! **Criteria**, per friction:
+//! - *square*: the four-fold bond order of the peaks' sites `ψ4 > 0.8`;
+//! - *dispersion*: the \[11\] transverse branch follows `f_BZ |sin(ka/(2√2))|`
+//!   with `χ²/dof ≤ 2`, each point's error taken as one frequency bin of its
+//!   spectrum, `1/(frames · Δt)` (the peak is interpolated within a bin, so
+//!   this is generous), and every point below the Nyquist frequency by more
+//!   than a bin (a spectrum whose peak sits at Nyquist has no resolved mode).
+//!
+//! Reported, not judged: the autocorrelation of the fluctuations of
+//! nearest-neighbour separations over lags of up to a quarter of the frames,
+//! at most 40 (beyond, the mean of a short record biases it negative): its
+//! 1/e time, and its least value, negative only if the peaks oscillate (a
+//! lattice of underdamped springs swings back past its sites half a period
+//! later, an overdamped one relaxes without crossing zero); `f_BZ/f` beside the experiments' zone-edge frequency
+//! of about f/20 (REFERENCES.md §4), `K2/K1`, and the Lindemann ratio
+//! `γ = ⟨|u_m − u_n|²⟩/a²` over nearest neighbours, against the 0.1 at which
+//! two-dimensional solids melt. The model's Lindemann ratio from a bath fitted
+//! to the EDMD linewidths is not computed yet (`lindemann_model` is null).
+
+use crate::lattice::dispersion::Direction;
+use crate::lattice::fit::{FitReport, TrackRow, fit_tracks, parse_tracks};
+use crate::output::plot::{Figure, Marker, Series};
+use crate::scene::BoxError;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Least four-fold bond order of a square lattice.
+pub const PSI4_MIN: f64 = 0.8;
+/// Largest χ²/dof of the \[11\] transverse branch.
+pub const CHI2_MAX: f64 = 2.0;
+/// The experiments' zone-edge frequency over the drive's, about 1/20.
+pub const F_BZ_EXPERIMENT: f64 = 0.05;
+/// The Lindemann ratio at which two-dimensional solids melt.
+pub const LINDEMANN_MELT: f64 = 0.1;
+
+/// One bundled friction.
+#[derive(Debug, Clone, Serialize)]
+pub struct LatticeCase {
+    /// Grain friction of the run.
+    pub mu: f64,
+    /// The bundle.
+    pub dir: PathBuf,
+    /// Frames of tracks, and their spacing in cycles.
+    pub frames: usize,
+    /// Cycles between frames.
+    pub frame_cycles: f64,
+    /// Tracked sites.
+    pub sites: usize,
+    /// Four-fold bond order.
+    pub psi4: f64,
+    /// Six-fold bond order.
+    pub psi6: f64,
+    /// Lattice constant, σ.
+    pub lattice_constant: f64,
+    /// Zone-edge frequency of the \[11\] transverse branch over the drive's.
+    pub f_bz_over_f: f64,
+    /// Its standard error.
+    pub f_bz_err: f64,
+    /// `K2/K1` from the \[10\] branches, if they allow.
+    pub k2_over_k1: Option<f64>,
+    /// χ²/dof of the \[11\] transverse points (one bin as each point's error).
+    pub chi2_dof: Option<f64>,
+    /// \[11\] transverse points, and how many sit within a bin of Nyquist.
+    pub points: usize,
+    /// Points within a bin of the Nyquist frequency.
+    pub at_nyquist: usize,
+    /// Nyquist frequency of the frames, over the drive's.
+    pub nyquist: f64,
+    /// The EDMD Lindemann ratio.
+    pub lindemann_edmd: f64,
+    /// Cycles over which the displacement autocorrelation falls to 1/e (None:
+    /// not within the lags measured).
+    pub relaxation_cycles: Option<f64>,
+    /// The least displacement autocorrelation over the lags measured.
+    pub autocorrelation_min: f64,
+    /// The model's, from a bath fitted to the EDMD (not computed yet).
+    pub lindemann_model: Option<f64>,
+    /// `ψ4 > 0.8`.
+    pub square: bool,
+    /// The \[11\] branch resolved and fitted within `χ²/dof ≤ 2`.
+    pub dispersion: bool,
+    /// Both.
+    pub pass: bool,
+}
+
+/// Why a bundle could not be judged: its tracks are not a lattice `lattice
+/// fit` accepts.
+#[derive(Debug, Clone, Serialize)]
+pub struct Refused {
+    /// Grain friction of the run.
+    pub mu: f64,
+    /// The bundle.
+    pub dir: PathBuf,
+    /// What `lattice fit` said.
+    pub reason: String,
+}
+
+/// The default bundle directory.
+pub fn default_dir() -> PathBuf {
+    PathBuf::from("models/reference/lattice")
+}
+
+/// Fits the tracks of every `mu-*` bundle under `reference` (default
+/// [`default_dir`]), in order of friction.
+pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refused>), BoxError> {
+    let root = reference.map_or_else(default_dir, Path::to_path_buf);
+    let entries = std::fs::read_dir(&root)
+        .map_err(|e| format!("{}: cannot list the lattice bundles: {e}", root.display()))?;
+    let mut dirs: Vec<(f64, PathBuf)> = Vec::new();
+    for entry in entries {
+        let path = entry?.path();
+        let Some(mu) = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| n.strip_prefix("mu-"))
+            .and_then(|m| m.parse::<f64>().ok())
+        else {
+            continue;
+        };
+        if path.join("peaks.csv").is_file() {
+            dirs.push((mu, path));
+        }
+    }
+    if dirs.is_empty() {
+        return Err(format!(
+            "{}: no bundle mu-MU/peaks.csv (make one with models/reference/lattice/run.sh)",
+            root.display()
+        )
+        .into());
+    }
+    dirs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut cases = Vec::new();
+    let mut refused = Vec::new();
+    for (mu, dir) in dirs {
+        let file = dir.join("peaks.csv");
+        let text = std::fs::read_to_string(&file)
+            .map_err(|e| format!("{}: cannot read: {e}", file.display()))?;
+        let rows = parse_tracks(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+        match fit_tracks(&rows) {
+            Ok(report) => {
+                let auto = autocorrelation(&rows, MAX_LAG.min(report.frames / 4));
+                cases.push(judge(mu, dir, &report, &auto));
+            }
+            Err(e) => refused.push(Refused {
+                mu,
+                dir,
+                reason: e.to_string(),
+            }),
+        }
+    }
+    Ok((cases, refused))
+}
+
+/// Most frames of lag over which the displacement autocorrelation is measured.
+const MAX_LAG: usize = 40;
+
+/// The autocorrelation `⟨δ(t)·δ(t + n Δt)⟩/⟨δ²⟩` of the fluctuations `δ` of
+/// nearest-neighbour separations (the quantity the Lindemann ratio averages)
+/// for lags `n = 0..=max_lag` frames, over the ids seen in at least half the
+/// frames. Neighbours are the pairs whose mean positions lie within 1.2 times
+/// the median nearest-neighbour distance. The separations leave out the
+/// drift of the whole pattern and are dominated by the short waves, so a
+/// lattice of underdamped springs makes them swing through zero within a
+/// period of the zone-edge mode.
+fn autocorrelation(rows: &[TrackRow], max_lag: usize) -> Vec<f64> {
+    let mut times: Vec<f64> = rows.iter().map(|r| r.time).collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let dt = times
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let mut by_id: BTreeMap<u64, BTreeMap<usize, [f64; 2]>> = BTreeMap::new();
+    for r in rows {
+        let frame = ((r.time - times[0]) / dt).round() as usize;
+        by_id.entry(r.id).or_default().insert(frame, [r.x, r.y]);
+    }
+    let tracks: Vec<&BTreeMap<usize, [f64; 2]>> = by_id
+        .values()
+        .filter(|t| 2 * t.len() >= times.len())
+        .collect();
+    let means: Vec<[f64; 2]> = tracks
+        .iter()
+        .map(|t| {
+            let n = t.len() as f64;
+            [
+                t.values().map(|p| p[0]).sum::<f64>() / n,
+                t.values().map(|p| p[1]).sum::<f64>() / n,
+            ]
+        })
+        .collect();
+    let dist = |a: usize, b: usize| (means[a][0] - means[b][0]).hypot(means[a][1] - means[b][1]);
+    let mut nearest: Vec<f64> = (0..means.len())
+        .map(|a| {
+            (0..means.len())
+                .filter(|&b| b != a)
+                .map(|b| dist(a, b))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    nearest.sort_by(f64::total_cmp);
+    let (mut sum, mut count) = (vec![0.0; max_lag + 1], vec![0usize; max_lag + 1]);
+    let Some(&median) = nearest.get(nearest.len() / 2) else {
+        return sum;
+    };
+    for a in 0..means.len() {
+        for b in a + 1..means.len() {
+            if dist(a, b) > 1.2 * median {
+                continue;
+            }
+            let sep: BTreeMap<usize, [f64; 2]> = tracks[a]
+                .iter()
+                .filter_map(|(f, p)| tracks[b].get(f).map(|q| (*f, [p[0] - q[0], p[1] - q[1]])))
+                .collect();
+            let n = sep.len() as f64;
+            let mean = [
+                sep.values().map(|d| d[0]).sum::<f64>() / n,
+                sep.values().map(|d| d[1]).sum::<f64>() / n,
+            ];
+            for (&f, d) in &sep {
+                let u = [d[0] - mean[0], d[1] - mean[1]];
+                for lag in 0..=max_lag {
+                    if let Some(w) = sep.get(&(f + lag)) {
+                        sum[lag] += u[0] * (w[0] - mean[0]) + u[1] * (w[1] - mean[1]);
+                        count[lag] += 1;
+                    }
+                }
+            }
+        }
+    }
+    let c0 = sum[0] / count[0].max(1) as f64;
+    sum.iter()
+        .zip(&count)
+        .map(|(s, &c)| {
+            if c > 0 && c0 > 0.0 {
+                s / c as f64 / c0
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The verdicts on one fit, with the displacement autocorrelation `auto`.
+fn judge(mu: f64, dir: PathBuf, r: &FitReport, auto: &[f64]) -> LatticeCase {
+    let bin = 1.0 / (r.frames as f64 * r.dt);
+    let nyquist = 0.5 / r.dt;
+    let t11: Vec<(f64, f64)> = r
+        .points
+        .iter()
+        .filter(|p| p.dir == Direction::D11 && p.transverse)
+        .map(|p| (Direction::D11.shape(p.k, r.lattice_constant), p.f))
+        .collect();
+    let at_nyquist = t11.iter().filter(|(_, f)| *f > nyquist - bin).count();
+    let chi2_dof = (t11.len() > 1).then(|| {
+        let chi2: f64 = t11
+            .iter()
+            .map(|(s, f)| ((f - r.f_bz * s) / bin).powi(2))
+            .sum();
+        chi2 / (t11.len() - 1) as f64
+    });
+    let square = r.psi4 > PSI4_MIN;
+    let dispersion = at_nyquist == 0 && chi2_dof.is_some_and(|c| c <= CHI2_MAX);
+    LatticeCase {
+        mu,
+        dir,
+        frames: r.frames,
+        frame_cycles: r.dt,
+        sites: r.sites,
+        psi4: r.psi4,
+        psi6: r.psi6,
+        lattice_constant: r.lattice_constant,
+        f_bz_over_f: r.f_bz,
+        f_bz_err: r.f_bz_err,
+        k2_over_k1: r.k2_over_k1,
+        chi2_dof,
+        points: t11.len(),
+        at_nyquist,
+        nyquist,
+        lindemann_edmd: r.lindemann,
+        relaxation_cycles: auto
+            .iter()
+            .position(|&c| c < (-1.0f64).exp())
+            .map(|n| n as f64 * r.dt),
+        autocorrelation_min: auto.iter().copied().fold(f64::INFINITY, f64::min),
+        lindemann_model: None,
+        square,
+        dispersion,
+        pass: square && dispersion,
+    }
+}
+
+/// The EDMD Lindemann ratio against friction, with the melting value.
+pub fn figure(cases: &[LatticeCase]) -> Figure {
+    let mut fig = Figure::new(
+        "EDMD square pattern: Lindemann ratio of the peaks against grain friction",
+        "grain friction μ",
+        "Lindemann ratio <|u_m - u_n|²>/a²",
+    );
+    let pts = cases.iter().map(|c| (c.mu, c.lindemann_edmd)).collect();
+    fig.push(Series::dots("EDMD (160σ box, Γ = 3, f* = 0.25)", pts, 0, 5));
+    fig.push(Series::line(
+        "melting, 0.1",
+        vec![(0.0, LINDEMANN_MELT), (0.6, LINDEMANN_MELT)],
+        1,
+    ));
+    fig.x_range = Some((-0.05, 0.6));
+    fig.markers.push(Marker {
+        x: 0.1,
+        label: "MD melting μ ≈ 0.1".into(),
+        color: 2,
+        height: 0.9,
+    });
+    fig
+}

@@ -1,0 +1,114 @@
+//! `validate lattice` on bundles whose answer is known: the peak tracks of an
+//! underdamped mass-and-spring lattice pass (square, [11] branch resolved and
+//! fitted, displacements that swing back past their sites), the same sites
+//! with independent jitter from frame to frame fail the dispersion criterion
+//! (no mode below Nyquist), and a bundle that is not a lattice is refused.
+
+use rand_distr::{Distribution, Normal};
+use shaken::lattice::run::{Record, RunSpec, run};
+use shaken::lattice::{Langevin, LatticeParams, rng};
+use shaken::validate::lattice::validate;
+use std::fmt::Write;
+use std::path::Path;
+
+fn write_bundle(root: &Path, mu: &str, csv: &str) {
+    let dir = root.join(format!("mu-{mu}"));
+    std::fs::create_dir_all(&dir).expect("bundle dir");
+    std::fs::write(dir.join("peaks.csv"), csv).expect("peaks");
+}
+
+/// Tracks of a 12 × 12 lattice (a = 1, K1 = 1, K2 = 0.5) in a weak bath,
+/// 1024 frames one time unit apart.
+fn lattice_tracks() -> String {
+    let p = LatticeParams {
+        n: 12,
+        a: 1.0,
+        m: 1.0,
+        k1: 1.0,
+        k2: 0.5,
+        beta: None,
+        modulation: None,
+    };
+    let spec = RunSpec {
+        dt: 0.05,
+        equilibrate: 200.0,
+        duration: 1024.0,
+        sample_every: 20,
+        seed: 9,
+    };
+    let bath = Langevin {
+        gamma: 0.01,
+        temperature: 2e-3,
+    };
+    let record = Record {
+        tracks: true,
+        ..Record::default()
+    };
+    let r = run(&p, Some(&bath), bath.temperature, &spec, record, |_| {}).expect("run");
+    let mut csv = String::from("time,id,x,y\n");
+    for (f, frame) in r.tracks.iter().enumerate() {
+        for (id, pos) in frame.iter().enumerate() {
+            writeln!(csv, "{f},{id},{},{}", pos[0], pos[1]).expect("write");
+        }
+    }
+    csv
+}
+
+/// The sites of a 12 × 12 square lattice with independent Gaussian jitter of
+/// 0.05 a in every frame.
+fn jitter_tracks() -> String {
+    let mut g = rng(4, 0);
+    let noise = Normal::new(0.0, 0.05).expect("normal");
+    let mut csv = String::from("time,id,x,y\n");
+    for f in 0..256 {
+        for i in 0..12 {
+            for j in 0..12 {
+                let (x, y) = (
+                    i as f64 + noise.sample(&mut g),
+                    j as f64 + noise.sample(&mut g),
+                );
+                writeln!(csv, "{f},{},{x},{y}", i * 12 + j).expect("write");
+            }
+        }
+    }
+    csv
+}
+
+#[test]
+fn an_underdamped_lattice_passes_and_white_jitter_fails() {
+    let root = std::env::temp_dir().join(format!("shaken-validate-lattice-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    write_bundle(&root, "0.5", &lattice_tracks());
+    write_bundle(&root, "0.2", &jitter_tracks());
+    write_bundle(&root, "0", "time,id,x,y\n0,1,0.5,0.5\n1,1,0.5,0.5\n");
+    let (cases, refused) = validate(Some(&root)).expect("validate");
+    let _ = std::fs::remove_dir_all(&root);
+
+    assert_eq!(cases.len(), 2);
+    let (lattice, jitter) = (&cases[0], &cases[1]);
+    assert_eq!(lattice.mu, 0.5);
+    assert!(lattice.square && lattice.psi4 > 0.99, "{lattice:?}");
+    assert!(lattice.dispersion && lattice.pass, "{lattice:?}");
+    assert!(lattice.chi2_dof.expect("χ²") <= 2.0, "{lattice:?}");
+    // f_BZ = sqrt(K1/m)/π per time unit.
+    assert!((lattice.f_bz_over_f / std::f64::consts::FRAC_1_PI - 1.0).abs() < 0.03);
+    assert!(lattice.autocorrelation_min < -0.2, "{lattice:?}");
+
+    assert_eq!(jitter.mu, 0.2);
+    assert!(jitter.square, "{jitter:?}");
+    assert!(!jitter.dispersion && !jitter.pass, "{jitter:?}");
+    assert!(jitter.autocorrelation_min.abs() < 0.1, "{jitter:?}");
+    // 2 · 2 · 0.05² per nearest-neighbour pair.
+    assert!(
+        (jitter.lindemann_edmd / 0.01 - 1.0).abs() < 0.05,
+        "{jitter:?}"
+    );
+
+    assert_eq!(refused.len(), 1);
+    assert_eq!(refused[0].mu, 0.0);
+    assert!(
+        refused[0].reason.contains("frames"),
+        "{}",
+        refused[0].reason
+    );
+}
