@@ -81,8 +81,8 @@ pub enum Cmd {
     /// Frames are the fields at one recorded phase, one every --every cycles
     /// (2: an f/2 pattern has its peaks on the same sites every other cycle).
     /// Each is smoothed with a Gaussian of --smooth σ; its maxima higher than
-    /// --min-height standard deviations are its peaks, placed to a fraction of
-    /// a cell by a parabola through the top cells; a peak is linked to the
+    /// --min-height standard deviations are its peaks, each placed at the
+    /// maximum of the continuous smoothed surface; a peak is linked to the
     /// nearest track seen within --max-gap frames and --max-step σ. Writes
     /// DIR/peaks.csv and a figure of the long tracks, DIR/peaks.png.
     #[command(verbatim_doc_comment)]
