@@ -7,7 +7,10 @@ use shaken::output::{Provenance, check_output_files};
 use shaken::registry;
 use shaken::scene::SceneFile;
 use shaken::shallow::figures::{dispersion_figure, neutral_figure};
-use shaken::shallow::run::{DispersionJob, Keys, NeutralJob, dispersion_table, neutral_csv};
+use shaken::shallow::run::{
+    DispersionJob, Keys, NeutralJob, PATTERN_RMS, dispersion_table, gamma_sweep, neutral_csv,
+    sweep_onsets,
+};
 use shaken::shallow::{ShallowParams, analysis, linear};
 use std::f64::consts::TAU;
 use std::path::PathBuf;
@@ -58,6 +61,9 @@ pub enum Cmd {
         /// CSV: k, lambda_over_h, gamma_c, subharmonic.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Grain friction μ (0.5: Bizon's Figure 1; 0: smooth grains).
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        mu: f64,
     },
     /// λ(f*) for f* = 0.2 … 0.8 against λ/h = 1 + 1.1 f*^−1.32.
     Dispersion {
@@ -74,6 +80,40 @@ pub enum Cmd {
         #[arg(long)]
         csv: Option<PathBuf>,
         /// Print JSON rows instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Grain friction μ (0.5: Bizon's Figure 1; 0: smooth grains).
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        mu: f64,
+    },
+    /// Hysteresis of the direct simulation at onset: Γ raised in steps and
+    /// lowered back on a 1D layer, each Γ continuing from the last state.
+    Hysteresis {
+        /// Dimensionless frequency f*.
+        #[arg(long, default_value_t = 0.4, allow_negative_numbers = true)]
+        f_star: f64,
+        /// Grain friction μ (0.5: Bizon's Figure 1; 0: smooth grains).
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        mu: f64,
+        /// Half-width of the sweep around the linear onset Γc.
+        #[arg(long, default_value_t = 0.3, allow_negative_numbers = true)]
+        span: f64,
+        /// Step in Γ.
+        #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
+        step: f64,
+        /// Orbit periods at each Γ.
+        #[arg(long, default_value_t = 300)]
+        periods: u64,
+        /// Box length in critical wavelengths (the box holds λc exactly).
+        #[arg(long, default_value_t = 4)]
+        wavelengths: usize,
+        /// Cells per critical wavelength.
+        #[arg(long, default_value_t = 32)]
+        cells: usize,
+        /// Seed of the noise re-seeded at each Γ.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print JSON instead of the table.
         #[arg(long)]
         json: bool,
     },
@@ -128,11 +168,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             k_max,
             png,
             csv,
+            mu,
         } => {
-            let source = format!("shaken shallow neutral --f-star {f_star}");
+            let source = format!("shaken shallow neutral --f-star {f_star} --mu {mu}");
             let p = ShallowParams {
                 f_star,
                 gamma: 2.0,
+                mu,
                 ..ShallowParams::default()
             };
             let job = NeutralJob::new(p, points, k_max, source.clone(), Keys::Plain)?;
@@ -160,7 +202,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 println!("wrote {}", path.display());
             }
             if let Some(path) = png {
-                neutral_figure(&curve, f_star).save(&path)?;
+                neutral_figure(&curve, f_star, mu).save(&path)?;
                 println!("wrote {}", path.display());
             }
             Ok(())
@@ -171,15 +213,17 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             png,
             csv,
             json,
+            mu,
         } => {
             let params = ShallowParams {
                 gamma,
+                mu,
                 ..ShallowParams::default()
             };
             let job = DispersionJob::new(
                 params,
                 depth,
-                format!("shaken shallow dispersion --gamma {gamma}"),
+                format!("shaken shallow dispersion --gamma {gamma} --mu {mu}"),
                 Keys::Plain,
             )?;
             check_output_files([png.as_deref(), csv.as_deref()])?;
@@ -201,9 +245,80 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 eprintln!("wrote {}", path.display());
             }
             if let Some(path) = png {
-                dispersion_figure(&rows, gamma).save(&path)?;
+                dispersion_figure(&rows, gamma, mu).save(&path)?;
                 eprintln!("wrote {}", path.display());
             }
+            Ok(())
+        }
+        Cmd::Hysteresis {
+            f_star,
+            mu,
+            span,
+            step,
+            periods,
+            wavelengths,
+            cells,
+            seed,
+            json,
+        } => {
+            let p = ShallowParams {
+                f_star,
+                mu,
+                ..ShallowParams::default()
+            };
+            p.validate()?;
+            shaken::error::require("span", span, "0 < span <= 2", span > 0.0 && span <= 2.0)?;
+            shaken::error::require("step", step, "0 < step <= span", step > 0.0 && step <= span)?;
+            shaken::error::require_count("periods", periods, 2, 100_000, "")?;
+            shaken::error::require_count("wavelengths", wavelengths as u64, 1, 64, "")?;
+            shaken::error::require_count("cells", cells as u64, 8, 512, " per wavelength")?;
+            let on = linear::onset(&p, analysis::K_MAX, analysis::D_GAMMA)?
+                .ok_or_else(|| anyhow::anyhow!("no linear onset below gamma = {}", linear::GAMMA_MAX))?;
+            let n = (2.0 * span / step).round() as usize;
+            let gammas: Vec<f64> = (0..=n)
+                .map(|i| on.gamma_c - span + step * i as f64)
+                .filter(|&g| g > 1.0 && g < linear::GAMMA_MAX)
+                .collect();
+            let lx = wavelengths as f64 * TAU / on.k_c;
+            let pts = gamma_sweep(&p, &gammas, lx, wavelengths * cells, periods, seed)?;
+            let (up, down) = sweep_onsets(&pts);
+            if json {
+                let v = serde_json::json!({
+                    "f_star": f_star, "mu": mu, "linear_gamma_c": on.gamma_c,
+                    "box_over_h": lx, "pattern_rms": PATTERN_RMS,
+                    "gamma_up": up, "gamma_down": down,
+                    "coexistence": up.zip(down).map(|(u, d)| u - d),
+                    "points": pts,
+                });
+                println!("{}", serde_json::to_string_pretty(&v)?);
+                return Ok(());
+            }
+            println!(
+                "f* = {f_star}, mu = {mu}: linear onset gamma_c = {:.4}, lambda_c/h = {:.4}; \
+                 1D box {lx:.3} h ({wavelengths} lambda_c), {} cells, {periods} periods per gamma",
+                on.gamma_c,
+                TAU / on.k_c,
+                wavelengths * cells
+            );
+            println!("{:>4} {:>8} {:>12} {:>12}", "leg", "gamma", "rms", "corr");
+            for q in &pts {
+                println!(
+                    "{:>4} {:>8.4} {:>12.4e} {:>+12.4}",
+                    if q.up { "up" } else { "down" },
+                    q.gamma,
+                    q.rms,
+                    q.correlation
+                );
+            }
+            let show = |g: Option<f64>| g.map_or("none".to_string(), |g| format!("{g:.4}"));
+            println!(
+                "pattern (rms >= {PATTERN_RMS:e}) from gamma = {} going up, down to gamma = {} going down; \
+                 coexistence {}",
+                show(up),
+                show(down),
+                up.zip(down)
+                    .map_or("-".to_string(), |(u, d)| format!("{:.4} (up - down)", u - d))
+            );
             Ok(())
         }
     }

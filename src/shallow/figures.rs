@@ -55,9 +55,9 @@ pub fn layer_figure(
 }
 
 /// Figure of a neutral curve, Γc against λ/h.
-pub fn neutral_figure(curve: &[NeutralPoint], f_star: f64) -> Figure {
+pub fn neutral_figure(curve: &[NeutralPoint], f_star: f64, mu: f64) -> Figure {
     let mut fig = Figure::new(
-        format!("Shallow-layer model: neutral curve at f* = {f_star}"),
+        format!("Shallow-layer model: neutral curve at f* = {f_star}, μ = {mu}"),
         "wavelength λ / h",
         "Γc (onset of the mode)",
     );
@@ -71,9 +71,9 @@ pub fn neutral_figure(curve: &[NeutralPoint], f_star: f64) -> Figure {
 
 /// Figure of a dispersion sweep at Γ = `gamma`: the fastest and the
 /// critical wavelength against f*, with the Umbanhowar–Swinney law.
-pub fn dispersion_figure(rows: &[Wavelength], gamma: f64) -> Figure {
+pub fn dispersion_figure(rows: &[Wavelength], gamma: f64, mu: f64) -> Figure {
     let mut fig = Figure::new(
-        format!("Shallow-layer model: selected wavelength against f* (Γ = {gamma})"),
+        format!("Shallow-layer model: selected wavelength against f* (Γ = {gamma}, μ = {mu})"),
         "f* = f sqrt(h/g)",
         "λ / h",
     );

@@ -6,14 +6,17 @@
 //! ```text
 //! flight  (T_f cycles):  a' = −k b,  b' = c² k a − ν k² b
 //! impact  (landing):     b ← r b + K w tanh(k) a
-//! contact (T_c cycles):  a' = −k b,  b' = c² k a − (γ + ν k²) b
+//! contact (T_c cycles):  a' = −k b,  b' = c² k a − (μ N(t)/ε + ν k²) b
 //! ```
 //!
 //! for each flight of the inelastic ball's orbit in turn (T_c = 0 when the
-//! layer leaves again at once).
+//! layer leaves again at once), N(t) = g(1 − Γ sin 2πt) the normal load on the
+//! plate and ε the slip speed below which the Coulomb friction is
+//! regularised (its slope at u = 0 is μN/ε).
 //!
-//! Both stretches have constant coefficients and are integrated exactly (2 × 2
-//! matrix exponential). The product of the three maps
+//! The flight has constant coefficients and is integrated exactly (2 × 2
+//! matrix exponential); so is the contact without friction, and with friction
+//! in pieces of constant drag. The product of the three maps
 //! is the monodromy matrix over one period P of the orbit; its eigenvalue of
 //! largest modulus is the Floquet multiplier μ(k), the growth per cycle is
 //! ln|μ|/P, and μ < −1 is the period-doubling instability (f/2 for P = 1).
@@ -149,10 +152,24 @@ impl Cycle {
         Self::drift_map(k, self.sound2, self.viscosity * k * k, t)
     }
 
-    /// Exact map of `t` cycles on the plate on (a, b).
-    pub fn contact_map(&self, k: f64, t: f64) -> Mat2 {
-        let rate = self.friction + self.viscosity * k * k;
-        Self::drift_map(k, self.sound2, rate, t)
+    /// Map of `t` cycles on the plate from the landing at drive phase
+    /// `landing`, on (a, b): the linearised Coulomb drag μ(g + z̈_p)/ε varies
+    /// with the plate's acceleration, so the stretch is cut into
+    /// [`CONTACT_STEPS`] pieces, each exact with its load averaged exactly
+    /// ([`Cycle::coulomb_rate`]); without friction one exact map.
+    pub fn contact_map(&self, k: f64, landing: f64, t: f64) -> Mat2 {
+        let nu = self.viscosity * k * k;
+        if self.mu == 0.0 || t <= 0.0 {
+            return Self::drift_map(k, self.sound2, nu, t);
+        }
+        let dt = t / CONTACT_STEPS as f64;
+        let mut m = [[1.0, 0.0], [0.0, 1.0]];
+        for i in 0..CONTACT_STEPS {
+            let t0 = landing + i as f64 * dt;
+            let rate = self.coulomb_rate(t0, t0 + dt) + nu;
+            m = mul(&Self::drift_map(k, self.sound2, rate, dt), &m);
+        }
+        m
     }
 
     /// Monodromy over one period of the orbit, starting at the first take-off:
@@ -162,7 +179,7 @@ impl Cycle {
         for s in &self.segments {
             m = mul(&self.flight_map(k, s.flight), &m);
             m = mul(&self.impact_map(k, s.impact_speed), &m);
-            m = mul(&self.contact_map(k, s.contact), &m);
+            m = mul(&self.contact_map(k, s.landing, s.contact), &m);
         }
         m
     }
@@ -175,6 +192,9 @@ impl Cycle {
         m
     }
 }
+
+/// Pieces of a contact stretch in [`Cycle::contact_map`] with friction.
+pub const CONTACT_STEPS: usize = 32;
 
 /// Wavenumber of largest |μ| on [10⁻³ k_max, k_max], found on a grid of 300
 /// logarithmically spaced wavenumbers (long waves matter at small f*) and refined

@@ -209,6 +209,9 @@ pub struct Segment {
     pub flight: f64,
     /// Impact speed w at the landing (units h₀ f).
     pub impact_speed: f64,
+    /// Drive phase of the landing (cycles, in [0, 1)): the plate's
+    /// acceleration, and so the normal load on the plate, follows from it.
+    pub landing: f64,
     /// Time on the plate after the landing until the next take-off (cycles;
     /// zero when the layer leaves again at once).
     pub contact: f64,
@@ -229,14 +232,16 @@ pub struct Cycle {
     pub segments: Vec<Segment>,
     /// Period of the orbit in drive cycles.
     pub period_cycles: u64,
-    /// K.
+    /// Earth-pressure coefficient of the kick, K = K̂ K_SH(μ).
     pub lateral: f64,
     /// ν = ν̂ w̄ (units h₀² f), w̄ the mean impact speed of the orbit.
     pub viscosity: f64,
     /// r.
     pub impact_memory: f64,
-    /// γ (units f).
-    pub friction: f64,
+    /// Grain friction μ.
+    pub mu: f64,
+    /// Slip speed ε = ŝ c of the regularised Coulomb friction (units h₀ f).
+    pub slip_speed: f64,
     /// Squared sound speed c² = θ̂ w̄² of the layer's pressure c² h (units h₀² f²).
     pub sound2: f64,
 }
@@ -275,6 +280,7 @@ impl Cycle {
                 Segment {
                     flight: fl[i].periods(),
                     impact_speed: p.gamma * fl[i].impact_speed * g / TAU,
+                    landing: (fl[i].landing_theta / TAU).rem_euclid(1.0),
                     contact: (next_takeoff - landing).max(0.0),
                 }
             })
@@ -286,11 +292,34 @@ impl Cycle {
             takeoff: fl[0].takeoff_theta / TAU,
             segments,
             period_cycles: orbit.period_cycles,
-            lateral: p.lateral,
+            lateral: p.kick_coefficient(),
             viscosity: p.viscosity * w_mean,
             impact_memory: p.impact_memory,
-            friction: p.friction,
+            mu: p.mu,
+            slip_speed: p.slip * p.temperature.sqrt() * w_mean,
             sound2: p.temperature * w_mean * w_mean,
         })
+    }
+
+    /// Normal load impulse per unit mass on the plate between the drive
+    /// times `t0` and `t1` (cycles): ∫ (g + z̈_p) dt = g [t1 − t0 +
+    /// Γ (cos 2πt1 − cos 2πt0)/2π], z̈_p = −Γ g sin 2πt; never negative (the
+    /// layer rests on the plate only while g + z̈_p ≥ 0).
+    pub fn load_impulse(&self, t0: f64, t1: f64) -> f64 {
+        use std::f64::consts::TAU;
+        let j = self.g
+            * (t1 - t0 + self.gamma * ((TAU * t1).cos() - (TAU * t0).cos()) / TAU);
+        j.max(0.0)
+    }
+
+    /// Linear drag rate of the regularised Coulomb friction for slow flows
+    /// (|u| ≪ ε), averaged over the contact stretch [`t0`, `t1`]:
+    /// μ ∫(g + z̈_p) dt / (ε (t1 − t0)); zero without friction.
+    pub fn coulomb_rate(&self, t0: f64, t1: f64) -> f64 {
+        if self.mu == 0.0 || t1 <= t0 {
+            0.0
+        } else {
+            self.mu * self.load_impulse(t0, t1) / (self.slip_speed * (t1 - t0))
+        }
     }
 }

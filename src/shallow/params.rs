@@ -19,18 +19,27 @@ pub struct ShallowParams {
     #[serde(skip)]
     #[arg(skip = 0.44)]
     pub f_star: f64,
-    /// Lateral stress coefficient K ≥ 0 of the impact kick.
+    /// Grain friction μ, 0 ≤ μ ≤ 10 (0: smooth grains): Coulomb friction at
+    /// the base on the plate and the earth-pressure coefficient of the kick.
+    /// A scene sets it as the effect `friction = { mu = … }` (absent: 0).
+    #[serde(skip)]
+    #[arg(long = "mu", default_value_t = 0.5, allow_negative_numbers = true)]
+    pub mu: f64,
+    /// Prefactor K̂ ≥ 0 of the kick's earth-pressure coefficient K = K̂ K_SH(μ).
     #[arg(long, default_value_t = 1.0)]
     pub lateral: f64,
-    /// Viscosity coefficient ν̂ > 0: ν = ν̂ w h₀.
-    #[arg(long, default_value_t = 0.1)]
+    /// Viscosity coefficient ν̂ > 0: ν = ν̂ w h₀ (calibrated on the
+    /// frictionless EDMD onset).
+    #[arg(long, default_value_t = 0.262)]
     pub viscosity: f64,
     /// Granular temperature coefficient θ̂ ≥ 0: pressure c² h with c² = θ̂ w².
     #[arg(long, default_value_t = 0.02)]
     pub temperature: f64,
-    /// Basal friction rate γ ≥ 0 on the plate, per drive period.
-    #[arg(long, default_value_t = 2.0)]
-    pub friction: f64,
+    /// Slip speed of the regularised Coulomb friction in units of the
+    /// granular sound speed c, 0 < ŝ ≤ 100 (calibrated on the frictional
+    /// EDMD onset).
+    #[arg(long, default_value_t = 1.6)]
+    pub slip: f64,
     /// Fraction r ∈ [0, 1] of the horizontal velocity kept through an impact.
     #[arg(long, default_value_t = 0.0)]
     pub impact_memory: f64,
@@ -41,10 +50,11 @@ impl Default for ShallowParams {
         ShallowParams {
             gamma: 3.0,
             f_star: 0.44,
+            mu: 0.5,
             lateral: 1.0,
-            viscosity: 0.1,
+            viscosity: 0.262,
             impact_memory: 0.0,
-            friction: 2.0,
+            slip: 1.6,
             temperature: 0.02,
         }
     }
@@ -84,11 +94,12 @@ impl ShallowParams {
             "0 <= impact_memory <= 1",
             (0.0..=1.0).contains(&self.impact_memory),
         )?;
+        check_mu(self.mu, "mu")?;
         check(
-            "friction",
-            self.friction,
-            "0 <= friction <= 1000",
-            (0.0..=1000.0).contains(&self.friction),
+            "slip",
+            self.slip,
+            "0 < slip <= 100",
+            self.slip > 0.0 && self.slip <= 100.0,
         )?;
         check(
             "temperature",
@@ -96,8 +107,39 @@ impl ShallowParams {
             "0 <= temperature <= 10",
             (0.0..=10.0).contains(&self.temperature),
         )?;
+        if self.mu > 0.0 && self.temperature == 0.0 {
+            return Err(ParamError::Inconsistent(format!(
+                "mu = {} needs temperature > 0: the Coulomb friction is regularised below the \
+                 slip speed slip * c, and c^2 = temperature * w^2 is zero",
+                self.mu
+            )));
+        }
         Ok(())
     }
+
+    /// Earth-pressure coefficient of the landing kick, K = K̂ K_SH(μ)
+    /// ([`earth_pressure`]).
+    pub fn kick_coefficient(&self) -> f64 {
+        self.lateral * earth_pressure(self.mu)
+    }
+}
+
+/// Checks the grain friction μ (finite, 0 ≤ μ ≤ 10), naming it `key` in
+/// the error (`mu` on the command line, `effects.friction.mu` in a scene).
+pub fn check_mu(mu: f64, key: &str) -> Result<(), ParamError> {
+    require(
+        key,
+        mu,
+        "0 <= mu <= 10 (grain friction; 0 for smooth grains)",
+        (0.0..=10.0).contains(&mu),
+    )
+}
+
+/// Savage–Hutter earth-pressure coefficient for a bed friction angle equal to
+/// the internal one, tan δ = tan φ = μ: `K = 2 sec²φ − 1 = 1 + 2μ²` (the
+/// active and passive values coincide there). K = 1 at μ = 0, the liquid value.
+pub fn earth_pressure(mu: f64) -> f64 {
+    1.0 + 2.0 * mu * mu
 }
 
 /// Accuracy knobs of the direct simulation (a scene's `[accuracy]`).

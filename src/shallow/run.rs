@@ -56,7 +56,8 @@ fn provenance(what: &str, source: &str, p: &ShallowParams) -> Provenance {
         .with("lateral", p.lateral)
         .with("viscosity", p.viscosity)
         .with("temperature", p.temperature)
-        .with("friction", p.friction)
+        .with("mu", p.mu)
+        .with("slip", p.slip)
         .with("impact_memory", p.impact_memory)
         .with("crate_version", env!("CARGO_PKG_VERSION"))
 }
@@ -326,7 +327,7 @@ impl Job for NeutralJob {
             neutral_csv(&curve).write(&path, &prov)?;
             report.files.push(path);
         }
-        let fig = neutral_figure(&curve, self.params.f_star);
+        let fig = neutral_figure(&curve, self.params.f_star, self.params.mu);
         ctx.save_figure(&fig, [&self.png, &self.svg], &mut report.files)?;
         Ok(report)
     }
@@ -440,7 +441,7 @@ impl Job for DispersionJob {
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let rows = self.rows()?;
         let (csv, lines) = dispersion_table(&rows);
-        let fig = dispersion_figure(&rows, self.params.gamma);
+        let fig = dispersion_figure(&rows, self.params.gamma, self.params.mu);
         let mut report = RunReport {
             lines,
             ..RunReport::default()
@@ -459,4 +460,88 @@ impl Job for DispersionJob {
         ctx.save_figure(&fig, [&self.png, &self.svg], &mut report.files)?;
         Ok(report)
     }
+}
+
+/// One Γ of a hysteresis sweep of the direct simulation.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SweepPoint {
+    /// Γ.
+    pub gamma: f64,
+    /// True on the leg of rising Γ.
+    pub up: bool,
+    /// Root-mean-square thickness deviation at take-off, averaged over the
+    /// second half of the Γ's cycles (units h₀).
+    pub rms: f64,
+    /// Correlation of the thickness with one orbit period earlier at the end
+    /// (−1: an f/2 standing wave on a period-1 orbit).
+    pub correlation: f64,
+}
+
+/// Smallest rms counted as a pattern in a [`gamma_sweep`]: a thousand times
+/// the noise floor it re-seeds at each Γ.
+pub const PATTERN_RMS: f64 = 1e3 * SWEEP_NOISE;
+
+/// Noise amplitude added to the thickness at each Γ of a [`gamma_sweep`]
+/// (the model has no fluctuations of its own).
+pub const SWEEP_NOISE: f64 = 1e-7;
+
+/// Γ raised through `gammas` and lowered back, the direct simulation of a 1D
+/// layer of `cells` cells on `lx` h₀ continuing at each Γ from the state the
+/// one before left, `periods` orbit periods per Γ, with noise of amplitude
+/// [`SWEEP_NOISE`] (PCG-64 stream `seed + i` at the i-th Γ) added at each Γ.
+/// Each Γ's layer starts at its own take-off phase.
+pub fn gamma_sweep(
+    params: &ShallowParams,
+    gammas: &[f64],
+    lx: f64,
+    cells: usize,
+    periods: u64,
+    seed: u64,
+) -> Result<Vec<SweepPoint>, ShallowError> {
+    let mut field = Field::flat(cells, 1, lx, 1.0);
+    let legs = gammas
+        .iter()
+        .map(|&g| (g, true))
+        .chain(gammas.iter().rev().skip(1).map(|&g| (g, false)));
+    let mut out = Vec::new();
+    for (i, (gamma, up)) in legs.enumerate() {
+        let cycle = Cycle::new(&ShallowParams { gamma, ..*params })?;
+        sim::add_noise(&mut field, SWEEP_NOISE, seed.wrapping_add(i as u64));
+        let mut layer = Layer::new(cycle, field, Numerics::default());
+        let (mut sum, mut n) = (0.0, 0);
+        let mut previous = layer.field.clone();
+        for p in 0..periods {
+            previous.clone_from(&layer.field);
+            layer.advance_period();
+            if 2 * p >= periods {
+                sum += layer.field.deviation_rms();
+                n += 1;
+            }
+        }
+        out.push(SweepPoint {
+            gamma,
+            up,
+            rms: sum / n.max(1) as f64,
+            correlation: sim::correlation(&previous, &layer.field),
+        });
+        field = layer.field;
+    }
+    Ok(out)
+}
+
+/// The onset of each leg of a [`gamma_sweep`]: on the way up the first Γ with
+/// rms ≥ [`PATTERN_RMS`], on the way down the last (smallest) Γ still above
+/// it; `None` for a leg that never (or, going down, always) shows a pattern.
+pub fn sweep_onsets(points: &[SweepPoint]) -> (Option<f64>, Option<f64>) {
+    let up = points
+        .iter()
+        .find(|p| p.up && p.rms >= PATTERN_RMS)
+        .map(|p| p.gamma);
+    let down = points
+        .iter()
+        .filter(|p| !p.up)
+        .take_while(|p| p.rms >= PATTERN_RMS)
+        .last()
+        .map(|p| p.gamma);
+    (up, down)
 }

@@ -6,8 +6,9 @@
 //! job = "simulate"                 # or "neutral", "dispersion"
 //! [drive]    gamma = 3.0, f_star = 0.44
 //! [layer]    depth = 5.42, box = [60.0, 60.0], cells = [192, 192]   # box in units of h
-//! [params]   lateral = 1.0, viscosity = 0.1, temperature = 0.02, friction = 2.0, impact_memory = 0.0
+//! [params]   lateral = 1.0, viscosity = 0.262, temperature = 0.02, slip = 1.6, impact_memory = 0.0
 //! [effects]  noise = { amplitude = 1e-3 }   # simulate: initial noise (absent: a flat layer)
+//!            friction = { mu = 0.5 }        # grain friction (absent: smooth grains, mu = 0)
 //! [run]      cycles = 40, seed = 7
 //! [accuracy] cfl = 0.4, min_steps = 200
 //! [output]   csv = "...", npz = "...", png = "..."
@@ -17,6 +18,7 @@
 //! writes λ(f*) at the scene's Γ for f* = 0.2 … 0.8 against Umbanhowar–Swinney.
 
 use super::run::{DispersionJob, Keys, NeutralJob, SimulateJob, check_depth};
+use super::params::check_mu;
 use super::{Numerics, ShallowParams};
 use crate::error::{ParamError, require, require_at_least, require_count};
 use crate::scene::{Job, ModelEntry, SceneError, SceneFile};
@@ -27,7 +29,7 @@ use std::path::PathBuf;
 pub const ENTRY: ModelEntry = ModelEntry {
     name: "shallow",
     about: "shallow-water-like layer driven by impacts: f/2 waves, neutral curve, wavelength law",
-    effects: &["noise"],
+    effects: &["noise", "friction"],
     build,
 };
 
@@ -102,6 +104,13 @@ impl Default for LayerSpec {
 #[serde(deny_unknown_fields)]
 struct EffectsSpec {
     noise: Option<NoiseSpec>,
+    friction: Option<FrictionSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, expecting = "a table like { mu = 0.5 }")]
+struct FrictionSpec {
+    mu: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -131,9 +140,12 @@ struct OutputSpec {
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let spec: SceneSpec = file.parse()?;
     let err = |p: ParamError| file.param_error(p);
+    let mu = spec.effects.friction.as_ref().map_or(0.0, |f| f.mu);
+    check_mu(mu, "effects.friction.mu").map_err(err)?;
     let params = ShallowParams {
         gamma: spec.drive.gamma,
         f_star: spec.drive.f_star,
+        mu,
         ..spec.params
     };
     let depth = spec.layer.depth;

@@ -15,7 +15,8 @@
 //! Spectral operators (the complex FFT of the shared periodic grid,
 //! [`crate::analysis::grid`]): the impact kick `−K w ∇ 𝒯 h`, with
 //! 𝒯 the finite-depth multiplier tanh(|k|)/|k|, and the exact decay
-//! `u ← exp(−(γ + ν|k|²) dt) u` of friction and viscosity.
+//! `u ← exp(−ν|k|² dt) u` of the viscosity. The basal Coulomb friction acts
+//! cell by cell ([`coulomb`]).
 
 use crate::analysis::grid::{ComplexTransform, Grid};
 use rustfft::num_complex::Complex64;
@@ -225,6 +226,21 @@ fn rhs(f: &Field, c2: f64, dh: &mut [f64], dmx: &mut [f64], dmy: &mut [f64]) {
     }
 }
 
+/// Regularised Coulomb friction of the plate on each cell over a step that
+/// carries the normal load impulse `load` per unit mass (∫(g + z̈_p) dt):
+/// du/dt = −μ N u / sqrt(|u|² + ε²), advanced with |u| frozen in the
+/// denominator, u ← u exp(−μ load / sqrt(|u|² + ε²)). Exact for |u| ≪ ε (a
+/// linear drag), first order in the step for sliding (|u| ≫ ε, a constant
+/// deceleration μN); it never reverses the flow.
+pub fn coulomb(f: &mut Field, mu: f64, load: f64, eps: f64) {
+    for c in 0..f.h.len() {
+        let (u, v) = f.vel(c);
+        let factor = (-mu * load / (u * u + v * v + eps * eps).sqrt()).exp();
+        f.mx[c] *= factor;
+        f.my[c] *= factor;
+    }
+}
+
 /// Scratch space for the transport step.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
@@ -343,9 +359,9 @@ impl Spectral {
         }
     }
 
-    /// Exact decay of the velocity by friction `rate` and viscosity `nu` over
-    /// `dt`: û ← exp(−(rate + ν|k|²) dt) û, then h u from the new u.
-    pub fn damp(&mut self, f: &mut Field, rate: f64, nu: f64, dt: f64) {
+    /// Exact decay of the velocity by the viscosity `nu` over `dt`:
+    /// û ← exp(−ν|k|² dt) û, then h u from the new u.
+    pub fn damp(&mut self, f: &mut Field, nu: f64, dt: f64) {
         let n = f.h.len();
         for comp in 0..2 {
             if comp == 1 && f.ny == 1 && f.my.iter().all(|&m| m == 0.0) {
@@ -361,7 +377,7 @@ impl Spectral {
             for j in 0..f.ny {
                 for i in 0..f.nx {
                     let k2 = self.kx2[i] + self.ky2[j];
-                    buf[j * f.nx + i] *= (-(rate + nu * k2) * dt).exp();
+                    buf[j * f.nx + i] *= (-nu * k2 * dt).exp();
                 }
             }
             self.tr.inverse();
@@ -420,8 +436,8 @@ mod tests {
         }
         let before = f.mx.clone();
         let mut sp = Spectral::new(&f);
-        sp.damp(&mut f, 0.5, 0.1, 0.3);
-        let factor = (-(0.5 + 0.1 * 9.0) * 0.3f64).exp();
+        sp.damp(&mut f, 0.1, 0.3);
+        let factor = (-(0.1 * 9.0) * 0.3f64).exp();
         for (a, b) in f.mx.iter().zip(&before) {
             assert!((a - factor * b).abs() < 1e-13);
         }

@@ -56,11 +56,14 @@ impl Layer {
         }
     }
 
-    /// Integrate the transport with velocity decay at `rate` for `duration`
-    /// cycles (Strang splitting: half decay, transport, half decay).
-    fn drift(&mut self, rate: f64, duration: f64) {
+    /// Integrate the transport for `duration` cycles, in flight (`landing`
+    /// `None`) or on the plate since the landing at drive phase `landing`
+    /// (Strang splitting: half viscosity and half basal friction, transport,
+    /// the other halves).
+    fn drift(&mut self, landing: Option<f64>, duration: f64) {
         let dt_cap = 1.0 / self.numerics.min_steps as f64;
         let n_min = (duration / dt_cap).ceil().max(1.0);
+        let (mu, eps) = (self.cycle.mu, self.cycle.slip_speed);
         let mut left = duration;
         let mut taken = 0.0;
         while left > 0.0 {
@@ -71,9 +74,18 @@ impl Layer {
                 dt = left;
             }
             let nu = self.cycle.viscosity;
-            self.spectral.damp(&mut self.field, rate, nu, 0.5 * dt);
+            let friction = landing.filter(|_| mu > 0.0).map(|t| t + taken);
+            if let Some(t) = friction {
+                let load = self.cycle.load_impulse(t, t + 0.5 * dt);
+                scheme::coulomb(&mut self.field, mu, load, eps);
+            }
+            self.spectral.damp(&mut self.field, nu, 0.5 * dt);
             scheme::transport_step(&mut self.field, dt, c2, &mut self.ws);
-            self.spectral.damp(&mut self.field, rate, nu, 0.5 * dt);
+            self.spectral.damp(&mut self.field, nu, 0.5 * dt);
+            if let Some(t) = friction {
+                let load = self.cycle.load_impulse(t + 0.5 * dt, t + dt);
+                scheme::coulomb(&mut self.field, mu, load, eps);
+            }
             self.min_h_seen = self.min_h_seen.min(self.field.min_h());
             self.steps += 1;
             taken += dt;
@@ -81,20 +93,22 @@ impl Layer {
         }
     }
 
+    /// `duration` cycles on the plate after a landing at drive phase
+    /// `landing`: transport, viscosity and the basal Coulomb friction.
+    pub fn advance_contact(&mut self, landing: f64, duration: f64) {
+        self.drift(Some(landing), duration);
+    }
+
     /// One period of the orbit (`cycle.period_cycles` drive cycles): flight,
     /// impact and contact of each segment, back to the first take-off phase.
     pub fn advance_period(&mut self) {
         let segments = self.cycle.segments.clone();
-        let (r, k, gamma) = (
-            self.cycle.impact_memory,
-            self.cycle.lateral,
-            self.cycle.friction,
-        );
+        let (r, k) = (self.cycle.impact_memory, self.cycle.lateral);
         for s in &segments {
-            self.drift(0.0, s.flight);
+            self.drift(None, s.flight);
             self.spectral.impact(&mut self.field, r, k * s.impact_speed);
             if s.contact > 0.0 {
-                self.drift(gamma, s.contact);
+                self.advance_contact(s.landing, s.contact);
             }
         }
         self.cycles_done += self.cycle.period_cycles;
