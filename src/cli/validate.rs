@@ -62,10 +62,17 @@ pub enum Cmd {
         #[arg(long)]
         regenerate: bool,
     },
-    /// The pattern of a full-size EDMD layer (Bizon et al. case b: wavelength and
-    /// period) against the shallow-layer model and the dispersion law.
+    /// The shallow-layer model against the bundled EDMD runs: its onset at
+    /// f* = 0.4 with μ = 0.5 and μ = 0 against both legs of the onset sweeps,
+    /// and its wavelength and pattern period at the f/2 cases of Figure 1
+    /// (a, b, cd), PASS or FAIL per row; exits non-zero on a FAIL.
+    ///
+    /// Criterion: onset within ±0.1 of each EDMD leg's; λ/h within ±10% of
+    /// the layer's; the pattern period the layer's. The law λ/h = 1 + 1.1
+    /// f*^-1.32 and the earlier case-b spectrum are reported, not judged.
+    #[command(verbatim_doc_comment)]
     Shallow {
-        /// Print the comparison as JSON.
+        /// Print the report as JSON.
         #[arg(long)]
         json: bool,
         /// Reference directory holding scene.toml and height_spectrum.csv, as
@@ -111,41 +118,15 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             Ok(())
         }
         Cmd::Shallow { json, reference } => {
-            let c = shallow::compare(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+            let r = shallow::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&c)?);
-                return Ok(());
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                print_shallow(&r);
             }
-            let period = |p: Option<u64>| p.map_or("none".to_string(), |p| format!("{p} cycles"));
-            println!(
-                "Γ = {}, f* = {}, h = {:.2} σ; EDMD: {} height fields",
-                c.gamma, c.f_star, c.depth, c.samples
-            );
-            println!(
-                "{:<16} {:>7} {:>15} {:>11}",
-                "", "λ/h", "box resolution", "period"
-            );
-            println!(
-                "{:<16} {:>7.3} {:>7.3}..{:<7.3} {:>11}",
-                "EDMD layer",
-                c.edmd_lambda_over_h,
-                c.edmd_lambda_over_h_range[0],
-                c.edmd_lambda_over_h_range[1],
-                period(c.edmd_pattern_period)
-            );
-            println!(
-                "{:<16} {:>7.3} {:>15} {:>11}",
-                "shallow model",
-                c.shallow_lambda_over_h,
-                "",
-                period(c.shallow_pattern_period)
-            );
-            println!("{:<16} {:>7.3}", "dispersion law", c.law_lambda_over_h);
-            println!(
-                "EDMD spectral peak / mean {:.1}; same-phase correlation one cycle apart {:+.2}, \
-                 two apart {:+.2}; shallow-model onset Γc = {:.2}",
-                c.edmd_contrast, c.edmd_corr[0], c.edmd_corr[1], c.shallow_gamma_c
-            );
+            if !r.pass {
+                anyhow::bail!("shallow: a row FAILs");
+            }
             Ok(())
         }
         Cmd::Ball {
@@ -320,6 +301,98 @@ fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
     Ok(())
 }
 
+fn print_shallow(r: &shallow::Report) {
+    let verdict = |ok: bool| if ok { "PASS" } else { "FAIL" };
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+    println!(
+        "onset at f* = {} (calibration: ν̂ on the frictionless onset, slip on the frictional one)",
+        shallow::ONSET_F_STAR
+    );
+    println!(
+        "{:<13} {:<5} {:>4} {:>16} {:>8} {:>8}  verdict",
+        "sweep", "leg", "μ", "EDMD Γc", "model", "Δ"
+    );
+    for o in &r.onsets {
+        println!(
+            "{:<13} {:<5} {:>4} {:>16} {:>8.3} {:>8}  {}",
+            o.sweep,
+            o.leg,
+            o.mu,
+            match (o.edmd_gamma_c, o.edmd_err) {
+                (Some(g), Some(e)) => format!("{g:.3} ± {e:.3}"),
+                _ => "not bundled".to_string(),
+            },
+            o.model_gamma_c,
+            opt(o.edmd_gamma_c.map(|e| o.model_gamma_c - e)),
+            verdict(o.pass)
+        );
+    }
+    println!(
+        "wavelength and period at the f/2 cases of Figure 1 (μ = {}; model: fastest mode at the case's Γ)",
+        shallow::MU_ROUGH
+    );
+    let period = |p: Option<u64>| p.map_or("none".to_string(), |p| format!("f/{p}"));
+    println!(
+        "{:<4} {:>4} {:>5} {:>7} {:>11} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6}  verdict",
+        "case", "Γ", "f*", "EDMD", "resolution", "model", "Δ", "λc/h", "law", "EDMD", "model"
+    );
+    for w in &r.wavelengths {
+        let [lo, hi] = w.edmd_lambda_over_h_range;
+        let mut why = Vec::new();
+        if !w.lambda_pass {
+            why.push("λ");
+        }
+        if !w.period_pass {
+            why.push("period");
+        }
+        println!(
+            "{:<4} {:>4} {:>5} {:>7.3} {:>11} {:>7.3} {:>+6.0}% {:>7.3} {:>7.3} {:>6} {:>6}  {}",
+            w.case,
+            w.gamma,
+            w.f_star,
+            w.edmd_lambda_over_h,
+            format!("{lo:.2}..{hi:.2}"),
+            w.model_lambda_over_h,
+            100.0 * w.lambda_error,
+            w.model_lambda_c_over_h,
+            w.law_lambda_over_h,
+            period(w.edmd_period.map(u64::from)),
+            period(w.model_period),
+            if why.is_empty() {
+                "PASS".to_string()
+            } else {
+                format!("FAIL: {}", why.join(", "))
+            }
+        );
+    }
+    let c = &r.spectrum;
+    let cyc = |p: Option<u64>| p.map_or("none".to_string(), |p| format!("{p} cycles"));
+    println!(
+        "earlier case-b run (reported): Γ = {}, f* = {}, {} height fields: EDMD λ/h {:.3} \
+         ({:.3}..{:.3}), period {}; model {:.3}, period {}; law {:.3}; spectral peak / mean {:.1}, \
+         same-phase correlation one cycle apart {:+.2}, two apart {:+.2}",
+        c.gamma,
+        c.f_star,
+        c.samples,
+        c.edmd_lambda_over_h,
+        c.edmd_lambda_over_h_range[0],
+        c.edmd_lambda_over_h_range[1],
+        cyc(c.edmd_pattern_period),
+        c.shallow_lambda_over_h,
+        cyc(c.shallow_pattern_period),
+        c.law_lambda_over_h,
+        c.edmd_contrast,
+        c.edmd_corr[0],
+        c.edmd_corr[1]
+    );
+    println!(
+        "criterion: model onset within ±{} of each EDMD leg; λ/h within ±{:.0}% of the layer's; \
+         pattern period the layer's; the law and the case-b run are not judged",
+        shallow::ONSET_TOLERANCE,
+        100.0 * shallow::LAMBDA_TOLERANCE
+    );
+}
+
 fn print_onset(onsets: &[onset::Onset], json: bool) -> Result<()> {
     if json {
         let obj: serde_json::Map<String, serde_json::Value> = onsets
@@ -430,16 +503,25 @@ pub fn run_all() -> Result<()> {
     if !pass {
         failed.push("onset");
     }
-    let c = shallow::compare(None).map_err(|e| anyhow::anyhow!(e))?;
+    let r = shallow::validate(None).map_err(|e| anyhow::anyhow!(e))?;
+    let onsets_ok = r.onsets.iter().filter(|o| o.pass).count();
+    let waves_ok = r
+        .wavelengths
+        .iter()
+        .filter(|w| w.lambda_pass && w.period_pass)
+        .count();
     println!(
-        "shallow   (reported, no verdict yet)  λ/h {:.3} against EDMD {:.3} ({:.3}..{:.3}); \
-         onset Γc = {:.2}",
-        c.shallow_lambda_over_h,
-        c.edmd_lambda_over_h,
-        c.edmd_lambda_over_h_range[0],
-        c.edmd_lambda_over_h_range[1],
-        c.shallow_gamma_c
+        "shallow   {}  {onsets_ok}/{} onsets within ±{} of EDMD; {waves_ok}/{} Figure-1 cases with λ/h \
+         within {:.0}% and the period right",
+        if r.pass { "PASS" } else { "FAIL" },
+        r.onsets.len(),
+        shallow::ONSET_TOLERANCE,
+        r.wavelengths.len(),
+        100.0 * shallow::LAMBDA_TOLERANCE
     );
+    if !r.pass {
+        failed.push("shallow");
+    }
     println!("sh        (no EDMD reference yet)");
     println!("lattice   (no EDMD reference yet)");
     if !failed.is_empty() {

@@ -1,22 +1,38 @@
-//! The shallow-layer model's pattern against a full-size EDMD layer.
+//! The shallow-layer model against the bundled EDMD runs, with verdicts.
 //!
-//! The bundled reference (`models/reference/edmd-bizon-b/`) is Figure 1 case b
-//! of Bizon et al. 1998 (Γ = 3, f* = 0.44, 60 000 grains, 100σ × 100σ, h = 5.42σ,
-//! periodic sides, friction, Bizon's restitution law): its scene and the radial
+//! **Onsets** (calibration targets). The model's onset Γc at f* = 0.4
+//! ([`crate::shallow::linear::onset`]) with μ = 0.5 and with μ = 0, beside
+//! the onsets fitted on the bundled EDMD sweeps at the same f* (the up and
+//! the down leg of each, [`crate::validate::onset`]). PASS when the model is
+//! within ±[`ONSET_TOLERANCE`] of each leg. The model's two calibrated
+//! constants were fitted to these numbers (viscosity ν̂ to the frictionless
+//! onset, slip ŝ to the frictional one; [`crate::shallow`]), so this row checks
+//! that the calibration still holds, not that the model predicts the onsets.
+//!
+//! **Wavelengths and periods** (independent evidence). At each f/2 case of
+//! Bizon's Figure 1 bundled in `models/reference/figure1/` ([`CASES`]: a, b,
+//! cd), the model's fastest Floquet mode at the case's Γ and f* with μ = 0.5
+//! against the layer's λ/h: PASS when within ±[`LAMBDA_TOLERANCE`] (relative)
+//! of the EDMD value and the model's pattern period is the layer's. The law
+//! λ/h = 1 + 1.1 f*^−1.32 is printed beside them, not judged.
+//!
+//! **The earlier case-b spectrum** (reported, not judged): the bundled
+//! 60-cycle run of case b (`models/reference/edmd-bizon-b/`): scene and radial
 //! height-field spectrum written by `shaken edmd pattern` (definitions in
-//! [`crate::edmd::pattern`]). The comparison reads the layer's dominant
-//! wavelength and pattern period off that spectrum and sets them beside the
-//! shallow model's fastest-growing Floquet mode at the same Γ and f*
-//! ([`crate::shallow::analysis::wavelength`], default closure) and the measured
-//! dispersion law `λ/h = 1 + 1.1 f*^−1.32`. The box holds only wavenumbers
-//! `2πn/100σ`, so the layer's wavelength is known to about half a shell; the
-//! table gives that range and reports agreement and disagreement as they are.
+//! [`crate::edmd::pattern`]), its dominant wavelength and period beside the
+//! model's ([`compare`]). The box holds only wavenumbers `2πn/100σ`, so the
+//! layer's wavelength is known to about half a shell.
+//!
+//! Everything is read from bundled files; no EDMD is run.
 
 use crate::edmd::pattern::HeightSpectrum;
 use crate::edmd::scene::EdmdScene;
 use crate::scene::SceneFile;
 use crate::shallow::ShallowParams;
+use crate::edmd::bundle::BundleSummary;
 use crate::shallow::analysis::{law_lambda_over_h, wavelength};
+use crate::shallow::linear;
+use crate::validate::{figure1, onset};
 use serde::Serialize;
 use std::path::Path;
 
@@ -88,6 +104,7 @@ pub fn compare(dir: Option<&Path>) -> Result<Comparison, BoxError> {
     let p = ShallowParams {
         gamma,
         f_star,
+        mu: MU_ROUGH,
         ..ShallowParams::default()
     };
     let w = wavelength(&p, h)?;
@@ -113,5 +130,192 @@ pub fn compare(dir: Option<&Path>) -> Result<Comparison, BoxError> {
         shallow_pattern_period: w.pattern_period,
         shallow_gamma_c: w.gamma_c,
         law_lambda_over_h: law_lambda_over_h(f_star),
+    })
+}
+
+/// Largest distance of the model's onset from an EDMD leg's for a PASS.
+pub const ONSET_TOLERANCE: f64 = 0.1;
+
+/// Largest relative distance of the model's λ/h from the EDMD one for a PASS.
+pub const LAMBDA_TOLERANCE: f64 = 0.1;
+
+/// f* of the bundled onset sweeps.
+pub const ONSET_F_STAR: f64 = 0.4;
+
+/// The Figure-1 cases whose patterns are f/2 waves: the wavelength checks.
+pub const CASES: [&str; 3] = ["a", "b", "cd"];
+
+/// Grain friction of the Figure-1 runs and of the frictional sweep.
+pub const MU_ROUGH: f64 = 0.5;
+
+/// One leg of one EDMD onset sweep against the model.
+#[derive(Debug, Clone, Serialize)]
+pub struct OnsetRow {
+    /// `friction` or `frictionless`.
+    pub sweep: &'static str,
+    /// `up` or `down`.
+    pub leg: &'static str,
+    /// Grain friction of the sweep and of the model.
+    pub mu: f64,
+    /// The EDMD leg's fitted onset (`None`: not bundled or not fitted).
+    pub edmd_gamma_c: Option<f64>,
+    /// Its error.
+    pub edmd_err: Option<f64>,
+    /// The model's onset at f* = [`ONSET_F_STAR`] (NaN: none below Γ = 3.7).
+    pub model_gamma_c: f64,
+    /// [`onset_pass`].
+    pub pass: bool,
+}
+
+/// One Figure-1 case against the model.
+#[derive(Debug, Clone, Serialize)]
+pub struct WavelengthRow {
+    /// The case (`a`, `b`, `cd`).
+    pub case: &'static str,
+    /// Γ.
+    pub gamma: f64,
+    /// f*.
+    pub f_star: f64,
+    /// The layer's λ/h.
+    pub edmd_lambda_over_h: f64,
+    /// The box's resolution of it.
+    pub edmd_lambda_over_h_range: [f64; 2],
+    /// The layer's pattern period in cycles.
+    pub edmd_period: Option<u32>,
+    /// The model's fastest mode at the case's Γ, λ/h (NaN: below onset).
+    pub model_lambda_over_h: f64,
+    /// The model's critical wavelength at its onset for this f*, λc/h.
+    pub model_lambda_c_over_h: f64,
+    /// The model's pattern period in cycles.
+    pub model_period: Option<u64>,
+    /// The law 1 + 1.1 f*^−1.32.
+    pub law_lambda_over_h: f64,
+    /// Model λ over EDMD λ, minus one.
+    pub lambda_error: f64,
+    /// [`lambda_pass`].
+    pub lambda_pass: bool,
+    /// The periods agree.
+    pub period_pass: bool,
+}
+
+/// Everything `shaken validate shallow` judges and reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// The onsets, four rows (two sweeps × two legs).
+    pub onsets: Vec<OnsetRow>,
+    /// The wavelength and period at each of [`CASES`].
+    pub wavelengths: Vec<WavelengthRow>,
+    /// The earlier case-b spectrum, reported.
+    pub spectrum: Comparison,
+    /// Every row passes.
+    pub pass: bool,
+}
+
+/// The onset verdict: a fitted EDMD onset exists and the model's is finite
+/// and within ±[`ONSET_TOLERANCE`] of it.
+pub fn onset_pass(model: f64, edmd: Option<f64>) -> bool {
+    edmd.is_some_and(|e| model.is_finite() && (model - e).abs() <= ONSET_TOLERANCE)
+}
+
+/// The wavelength verdict: the model's λ is finite and within a relative
+/// ±[`LAMBDA_TOLERANCE`] of the layer's.
+pub fn lambda_pass(model: f64, edmd: f64) -> bool {
+    model.is_finite() && edmd > 0.0 && (model / edmd - 1.0).abs() <= LAMBDA_TOLERANCE
+}
+
+/// The model's onset at f* = [`ONSET_F_STAR`] and grain friction `mu`, the
+/// rest of the closure at its defaults.
+pub fn model_onset(mu: f64) -> Result<f64, BoxError> {
+    let p = ShallowParams {
+        f_star: ONSET_F_STAR,
+        mu,
+        ..ShallowParams::default()
+    };
+    let on = linear::onset(
+        &p,
+        crate::shallow::analysis::K_MAX,
+        crate::shallow::analysis::D_GAMMA,
+    )?;
+    Ok(on.map_or(f64::NAN, |o| o.gamma_c))
+}
+
+/// The onset rows from the sweeps in `onset_dir` (default: bundled).
+pub fn onset_rows(onset_dir: Option<&Path>) -> Result<Vec<OnsetRow>, BoxError> {
+    let mut rows = Vec::new();
+    for o in onset::validate(onset_dir)? {
+        let mu = if o.sweep.name == "friction" {
+            MU_ROUGH
+        } else {
+            0.0
+        };
+        let model = model_onset(mu)?;
+        for (leg, name) in [(&o.up, "up"), (&o.down, "down")] {
+            let edmd = leg.fit.map(|f| f.gamma_c);
+            rows.push(OnsetRow {
+                sweep: o.sweep.name,
+                leg: name,
+                mu,
+                edmd_gamma_c: edmd,
+                edmd_err: leg.fit.map(|f| f.err),
+                model_gamma_c: model,
+                pass: onset_pass(model, edmd),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The wavelength rows from the Figure-1 bundles in `dir` (default: bundled).
+pub fn wavelength_rows(dir: Option<&Path>) -> Result<Vec<WavelengthRow>, BoxError> {
+    let dir = dir.map_or_else(figure1::default_dir, Path::to_path_buf);
+    CASES
+        .iter()
+        .map(|&case| {
+            let path = dir.join(case).join("summary.json");
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let s: BundleSummary =
+                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            let p = ShallowParams {
+                gamma: s.gamma,
+                f_star: s.f_star,
+                mu: MU_ROUGH,
+                ..ShallowParams::default()
+            };
+            let w = wavelength(&p, s.depth)?;
+            let edmd_period = s.pattern.period;
+            Ok(WavelengthRow {
+                case,
+                gamma: s.gamma,
+                f_star: s.f_star,
+                edmd_lambda_over_h: s.lambda_over_h,
+                edmd_lambda_over_h_range: s.lambda_over_h_range,
+                edmd_period,
+                model_lambda_over_h: w.lambda_over_h,
+                model_lambda_c_over_h: w.lambda_c_over_h,
+                model_period: w.pattern_period,
+                law_lambda_over_h: law_lambda_over_h(s.f_star),
+                lambda_error: w.lambda_over_h / s.lambda_over_h - 1.0,
+                lambda_pass: lambda_pass(w.lambda_over_h, s.lambda_over_h),
+                period_pass: edmd_period.is_some()
+                    && edmd_period.map(u64::from) == w.pattern_period,
+            })
+        })
+        .collect()
+}
+
+/// The whole validation on the bundled data; `spectrum_dir` replaces the
+/// bundled case-b spectrum of the reported comparison ([`compare`]).
+pub fn validate(spectrum_dir: Option<&Path>) -> Result<Report, BoxError> {
+    let onsets = onset_rows(None)?;
+    let wavelengths = wavelength_rows(None)?;
+    let spectrum = compare(spectrum_dir)?;
+    let pass = onsets.iter().all(|r| r.pass)
+        && wavelengths.iter().all(|r| r.lambda_pass && r.period_pass);
+    Ok(Report {
+        onsets,
+        wavelengths,
+        spectrum,
+        pass,
     })
 }
