@@ -22,7 +22,7 @@ fn wavelength_json_has_lambda_and_gamma_c() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let lam = v["lambda_over_h"].as_f64().unwrap();
     let gc = v["gamma_c"].as_f64().unwrap();
-    assert!(lam > 3.0 && lam < 5.0, "{lam}");
+    assert!(lam > 3.0 && lam < 7.0, "{lam}");
     assert!(gc > 1.0 && gc < 3.0, "{gc}");
     assert_eq!(v["pattern_period"].as_u64(), Some(2));
     // --depth only rescales λ into grain diameters.
@@ -149,6 +149,8 @@ fn scene_errors_name_the_key() {
         (format!("{base}[params]\nlateral = -1.0\n"), "lateral"),
         (format!("{base}[params]\nviscosty = 0.1\n"), "viscosty"),
         (format!("{base}[effects]\nrestitution = {{ e = 0.5 }}\n"), "restitution"),
+        (format!("{base}[effects]\nfriction = {{ mu = -0.5 }}\n"), "effects.friction.mu"),
+        (format!("{base}[effects]\nfriction = {{ mu = 0.5, beta0 = 0.35 }}\n"), "beta0"),
         (format!("{base}[run]\npoints = 1\n"), "points"),
         ("model = \"shallow\"\njob = \"simulate\"\n[drive]\ngamma = 3.0\nf_star = 0.44\n[layer]\nbox = [10.0, 10.0]\ncells = [32]\n".to_string(), "cells"),
     ] {
@@ -194,7 +196,7 @@ fn wavelength_below_onset_is_refused_with_gamma_c() {
     assert!(!o.status.success(), "exit 0 below onset: {out}");
     assert!(!out.contains("NaN"), "{out}");
     assert!(
-        err.contains("below the model's onset gamma_c = 1.8") && err.contains("no wavelength"),
+        err.contains("below the model's onset gamma_c = 2.4") && err.contains("no wavelength"),
         "{err}"
     );
     // Above onset the text names the pattern period plainly.

@@ -13,14 +13,16 @@ fn params(gamma: f64, f_star: f64) -> ShallowParams {
 
 #[test]
 fn pressureless_multiplier_matches_closed_form() {
-    // r = 0, c² = 0: μ = 1 − K w k tanh k [D_c + e^{−λ_c T_c} D_f].
+    // r = 0, c² = 0, smooth grains (μ = 0: no basal friction, K = 1):
+    // μ = 1 − K w k tanh k [D_c + e^{−λ_c T_c} D_f], λ_c = λ_f = ν k².
     let p = ShallowParams {
         temperature: 0.0,
+        mu: 0.0,
         ..params(2.7, 0.5)
     };
     let c = Cycle::new(&p).unwrap();
     for &k in &[0.3, 1.0, 2.5, 6.0] {
-        let (lc, lf) = (c.friction + c.viscosity * k * k, c.viscosity * k * k);
+        let (lc, lf) = (c.viscosity * k * k, c.viscosity * k * k);
         assert_eq!((c.segments.len(), c.period_cycles), (1, 1));
         let (tc, tf) = (c.segments[0].contact, c.segments[0].flight);
         let d_c = (1.0 - (-lc * tc).exp()) / lc;

@@ -272,8 +272,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             shaken::error::require_count("periods", periods, 2, 100_000, "")?;
             shaken::error::require_count("wavelengths", wavelengths as u64, 1, 64, "")?;
             shaken::error::require_count("cells", cells as u64, 8, 512, " per wavelength")?;
-            let on = linear::onset(&p, analysis::K_MAX, analysis::D_GAMMA)?
-                .ok_or_else(|| anyhow::anyhow!("no linear onset below gamma = {}", linear::GAMMA_MAX))?;
+            let on = linear::onset(&p, analysis::K_MAX, analysis::D_GAMMA)?.ok_or_else(|| {
+                anyhow::anyhow!("no linear onset below gamma = {}", linear::GAMMA_MAX)
+            })?;
             let n = (2.0 * span / step).round() as usize;
             let gammas: Vec<f64> = (0..=n)
                 .map(|i| on.gamma_c - span + step * i as f64)
@@ -316,8 +317,10 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                  coexistence {}",
                 show(up),
                 show(down),
-                up.zip(down)
-                    .map_or("-".to_string(), |(u, d)| format!("{:.4} (up - down)", u - d))
+                up.zip(down).map_or("-".to_string(), |(u, d)| format!(
+                    "{:.4} (up - down)",
+                    u - d
+                ))
             );
             Ok(())
         }

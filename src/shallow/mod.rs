@@ -23,13 +23,16 @@
 //!
 //! ```text
 //! ∂t h + ∇·(h u) = 0
-//! ∂t u + (u·∇) u = −c² ∇h / h − γ χ_contact(t) u + ν ∇²u,     c² = θ̂ w̄²,  ν = ν̂ w̄ h₀
+//! ∂t u + (u·∇) u = −c² ∇h / h − χ_contact(t) μ N(t) u / sqrt(|u|² + ε²) + ν ∇²u,
+//! N(t) = g + z̈_p = g (1 − Γ sin 2πt),   c² = θ̂ w̄²,   ε = ŝ c,   ν = ν̂ w̄ h₀
 //! ```
 //!
-//! (w̄ the mean impact speed of the orbit) and at each landing the velocity jumps,
+//! (w̄ the mean impact speed of the orbit, μ the grain friction) and at each
+//! landing the velocity jumps,
 //!
 //! ```text
-//! u⁺ = r u⁻ − K w G / sqrt(1 + |G|²),   G = ∇ 𝒯[h − ⟨h⟩],   𝒯 = tanh(|k| h₀)/(|k| h₀)
+//! u⁺ = r u⁻ − K w G / sqrt(1 + |G|²),   G = ∇ 𝒯[h − ⟨h⟩],   𝒯 = tanh(|k| h₀)/(|k| h₀),
+//! K = K̂ K_SH(μ),   K_SH = 2 sec²φ − 1 = 1 + 2μ²   (tan φ = tan δ = μ)
 //! ```
 //!
 //! (𝒯 a Fourier multiplier). Mass enters only through the flux term, so it is
@@ -55,44 +58,65 @@
 //!   `w a h₀ tanh(k h₀) sin kx = −w ∂x 𝒯h`: thickness gradients turn the vertical
 //!   momentum of the landing into horizontal momentum, pushing material from
 //!   thick to thin places, with the finite-depth factor tanh(kh₀)/(kh₀) that
-//!   the long-wave limit (𝒯 = 1) lacks. A granular packing redirects only a part of
-//!   the vertical stress sideways; the factor K plays the role of the lateral
-//!   stress coefficient of Savage–Hutter theory (K = 1: the liquid value). In
-//!   the nonlinear model the operator acts on h − ⟨h⟩ with the mean depth in 𝒯
-//!   (small-slope closure), and the kick is bounded: no more than K w of sideways
-//!   speed can come out of a landing at speed w, reached for slopes ≫ 1 where the
-//!   small-slope theory fails anyway; G/sqrt(1 + |G|²) is the simplest smooth
-//!   interpolation (this bound is what saturates the pattern; without it the
-//!   kicked layer collapses into ever taller spikes). The same impact stops the
-//!   layer's earlier horizontal motion by friction with the plate: `u ← r u`
-//!   ("strong damping"; r = 0 stops it completely, a linear stand-in for Coulomb
-//!   sticking, whose friction impulse μw exceeds the small pre-impact velocities
-//!   of linear theory).
+//!   the long-wave limit (𝒯 = 1) lacks. In a liquid the sideways stress equals
+//!   the vertical one; in a granular packing their ratio is the earth-pressure
+//!   coefficient K. Savage & Hutter (J. Fluid Mech. 199, 177, 1989) give it
+//!   from the Mohr–Coulomb yield with internal friction angle φ and bed
+//!   friction angle δ ≤ φ: K_act/pass = 2 sec²φ [1 ∓ sqrt(1 − cos²φ sec²δ)] − 1.
+//!   *Our choice*: both angles from the one grain friction, tan φ = tan δ = μ
+//!   (the plate is made of the same contact law as the grains, and the
+//!   macroscopic friction of a packing is of the order of the grains' own;
+//!   this ignores that even frictionless packings have some internal
+//!   friction). At δ = φ the active and passive branches meet, so there is
+//!   no need to decide whether the impact extends or compresses the layer,
+//!   and K = 2 sec²φ − 1 = 1 + 2μ²: the liquid value 1 for smooth grains and
+//!   1.5 at μ = 0.5. The prefactor K̂ (`lateral`, default 1) is kept for
+//!   experiments, not calibrated. In the nonlinear model the operator acts on
+//!   h − ⟨h⟩ with the mean depth in 𝒯 (small-slope closure), and the kick is
+//!   bounded: no more than K w of sideways speed can come out of a landing at
+//!   speed w, reached for slopes ≫ 1 where the small-slope theory fails anyway;
+//!   G/sqrt(1 + |G|²) is the simplest smooth interpolation (this bound is what
+//!   saturates the pattern). The same impact stops the layer's earlier
+//!   horizontal motion by friction with the plate: `u ← r u` (r = 0 stops it
+//!   completely: the friction impulse μw of the landing exceeds the small
+//!   pre-impact velocities of linear theory).
 //! * **Contact.** Between landing and take-off the compacted layer rests on
 //!   the plate. A packing whose surface slopes stay below the angle of repose does
 //!   not slump, so the hydrostatic pressure of the effective gravity is left out
 //!   (no gravity-wave term; with it, the weakly damped shallow-water waves on
 //!   the plate are parametrically excited near Γ = 1, which granular layers do
-//!   not show); the velocity received at impact decays by basal friction at the
-//!   rate γ (per period) and by the viscosity ν.
+//!   not show). The base slides on the plate under Coulomb friction: the
+//!   shear stress is μ times the normal stress ρhN, N = g + z̈_p the effective
+//!   gravity in the plate's frame, so du/dt = −μ N û (the depth-averaged form
+//!   of the basal friction term of Savage–Hutter). *Our regularisation*: the
+//!   grains at the base do not all move with the mean velocity u; their
+//!   velocities spread by the fluctuation speed, so the mean friction force
+//!   on a slow mean flow is linear in u, and û is replaced by u/sqrt(|u|² + ε²)
+//!   with a slip speed ε = ŝ c proportional to the granular sound speed. Fast
+//!   sliding (|u| ≫ ε) decelerates at μN; slow flow decays at the rate μN/ε,
+//!   which is all the linear theory sees. Smooth grains (μ = 0) feel no basal
+//!   drag at all: with μ = 0 the plate collisions of the EDMD conserve the
+//!   horizontal momentum, so the closure does not reduce to the earlier one,
+//!   whose linear drag γ = 2 per period stood in for friction that is absent
+//!   here. Viscosity ν acts on the plate as in flight.
 //!
 //! # The f/2 instability
 //!
 //! Linearising about h = 1, u = 0 ([`linear`]), a mode a cos kx is kicked to
 //! the velocity K w tanh(k) a, carries material from crests to troughs while the
-//! velocity decays, and is then stopped at the next landing. For r = 0 and
-//! c² = 0 the Floquet multiplier over one cycle of the period-1 orbit is
+//! velocity decays, and is then stopped at the next landing. For μ = 0, r = 0
+//! and c² = 0 the Floquet multiplier over one cycle of the period-1 orbit is
 //!
 //! ```text
-//! μ(k) = 1 − K w k tanh(k) [ D_c + e^{−(γ+νk²) T_c} D_f ],
-//! D_c = (1 − e^{−(γ+νk²) T_c})/(γ + νk²),   D_f = (1 − e^{−νk² T_f})/(νk²).
+//! μ(k) = 1 − K w k tanh(k) (1 − e^{−νk²})/(νk²).
 //! ```
 //!
 //! Overshoot (μ < −1) inverts the pattern every cycle: a standing wave at f/2,
 //! excited by kicks rather than by resonance of a free wave. The factor k tanh k
-//! favours short waves, the viscous travel D favours long ones; their balance
-//! selects λ ∝ sqrt(ν T) ∝ 1/f* at fixed Γ when λ ≫ h₀. The pressure c² h adds
-//! free waves of speed c between kicks and smooths short waves further.
+//! favours short waves, the viscous travel favours long ones. Friction shortens
+//! the travel on the plate, to ≈ ε/(μN) after each landing, and so raises the
+//! onset. The pressure c² h adds free waves of speed c between kicks and
+//! smooths short waves further.
 //!
 //! # What is not from the literature, and the free parameters
 //!
@@ -101,42 +125,41 @@
 //! converts vertical into horizontal momentum through thickness gradients, strong
 //! damping, agreement of the dispersion relation with experiment). Everything
 //! specific above is this module's own closure: the pressure-impulse kick with
-//! its tanh factor and its bound, the isothermal granular pressure, the
-//! viscosity scaling, the neglect of hydrostatic pressure on the plate and the
-//! linear drags. The free parameters and their defaults:
+//! its tanh factor and its bound, the choice tan φ = tan δ = μ in the
+//! Savage–Hutter coefficient, the regularisation speed of the Coulomb law, the
+//! isothermal granular pressure, the viscosity scaling and the neglect of
+//! hydrostatic pressure on the plate. The parameters and their defaults:
 //!
-//! | key | symbol | default | role |
-//! |---|---|---|---|
-//! | `lateral` | K | 1.0 | fraction of the landing impulse turned sideways |
-//! | `viscosity` | ν̂ | 0.1 | viscosity ν = ν̂ w̄ h₀ |
-//! | `temperature` | θ̂ | 0.02 | granular temperature c² = θ̂ w̄² |
-//! | `friction` | γ | 2.0 | basal friction rate on the plate, per period |
-//! | `impact_memory` | r | 0.0 | horizontal velocity kept through an impact |
+//! | key | symbol | default | role | origin |
+//! |---|---|---|---|---|
+//! | `friction = { mu }` (effect), `--mu` | μ | 0.5 (`--mu`); 0 if a scene has no `friction` effect | grain friction | Bizon et al. 1998 |
+//! | `viscosity` | ν̂ | 0.262 | viscosity ν = ν̂ w̄ h₀ | **calibrated**: frictionless EDMD onset |
+//! | `slip` | ŝ | 1.6 | slip speed ε = ŝ c of the Coulomb law | **calibrated**: frictional EDMD onset |
+//! | `temperature` | θ̂ | 0.02 | granular temperature c² = θ̂ w̄² | kept from the earlier fit to the λ law |
+//! | `lateral` | K̂ | 1.0 | prefactor of K_SH(μ) | not fitted |
+//! | `impact_memory` | r | 0.0 | horizontal velocity kept through an impact | not fitted |
 //!
-//! They were chosen by a coarse scan (K ∈ {1, 1.5, 2}, ν̂ ∈ {0.1, 0.15, 0.2,
-//! 0.25}, θ̂ ∈ {0.02, 0.05, 0.1}, γ ∈ {1, 2}, r = 0) of the rms of ln(λ/λ_US) for
-//! the most unstable λ at Γ = 3 over f* = 0.2, 0.3, …, 0.8, against
-//! λ_US/h = 1 + 1.1 f*^−1.32 (Umbanhowar & Swinney, Physica A 288, 344, 2000).
-//! The best settings (rms ≈ 0.08) share ν̂ = 0.1, θ̂ = 0.02; among them K = 1,
-//! the liquid value, and γ = 2 put the onset at f* = 0.44 at Γc ≈ 1.82, near
-//! the frictionless onset Γ ≈ 1.9 (Moon et al., PRE 69, 031301, 2004). With
-//! friction the measured onset is ≈ 2.5; the model has no grain friction.
+//! Calibration: ν̂ was set so that the frictionless onset at f* = 0.4 is
+//! Γc = 1.91 (the bundled EDMD sweeps fit 1.940 ± 0.060 going up and 1.883 ±
+//! 0.033 going down; [`crate::validate::onset`]); with ν̂ fixed, ŝ so that the
+//! frictional onset is Γc = 2.37 (EDMD 2.354 ± 0.063 up, 2.365 ± 0.087 down).
+//! The two constants were found by bisection on the model's onset, to about
+//! ±0.01 in Γc. The wavelengths are not fitted: `shaken validate shallow`
+//! sets them beside the Figure-1 runs as independent evidence.
 //!
 //! # Known limitations
 //!
-//! * The onset Γc(f*) rises with f* but the critical wavelength depends only
-//!   weakly on f*: the f*-dependence of λ comes from above onset (see
-//!   `shaken shallow wavelength`), where the fastest mode is selected.
-//! * No Coulomb nonlinearity, no dependence of the flight on the local
-//!   thickness, no feedback of h on the vertical motion, one granular
-//!   temperature for the whole orbit.
+//! * The selected wavelengths are too long: at Figure-1 cases a, b and cd the
+//!   fastest mode is 27–43% longer than the EDMD layer's (`shaken validate
+//!   shallow`), so the wavelength check fails. The critical wavelength at the
+//!   model's onset is closer (within 7–22%).
+//! * The onset calibration holds at f* = 0.4 only; elsewhere Γc(f*) is a
+//!   prediction nobody has checked.
+//! * No dependence of the flight on the local thickness, no feedback of h on
+//!   the vertical motion, one granular temperature for the whole orbit; the
+//!   internal friction of frictionless packings is ignored in K.
 //! * Neutral-curve scans stop at Γ = 3.7, below the ball's period doubling;
 //!   direct simulation and single multipliers work on any periodic attractor.
-//! * At Γ = 3 the fastest mode follows the law for 0.15 ≲ f* ≲ 0.8. Above
-//!   f* ≈ 0.85 Γ = 3 is below onset (Γc grows with f*); below f* ≈ 0.1 the
-//!   granular sound speed (∝ w ∝ f*⁻²) makes the multipliers of long waves
-//!   complex and the selected λ irregular (at f* = 0.05 no mode grows at Γ = 3).
-
 //!
 //! # Layout
 //!
@@ -307,8 +330,7 @@ impl Cycle {
     /// layer rests on the plate only while g + z̈_p ≥ 0).
     pub fn load_impulse(&self, t0: f64, t1: f64) -> f64 {
         use std::f64::consts::TAU;
-        let j = self.g
-            * (t1 - t0 + self.gamma * ((TAU * t1).cos() - (TAU * t0).cos()) / TAU);
+        let j = self.g * (t1 - t0 + self.gamma * ((TAU * t1).cos() - (TAU * t0).cos()) / TAU);
         j.max(0.0)
     }
 

@@ -17,8 +17,8 @@
 //! `neutral` writes the neutral curve Γc(k) at the scene's f*; `dispersion`
 //! writes λ(f*) at the scene's Γ for f* = 0.2 … 0.8 against Umbanhowar–Swinney.
 
-use super::run::{DispersionJob, Keys, NeutralJob, SimulateJob, check_depth};
 use super::params::check_mu;
+use super::run::{DispersionJob, Keys, NeutralJob, SimulateJob, check_depth};
 use super::{Numerics, ShallowParams};
 use crate::error::{ParamError, require, require_at_least, require_count};
 use crate::scene::{Job, ModelEntry, SceneError, SceneFile};

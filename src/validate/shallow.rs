@@ -25,11 +25,11 @@
 //!
 //! Everything is read from bundled files; no EDMD is run.
 
+use crate::edmd::bundle::BundleSummary;
 use crate::edmd::pattern::HeightSpectrum;
 use crate::edmd::scene::EdmdScene;
 use crate::scene::SceneFile;
 use crate::shallow::ShallowParams;
-use crate::edmd::bundle::BundleSummary;
 use crate::shallow::analysis::{law_lambda_over_h, wavelength};
 use crate::shallow::linear;
 use crate::validate::{figure1, onset};
@@ -310,8 +310,8 @@ pub fn validate(spectrum_dir: Option<&Path>) -> Result<Report, BoxError> {
     let onsets = onset_rows(None)?;
     let wavelengths = wavelength_rows(None)?;
     let spectrum = compare(spectrum_dir)?;
-    let pass = onsets.iter().all(|r| r.pass)
-        && wavelengths.iter().all(|r| r.lambda_pass && r.period_pass);
+    let pass =
+        onsets.iter().all(|r| r.pass) && wavelengths.iter().all(|r| r.lambda_pass && r.period_pass);
     Ok(Report {
         onsets,
         wavelengths,

@@ -1,0 +1,219 @@
+//! Grain friction in the shallow layer: the Coulomb drag on the plate against
+//! its closed form, the earth-pressure coefficient, the limit of smooth grains,
+//! the validation's verdicts and the errors a user meets with a bad `--mu`.
+
+mod common;
+
+use common::{scratch, shaken};
+use shaken::shallow::params::earth_pressure;
+use shaken::shallow::scheme::Field;
+use shaken::shallow::{Cycle, Numerics, ShallowParams, linear, sim};
+use shaken::validate::shallow::{lambda_pass, onset_pass};
+
+fn params(gamma: f64, f_star: f64, mu: f64) -> ShallowParams {
+    ShallowParams {
+        gamma,
+        f_star,
+        mu,
+        ..ShallowParams::default()
+    }
+}
+
+/// G(s) = sqrt(s² + ε²) − ε ln((ε + sqrt(s² + ε²))/s): along the regularised
+/// Coulomb law ds/dt = −μ N s / sqrt(s² + ε²), G(s(t)) = G(s₀) − μ ∫N dt.
+fn g_of(s: f64, eps: f64) -> f64 {
+    let r = (s * s + eps * eps).sqrt();
+    r - eps * ((eps + r) / s).ln()
+}
+
+/// The speed s with G(s) = `target` (G increases with s), by bisection on ln s.
+fn solve_g(target: f64, eps: f64) -> f64 {
+    let (mut lo, mut hi) = ((1e-200f64).ln(), (1e6f64).ln());
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g_of(mid.exp(), eps) > target {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    (0.5 * (lo + hi)).exp()
+}
+
+#[test]
+fn sliding_on_a_flat_layer_follows_the_coulomb_closed_form() {
+    // A flat layer moving uniformly on the plate: no gradients, so transport,
+    // viscosity and kick do nothing and the speed obeys the regularised
+    // Coulomb law under the plate's varying load N = g(1 − Γ sin 2πt).
+    let cycle = Cycle::new(&params(2.4, 0.4, 0.5)).unwrap();
+    let seg = cycle.segments[0];
+    let eps = cycle.slip_speed;
+    for &(s0, angle) in &[(20.0 * eps, 0.3), (0.5 * eps, 1.1), (3.0 * eps, 2.0)] {
+        let mut f = Field::flat(16, 4, 4.0, 1.0);
+        let (u0, v0) = (s0 * f64::cos(angle), s0 * f64::sin(angle));
+        f.mx.iter_mut().for_each(|m| *m = u0);
+        f.my.iter_mut().for_each(|m| *m = v0);
+        let mut layer = sim::Layer::new(
+            cycle.clone(),
+            f,
+            Numerics {
+                min_steps: 20_000,
+                ..Numerics::default()
+            },
+        );
+        let t = 0.5 * seg.contact;
+        layer.advance_contact(seg.landing, t);
+        let load = cycle.load_impulse(seg.landing, seg.landing + t);
+        // Sanity of the load: ∫ g(1 − Γ sin 2πt) dt by the midpoint rule.
+        let n = 100_000;
+        let mid: f64 = (0..n)
+            .map(|i| {
+                let tt = seg.landing + (i as f64 + 0.5) * t / n as f64;
+                cycle.g * (1.0 - cycle.gamma * (std::f64::consts::TAU * tt).sin())
+            })
+            .sum::<f64>()
+            * t
+            / n as f64;
+        assert!((load - mid).abs() < 1e-8 * mid, "{load} vs {mid}");
+        let want = solve_g(g_of(s0, eps) - cycle.mu * load, eps);
+        let f = &layer.field;
+        for c in 0..f.h.len() {
+            let (u, v) = (f.mx[c] / f.h[c], f.my[c] / f.h[c]);
+            let s = u.hypot(v);
+            assert!(
+                (s - want).abs() < 1e-3 * want.max(1e-12 * s0),
+                "s0 {s0}: {s} vs closed form {want}"
+            );
+            // Friction opposes the motion: the direction is kept.
+            assert!((v.atan2(u) - angle).abs() < 1e-9);
+        }
+        if s0 > 10.0 * eps {
+            // Sliding fast: nearly the bare Coulomb deceleration μ ∫N dt.
+            let bare = s0 - cycle.mu * load;
+            assert!((want - bare).abs() < 0.05 * (s0 - bare), "{want} vs {bare}");
+        }
+    }
+}
+
+#[test]
+fn earth_pressure_is_savage_hutter_at_equal_angles() {
+    // K = 2 sec²φ − 1 with tan φ = μ; the liquid value 1 for smooth grains.
+    assert_eq!(earth_pressure(0.0), 1.0);
+    for &mu in &[0.1, 0.5, 1.0, 3.0] {
+        let phi = f64::atan(mu);
+        let k = 2.0 / phi.cos().powi(2) - 1.0;
+        assert!((earth_pressure(mu) - k).abs() < 1e-12);
+    }
+    let c = Cycle::new(&params(2.5, 0.4, 0.5)).unwrap();
+    assert!((c.lateral - 1.5).abs() < 1e-12);
+}
+
+#[test]
+fn smooth_grains_have_no_basal_drag() {
+    // μ = 0: the contact is the flight's exact map over its duration (only
+    // viscosity and pressure act), so the contact map is one exponential.
+    let c = Cycle::new(&params(2.0, 0.4, 0.0)).unwrap();
+    let s = c.segments[0];
+    for &k in &[0.5, 1.3, 4.0] {
+        let m = c.contact_map(k, s.landing, s.contact);
+        let e = Cycle::drift_map(k, c.sound2, c.viscosity * k * k, s.contact);
+        for i in 0..2 {
+            for j in 0..2 {
+                assert!((m[i][j] - e[i][j]).abs() < 1e-14);
+            }
+        }
+    }
+    assert_eq!(c.coulomb_rate(s.landing, s.landing + s.contact), 0.0);
+}
+
+#[test]
+fn friction_raises_the_onset_and_floquet_matches_direct_simulation() {
+    let on = |mu: f64| {
+        linear::onset(&params(2.0, 0.4, mu), 20.0, 0.02)
+            .unwrap()
+            .unwrap()
+            .gamma_c
+    };
+    let (smooth, rough) = (on(0.0), on(0.5));
+    assert!(rough > smooth + 0.3, "{smooth} {rough}");
+    // The linear drag of the regularised law in the simulation against the
+    // piecewise-exact contact map of the Floquet theory.
+    let cycle = Cycle::new(&params(2.6, 0.4, 0.5)).unwrap();
+    let (k, mu) = linear::most_unstable(&cycle, 20.0);
+    let mut f = Field::flat(64, 1, std::f64::consts::TAU / k, 1.0);
+    for i in 0..64 {
+        f.h[i] += 1e-8 * (k * (i as f64 + 0.5) * f.dx).cos();
+    }
+    let mut layer = sim::Layer::new(cycle, f, Numerics::default());
+    for _ in 0..3 {
+        layer.advance_period();
+    }
+    let a0 = sim::mode_x(&layer.field, 1).0;
+    layer.advance_period();
+    let ratio = sim::mode_x(&layer.field, 1).0 / a0;
+    assert!(
+        (ratio / mu.re - 1.0).abs() < 0.02,
+        "direct {ratio} vs Floquet {}",
+        mu.re
+    );
+}
+
+#[test]
+fn validation_verdicts() {
+    assert!(onset_pass(2.40, Some(2.354)));
+    assert!(onset_pass(1.85, Some(1.94)));
+    assert!(!onset_pass(2.50, Some(2.354)));
+    assert!(!onset_pass(f64::NAN, Some(2.354)));
+    assert!(!onset_pass(2.354, None));
+    assert!(lambda_pass(4.5, 4.183));
+    assert!(!lambda_pass(5.311, 4.183));
+    assert!(!lambda_pass(3.70, 4.183));
+    assert!(!lambda_pass(f64::NAN, 4.183));
+}
+
+#[test]
+fn validate_shallow_reports_rows_and_fails_on_a_fail() {
+    let d = scratch("shallow-validate");
+    let o = shaken(&["validate", "shallow", "--json"], &d);
+    let out = String::from_utf8_lossy(&o.stdout);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let onsets = v["onsets"].as_array().unwrap();
+    assert_eq!(onsets.len(), 4);
+    for r in onsets {
+        assert_eq!(r["pass"].as_bool(), Some(true), "{r}");
+    }
+    let waves = v["wavelengths"].as_array().unwrap();
+    assert_eq!(waves.len(), 3);
+    let all = onsets.iter().all(|r| r["pass"].as_bool() == Some(true))
+        && waves.iter().all(|r| {
+            r["lambda_pass"].as_bool() == Some(true) && r["period_pass"].as_bool() == Some(true)
+        });
+    assert_eq!(v["pass"].as_bool(), Some(all));
+    assert_eq!(o.status.success(), all);
+}
+
+#[test]
+fn bad_mu_is_a_clear_error() {
+    let d = scratch("shallow-bad-mu");
+    for bad in ["-0.1", "11", "nan", "inf"] {
+        for cmd in [
+            vec!["shallow", "wavelength", "--f-star", "0.4", "--mu", bad],
+            vec!["shallow", "neutral", "--mu", bad],
+        ] {
+            let o = shaken(&cmd, &d);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!o.status.success(), "{cmd:?}");
+            assert!(
+                err.contains("mu") && err.contains("0 <= mu <= 10"),
+                "{cmd:?}: {err}"
+            );
+            assert!(!err.contains("panicked"), "{err}");
+        }
+    }
+    let o = shaken(
+        &["shallow", "wavelength", "--f-star", "0.4", "--mu", "x"],
+        &d,
+    );
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--mu"));
+}
