@@ -313,7 +313,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             }
             let show = |g: Option<f64>| g.map_or("none".to_string(), |g| format!("{g:.4}"));
             println!(
-                "pattern (rms >= {PATTERN_RMS:e}) from gamma = {} going up, down to gamma = {} going down; \
+                "pattern (rms >= {PATTERN_RMS:.0e}) from gamma = {} going up, down to gamma = {} going down; \
                  coexistence {}",
                 show(up),
                 show(down),
