@@ -112,3 +112,23 @@ fn an_underdamped_lattice_passes_and_white_jitter_fails() {
         refused[0].reason
     );
 }
+
+/// The bundled EDMD references as measured: at μ = 0.5 a square crystal of
+/// peaks whose modes are overdamped (no resolved [11] branch, separations that
+/// relax without swinging back); at μ = 0.2 and 0 no square lattice the fit
+/// accepts (re-forming at a longer spacing, and melted).
+#[test]
+fn bundled_references_are_a_square_overdamped_lattice_that_melts_without_friction() {
+    let (cases, refused) = validate(None).expect("bundled lattice references");
+    let rough = cases.iter().find(|c| c.mu == 0.5).expect("μ = 0.5 bundled");
+    assert!(rough.square && rough.psi4 > 0.95, "{rough:?}");
+    assert!(!rough.dispersion, "{rough:?}");
+    assert!(rough.autocorrelation_min > -0.1, "{rough:?}");
+    assert!(rough.lindemann_edmd < 0.1, "{rough:?}");
+    let smooth = refused.iter().find(|r| r.mu == 0.0).expect("μ = 0 bundled");
+    assert!(
+        smooth.reason.contains("tracked in at least half"),
+        "{}",
+        smooth.reason
+    );
+}
