@@ -170,7 +170,8 @@ fn scene_errors_name_the_file_the_key_and_what_is_allowed() {
     assert!(
         !o.status.success()
             && e.contains("does not have the effect `friction`")
-            && e.contains("effect of `edmd`")
+            && e.contains("it is an effect of")
+            && e.contains("`edmd`")
             && e.contains("`ball` has `restitution`"),
         "{e}"
     );

@@ -135,7 +135,7 @@ pub fn report(
         table.write(path, &Provenance::new(title, "shaken cost"))?;
     }
     if !json {
-        println!("wrote {}", png.display());
+        eprintln!("wrote {}", png.display());
     }
     Ok(())
 }

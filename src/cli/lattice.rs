@@ -123,11 +123,11 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                         &path,
                         &Provenance::new("oscillon lattice branches on Γ-X-M-Γ", &source),
                     )?;
-                    println!("wrote {}", path.display());
+                    eprintln!("wrote {}", path.display());
                 }
                 if let Some(path) = png {
                     zone_figure(&zone_path(&p, points.max(50)), a).save(&path)?;
-                    println!("wrote {}", path.display());
+                    eprintln!("wrote {}", path.display());
                 }
                 return Ok(());
             }
@@ -156,12 +156,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     &path,
                     &Provenance::new("oscillon lattice dispersion (analytic)", &source),
                 )?;
-                println!("wrote {}", path.display());
+                eprintln!("wrote {}", path.display());
             }
             if let Some(path) = png {
                 dispersion_figure(&p, &[], &format!("dispersion, K1 = {k1}, K2 = {k2}"))
                     .save(&path)?;
-                println!("wrote {}", path.display());
+                eprintln!("wrote {}", path.display());
             }
             Ok(())
         }
@@ -212,7 +212,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             if let Some(path) = png {
                 fit_figure(&r).save(&path)?;
                 if !json {
-                    println!("wrote {}", path.display());
+                    eprintln!("wrote {}", path.display());
                 }
             }
             Ok(())

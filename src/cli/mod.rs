@@ -142,13 +142,14 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// Prints a finished job's report: its lines, then `wrote <path>` for each file.
+/// Prints a finished job's report: its lines on stdout, then `wrote <path>` for
+/// each file on stderr (with every other command's "wrote" lines).
 pub fn print_report(report: &RunReport) {
     for line in &report.lines {
         println!("{line}");
     }
     for f in &report.files {
-        println!("wrote {}", f.display());
+        eprintln!("wrote {}", f.display());
     }
 }
 

@@ -138,7 +138,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             } else {
                 println!("{}", summary_line(&out));
                 for f in files {
-                    println!("wrote {}", f.display());
+                    eprintln!("wrote {}", f.display());
                 }
             }
             Ok(())
@@ -188,7 +188,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     e("xi0", x);
                 }
                 println!("chi2/dof = {:.4} ({} dof)", fit.reduced_chi2, fit.dof);
-                println!("wrote {}", png.display());
+                eprintln!("wrote {}", png.display());
             }
             Ok(())
         }

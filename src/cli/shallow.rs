@@ -199,11 +199,11 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     &Provenance::new("shallow neutral curve: k in 1/h", &source)
                         .with("f_star", f_star),
                 )?;
-                println!("wrote {}", path.display());
+                eprintln!("wrote {}", path.display());
             }
             if let Some(path) = png {
                 neutral_figure(&curve, f_star, mu).save(&path)?;
-                println!("wrote {}", path.display());
+                eprintln!("wrote {}", path.display());
             }
             Ok(())
         }
