@@ -29,6 +29,7 @@
 //!   track that crosses a side of the box goes on continuously past it, so a
 //!   track's coordinates are its true displacement.
 
+use super::grid::mode;
 use super::spectrum::Fft2;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
@@ -73,14 +74,7 @@ impl Frame {
         let mut modes: Vec<Complex64> = filled.map(|h| Complex64::new(h - mean, 0.0)).collect();
         let mut fft = Fft2::new(nx, ny);
         fft.forward(&mut modes);
-        let wave = |i: usize, n: usize, l: f64| {
-            let m = if i <= n / 2 {
-                i as f64
-            } else {
-                i as f64 - n as f64
-            };
-            TAU * m / l
-        };
+        let wave = |i: usize, n: usize, l: f64| TAU * mode(i, n) as f64 / l;
         for iy in 0..ny {
             let ky = wave(iy, ny, self.l[1]);
             for ix in 0..nx {

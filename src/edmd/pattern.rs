@@ -21,6 +21,7 @@
 //! at f/2 has `corr ≈ (−1, +1)`, one at f `(+1, +1)`, f/4 `(≈0, −1)`, and an
 //! unpatterned layer `(≈0, ≈0)`.
 
+use crate::analysis::grid::mode;
 use crate::analysis::spectrum::{Fft2, PowerSpectrum2d, radial_average};
 use crate::output::npy::read_npz_f64;
 use crate::output::{Csv, Provenance, Table};
@@ -93,14 +94,7 @@ pub(super) fn band_modes(
         .map(|&h| Complex64::new(if h.is_finite() { h - mean } else { 0.0 }, 0.0))
         .collect();
     Fft2::new(nx, ny).forward(&mut modes);
-    let wave = |i: usize, n: usize, l: f64| {
-        let m = if i <= n / 2 {
-            i as f64
-        } else {
-            i as f64 - n as f64
-        };
-        TAU * m / l
-    };
+    let wave = |i: usize, n: usize, l: f64| TAU * mode(i, n) as f64 / l;
     for iy in 0..ny {
         for ix in 0..nx {
             let k = wave(ix, nx, l[0]).hypot(wave(iy, ny, l[1]));
