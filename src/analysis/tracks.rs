@@ -93,10 +93,11 @@ impl Frame {
     /// standard deviations above its mean, each at the maximum of the
     /// continuous smoothed surface (for `s > 0`).
     pub fn find(&self, field: &[f64], s: f64, min_height: f64) -> Vec<FieldPeak> {
-        let smoothed = self.smooth(field, s);
-        let mut peaks = self.peaks(&smoothed, min_height);
-        if s > 0.0 {
-            let filled = self.smooth(field, 0.0);
+        // Filling the empty cells with the mean keeps the mean, so the filled
+        // field is smoothed as the raw one would be.
+        let filled = self.smooth(field, 0.0);
+        let mut peaks = self.peaks(&self.smooth(&filled, s), min_height);
+        if s > 0.0 && !peaks.is_empty() {
             let mean = filled.iter().sum::<f64>() / filled.len() as f64;
             let centred: Vec<f64> = filled.iter().map(|h| h - mean).collect();
             for p in &mut peaks {
