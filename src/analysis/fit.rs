@@ -237,6 +237,108 @@ fn termination(t: &levenberg_marquardt::TerminationReason) -> String {
     }
 }
 
+/// A straight line `y = intercept + slope·x` fitted by weighted least squares.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Line {
+    /// Slope.
+    pub slope: f64,
+    /// Its standard error.
+    pub slope_err: f64,
+    /// Intercept at `x = 0`.
+    pub intercept: f64,
+    /// Its standard error.
+    pub intercept_err: f64,
+    /// Covariance of slope and intercept.
+    pub covariance: f64,
+    /// `χ²` of the residuals (weighted by the errors given, else by their scatter).
+    pub chi2: f64,
+    /// Degrees of freedom `n − 2`.
+    pub dof: usize,
+}
+
+impl Line {
+    /// Where the line crosses `y = 0`, with its standard error from the
+    /// covariance of the two parameters.
+    pub fn root(&self) -> (f64, f64) {
+        let x0 = -self.intercept / self.slope;
+        // x0 = −a/b: ∂x0/∂a = −1/b, ∂x0/∂b = a/b².
+        let (da, db) = (
+            -1.0 / self.slope,
+            self.intercept / (self.slope * self.slope),
+        );
+        let var = da * da * self.intercept_err.powi(2)
+            + db * db * self.slope_err.powi(2)
+            + 2.0 * da * db * self.covariance;
+        (x0, var.max(0.0).sqrt())
+    }
+}
+
+/// Fits `y = a + b x`. With `sigma` (absolute errors of `y`) the parameter
+/// errors are those errors propagated; without, every point gets the error
+/// that makes `χ²/dof = 1`. Needs two distinct `x` (three without `sigma`).
+pub fn fit_line(x: &[f64], y: &[f64], sigma: Option<&[f64]>) -> Result<Line, FitError> {
+    let n = x.len();
+    let ns = sigma.map_or(n, <[f64]>::len);
+    if y.len() != n || ns != n {
+        return Err(FitError::LengthMismatch(n, y.len(), ns));
+    }
+    let need = if sigma.is_some() { 2 } else { 3 };
+    if n < need {
+        return Err(FitError::TooFewPoints {
+            got: n,
+            params: 2,
+            need,
+        });
+    }
+    let w: Vec<f64> = match sigma {
+        Some(s) => {
+            if let Some(i) = s.iter().position(|e| !(e.is_finite() && *e > 0.0)) {
+                return Err(FitError::BadPoint {
+                    index: i,
+                    what: format!("error {} is not a positive number", s[i]),
+                });
+            }
+            s.iter().map(|e| 1.0 / (e * e)).collect()
+        }
+        None => vec![1.0; n],
+    };
+    if let Some(i) = (0..n).position(|i| !(x[i].is_finite() && y[i].is_finite())) {
+        return Err(FitError::BadPoint {
+            index: i,
+            what: format!("({}, {}) is not finite", x[i], y[i]),
+        });
+    }
+    let sw: f64 = w.iter().sum();
+    let sx: f64 = w.iter().zip(x).map(|(w, x)| w * x).sum();
+    let sy: f64 = w.iter().zip(y).map(|(w, y)| w * y).sum();
+    let sxx: f64 = w.iter().zip(x).map(|(w, x)| w * x * x).sum();
+    let sxy: f64 = w.iter().zip(x).zip(y).map(|((w, x), y)| w * x * y).sum();
+    let det = sw * sxx - sx * sx;
+    if det.is_nan() || det <= 1e-300 * sw * sxx.max(1e-300) {
+        return Err(FitError::Singular);
+    }
+    let slope = (sw * sxy - sx * sy) / det;
+    let intercept = (sxx * sy - sx * sxy) / det;
+    let chi2: f64 = (0..n)
+        .map(|i| w[i] * (y[i] - intercept - slope * x[i]).powi(2))
+        .sum();
+    let dof = n - 2;
+    let scale = if sigma.is_some() {
+        1.0
+    } else {
+        chi2 / dof as f64
+    };
+    Ok(Line {
+        slope,
+        slope_err: (scale * sw / det).sqrt(),
+        intercept,
+        intercept_err: (scale * sxx / det).sqrt(),
+        covariance: -scale * sx / det,
+        chi2,
+        dof,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -330,5 +432,21 @@ mod tests {
             &[0.0, 0.0],
         );
         assert!(matches!(e, Err(FitError::BadPoint { index: 0, .. })));
+    }
+
+    /// Exact data on a line, and the root's error against a Monte Carlo-free
+    /// closed form: with errors σ at x = ±1 the root of y = 1 + 2x is −½.
+    #[test]
+    fn line_through_points() {
+        let x = [-1.0, 0.0, 1.0, 2.0];
+        let y: Vec<f64> = x.iter().map(|x| 1.0 + 2.0 * x).collect();
+        let l = fit_line(&x, &y, Some(&[0.1; 4])).unwrap();
+        assert!((l.slope - 2.0).abs() < 1e-12 && (l.intercept - 1.0).abs() < 1e-12);
+        assert!(l.chi2 < 1e-20 && l.dof == 2);
+        // Four equal weights 100 at x̄ = ½: var(b) = 1/(100 Σ(x − x̄)²) = 1/500.
+        assert!((l.slope_err - (1.0f64 / 500.0).sqrt()).abs() < 1e-12);
+        let (x0, e0) = l.root();
+        assert!((x0 + 0.5).abs() < 1e-12 && e0 > 0.0);
+        assert!(fit_line(&[1.0, 1.0], &[0.0, 1.0], Some(&[1.0, 1.0])).is_err());
     }
 }

@@ -5,6 +5,7 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::edmd::bench::{BenchResult, elastic_gas, vibrated};
 use shaken::edmd::figures::{last_field_maps, spectrum_figure};
+use shaken::edmd::fluctuations::{FluctuationOptions, Fluctuations};
 use shaken::edmd::pattern::{HeightFields, HeightSpectrum};
 use shaken::edmd::peaks::{PeakOptions, PeakTracks};
 use shaken::edmd::run::RunOptions;
@@ -15,6 +16,7 @@ use shaken::output::Provenance;
 use shaken::registry;
 use shaken::scene::SceneFile;
 use shaken::shallow::analysis::law_lambda_over_h;
+use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -118,6 +120,46 @@ pub enum Cmd {
         /// The figure of the tracks (default: DIR/peaks.png; .svg for SVG).
         #[arg(long)]
         png: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The noisy waves of a run below onset: the structure factor S(k) of the
+    /// top-surface height with errors, and the temporal autocorrelation of the
+    /// modes at its peak with their decay rate (the input of `shaken sh fit`).
+    ///
+    /// Uses the fields at one recorded phase, one per cycle (default: the phase
+    /// with the most power at the peak). Each shell's S is averaged over the
+    /// frames with its error from the shell's integrated autocorrelation time
+    /// (successive cycles are correlated). An f/2 wave flips sign every cycle:
+    /// when the raw amplitudes one cycle apart anticorrelate, the correlation is
+    /// taken of (−1)ⁿ ψ̂_k(n). Writes OUT/fluctuations.csv (k,S,S_err,tau_int,
+    /// modes), OUT/autocorrelation.csv (lag,C,C_err), OUT/fluctuations.json and
+    /// the figures OUT/fluctuations.png and OUT/autocorrelation.png.
+    #[command(verbatim_doc_comment)]
+    Fluctuations {
+        /// Output directory of `shaken edmd run` (resumed segments included).
+        dir: PathBuf,
+        /// The recorded phase to use (default: the one with the most power at the peak).
+        #[arg(long)]
+        phase: Option<f64>,
+        /// First cycle used (default: after the first fifth of the recorded cycles).
+        #[arg(long, allow_negative_numbers = true)]
+        from_cycle: Option<f64>,
+        /// Longest lag of the autocorrelation, in cycles.
+        #[arg(long, default_value_t = 20)]
+        lags: usize,
+        /// Least wavenumber of the peak, 1/σ (default: 1.5·2π/L, leaving out the
+        /// box's own scale, where the layer heaps and sloshes).
+        #[arg(long, value_name = "K")]
+        k_min: Option<f64>,
+        /// Largest wavenumber of the peak, 1/σ (default: 1, wavelengths of 2π σ
+        /// and more; shorter is the grain-scale roughness of the surface).
+        #[arg(long, value_name = "K")]
+        k_max: Option<f64>,
+        /// Directory for the files (default: DIR).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
@@ -289,6 +331,25 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 max_gap,
             };
             peaks(&dir, &opts, out, png, json, g)
+        }
+        Cmd::Fluctuations {
+            dir,
+            phase,
+            from_cycle,
+            lags,
+            k_min,
+            k_max,
+            out,
+            json,
+        } => {
+            let opts = FluctuationOptions {
+                phase,
+                from_cycle,
+                max_lag: lags,
+                k_min,
+                k_max,
+            };
+            fluctuations(&dir, &opts, out, json, g)
         }
         Cmd::Bundle {
             dir,
@@ -554,6 +615,125 @@ fn peaks(
     if !g.quiet {
         for f in [&csv, &png] {
             eprintln!("wrote {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+fn fluctuations(
+    dir: &Path,
+    opts: &FluctuationOptions,
+    out: Option<PathBuf>,
+    json: bool,
+    g: Global,
+) -> Result<()> {
+    let out = out.unwrap_or_else(|| dir.to_path_buf());
+    let files: Vec<PathBuf> = [
+        "fluctuations.csv",
+        "shells.csv",
+        "autocorrelation.csv",
+        "fluctuations.json",
+        "fluctuations.png",
+        "autocorrelation.png",
+    ]
+    .iter()
+    .map(|f| out.join(f))
+    .collect();
+    shaken::output::check_output_dir(&out)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    shaken::output::check_output_files(files.iter().map(|f| Some(f.as_path())))?;
+    let sc = load(&dir.join(SCENE_FILE))?;
+    let fields = HeightFields::read_run(dir).map_err(|e| anyhow::anyhow!(e))?;
+    let f = Fluctuations::of_fields(&fields, opts).map_err(|e| anyhow::anyhow!(e))?;
+    let p = f.peak_shell();
+    let (gamma, f_star) = sc.drive();
+    let prov = Provenance::new("EDMD height fluctuations", dir.display().to_string())
+        .seed(sc.seed())
+        .with("gamma", gamma)
+        .with("f_star", f_star);
+    f.write(&out, prov)
+        .with_context(|| format!("writing into {}", out.display()))?;
+    let summary = serde_json::json!({
+        "gamma": gamma,
+        "f_star": f_star,
+        "depth": sc.depth,
+        "phase": f.phase,
+        "phase_power": f.phase_power,
+        "from_cycle": f.from_cycle,
+        "frames": f.frames,
+        "box": f.l,
+        "dk": f.dk,
+        "k_peak": p.k,
+        "s_peak": p.s,
+        "s_peak_err": p.s_err,
+        "s_peak_relative_error": f.peak_relative_error(),
+        "tau_int_peak": p.tau_int,
+        "raw_lag1": f.raw_lag1,
+        "alternating": f.alternating,
+        "decay": p.decay,
+    });
+    std::fs::write(&files[3], format!("{summary:#}\n"))
+        .with_context(|| format!("writing {}", files[3].display()))?;
+    let title = format!(
+        "Γ = {gamma}, f* = {f_star}: {} cycles at phase {}",
+        f.frames, f.phase
+    );
+    f.spectrum_figure(format!("height structure factor, {title}"))
+        .save(&files[4])
+        .with_context(|| format!("writing {}", files[4].display()))?;
+    f.autocorrelation_figure(format!("modes at |k| = {:.3}/σ, {title}", p.k))
+        .save(&files[5])
+        .with_context(|| format!("writing {}", files[5].display()))?;
+    if json {
+        println!("{summary}");
+    } else {
+        println!(
+            "Γ = {gamma}, f* = {f_star}, h = {:.3} σ: {} cycles from cycle {} at phase {} \
+             (peak power by phase: {})",
+            sc.depth,
+            f.frames,
+            f.from_cycle,
+            f.phase,
+            f.phase_power
+                .iter()
+                .map(|(p, s)| format!("{p}: {s:.3e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        println!(
+            "peak shell: S = {:.4e} ± {:.1e} σ⁴ ({:.1}%) at k = {:.4}/σ (λ = {:.2} σ), \
+             {} modes, τ_int {:.2} cycles",
+            p.s,
+            p.s_err,
+            100.0 * f.peak_relative_error(),
+            p.k,
+            TAU / p.k,
+            p.modes,
+            p.tau_int
+        );
+        println!(
+            "raw amplitudes one cycle apart correlate {:+.3}: {}",
+            f.raw_lag1,
+            if f.alternating {
+                "f/2 waves, correlated as (−1)ⁿ ψ̂_k(n)"
+            } else {
+                "not alternating, correlated as ψ̂_k(n)"
+            }
+        );
+        match p.decay {
+            Some(d) => println!(
+                "C(τ) ≈ {:.3} e^(−rτ) with r = {:.4} ± {:.4} per cycle over {} lags",
+                d.amplitude, d.rate, d.error, d.lags
+            ),
+            None => println!(
+                "C(1) = {:.3}: the modes decorrelate within a cycle or two; no decay rate resolved",
+                p.c[1]
+            ),
+        }
+    }
+    if !g.quiet {
+        for p in &files {
+            eprintln!("wrote {}", p.display());
         }
     }
     Ok(())

@@ -4,7 +4,7 @@ use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::output::check_output_files;
-use shaken::validate::{ball, figure1, lattice, onset, shallow};
+use shaken::validate::{ball, figure1, lattice, onset, sh, shallow};
 use std::path::PathBuf;
 
 /// Validation subcommands.
@@ -69,6 +69,33 @@ pub enum Cmd {
         /// Figure of the Lindemann ratio against friction (PNG or SVG).
         #[arg(long, default_value = "lattice-lindemann.png")]
         png: PathBuf,
+    },
+    /// The stochastic Swift–Hohenberg model against the noisy waves of the
+    /// bundled EDMD layers below onset (100σ box, μ = 0.5, f* = 0.4, h = 5.42σ,
+    /// one run per Γ): fits of S(k), the onset they extrapolate to, the scaling
+    /// of the peak, the decay of its modes and a linear SH run with the fitted
+    /// parameters, PASS, FAIL or MISSING per criterion; exits non-zero unless
+    /// all pass.
+    ///
+    /// Criteria: each fit χ²/dof ≤ 2 over 0.5 k0 < k < 1.5 k0; ε'(Γ) a line
+    /// whose root is within ±0.05 of the onset sweep's Γc; S_max ∝ δ^γ with
+    /// γ = −1 ± 0.15 and the width ∝ δ^ν with ν = 0.5 ± 0.1; k0 within one
+    /// k-shell of the pattern's wavenumber just above onset; the decay rates
+    /// r = |ε|/τ0 with one τ0; the SH run matching the EDMD shells (χ²/dof ≤ 2).
+    #[command(verbatim_doc_comment)]
+    Sh {
+        /// One JSON object with every Γ's fits and the verdicts.
+        #[arg(long)]
+        json: bool,
+        /// Directory of the bundles (default: models/reference/preonset).
+        #[arg(long)]
+        reference: Option<PathBuf>,
+        /// Figure of the EDMD S(k) with the fitted curves (PNG or SVG).
+        #[arg(long, default_value = "sh-spectra.png")]
+        png: PathBuf,
+        /// Figure of S_max against δ on log axes with the fitted exponent.
+        #[arg(long, default_value = "sh-smax.png")]
+        smax_png: PathBuf,
     },
     /// The layer's take-off phase and flight time against the inelastic ball.
     Ball {
@@ -157,6 +184,41 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     "lattice: {failed} of {} frictions FAIL",
                     cases.len() + refused.len()
                 );
+            }
+            Ok(())
+        }
+        Cmd::Sh {
+            json,
+            reference,
+            png,
+            smax_png,
+        } => {
+            check_output_files([Some(png.as_path()), Some(smax_png.as_path())])?;
+            let (gc, k_pattern) = sh::onset_reference(None);
+            let r = sh::validate(reference.as_deref(), gc, k_pattern)
+                .map_err(|e| anyhow::anyhow!(e))?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                for line in r.lines() {
+                    println!("{line}");
+                }
+            }
+            sh::spectra_figure(&r)
+                .map_err(|e| anyhow::anyhow!(e))?
+                .save(&png)?;
+            let mut wrote = vec![png];
+            if let Some(f) = sh::s_max_figure(&r) {
+                f.save(&smax_png)?;
+                wrote.push(smax_png);
+            }
+            if !g.quiet {
+                for p in wrote {
+                    eprintln!("wrote {}", p.display());
+                }
+            }
+            if !r.pass {
+                anyhow::bail!("sh: a criterion FAILs or is MISSING");
             }
             Ok(())
         }
@@ -677,7 +739,36 @@ pub fn run_all() -> Result<()> {
             failed.push("lattice");
         }
     }
-    println!("sh        (no EDMD reference yet)");
+    let (gc, k_pattern) = sh::onset_reference(None);
+    match sh::validate(None, gc, k_pattern) {
+        Ok(r) => {
+            let failed_checks: Vec<&str> = r
+                .checks
+                .iter()
+                .filter(|c| c.verdict != "PASS")
+                .map(|c| c.name)
+                .collect();
+            println!(
+                "sh        {}  {} Γ below onset; Γc extrapolated {}; {}",
+                if r.pass { "PASS" } else { "FAIL" },
+                r.levels.len(),
+                r.gamma_c_extrapolated
+                    .map_or("none".to_string(), |g| format!("{g:.3}")),
+                if failed_checks.is_empty() {
+                    "every criterion met".to_string()
+                } else {
+                    format!("not met: {}", failed_checks.join(", "))
+                }
+            );
+            if !r.pass {
+                failed.push("sh");
+            }
+        }
+        Err(e) => {
+            println!("sh        FAIL  {e}");
+            failed.push("sh");
+        }
+    }
     if !failed.is_empty() {
         anyhow::bail!("validation failed: {}", failed.join(", "));
     }

@@ -47,6 +47,7 @@ pub mod cells;
 pub mod checkpoint;
 pub mod engine;
 pub mod figures;
+pub mod fluctuations;
 pub mod init;
 pub mod metrics;
 pub mod observe;

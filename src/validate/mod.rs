@@ -9,6 +9,8 @@
 //!   Lindemann ratio on the peak tracks of bundled EDMD square patterns.
 //! - [`onset`]: the onset of patterns with and without friction, and its
 //!   hysteresis, on the bundled EDMD sweeps.
+//! - [`sh`]: the stochastic Swift–Hohenberg structure factor, its scaling and
+//!   decay against the noisy waves of bundled EDMD layers below onset.
 //! - [`shallow`]: the dominant wavelength and period of the pattern of a
 //!   full-size layer against the shallow-layer model and the dispersion law.
 
@@ -16,4 +18,5 @@ pub mod ball;
 pub mod figure1;
 pub mod lattice;
 pub mod onset;
+pub mod sh;
 pub mod shallow;
