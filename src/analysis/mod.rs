@@ -2,8 +2,7 @@
 //! its FFTs ([`grid`]), power spectra and radial
 //! averages ([`spectrum`]), peaks of periodic fields tracked from frame to frame
 //! ([`tracks`]), peak position, height and width ([`peak`]), the
-//! orientational order of a spectral shell ([`order`]), means of correlated
-//! time series with their errors ([`series`]) and a thin
+//! orientational order of a spectral shell ([`order`]) and a thin
 //! Levenberg–Marquardt curve-fitting wrapper with parameter uncertainties ([`fit`]).
 //!
 //! Everything here is model-agnostic: the Swift–Hohenberg and shallow-layer
@@ -15,6 +14,5 @@ pub mod fit;
 pub mod grid;
 pub mod order;
 pub mod peak;
-pub mod series;
 pub mod spectrum;
 pub mod tracks;
