@@ -66,6 +66,21 @@ pub enum Command {
     /// Work-precision: each model's error against wall time over its accuracy knobs.
     #[command(subcommand)]
     Cost(cost::Cmd),
+    /// Shell completions on stdout, e.g.
+    /// `shaken completions bash > ~/.local/share/bash-completion/completions/shaken`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Manual pages (roff) from the command-line definitions: with --out, one
+    /// page per command (shaken.1, shaken-edmd-run.1, …) in that directory;
+    /// without, the top page on stdout (`shaken man | man -l -`).
+    Man {
+        /// Directory for the pages of every command.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// Scene subcommands.
@@ -128,6 +143,30 @@ pub fn run(cli: Cli) -> Result<()> {
                     "{:<16} {}\n{:<16} effects: {}",
                     m.name, m.about, "", effects
                 );
+            }
+            Ok(())
+        }
+        Command::Completions { shell } => {
+            let mut cmd = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut cmd, "shaken", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man { out } => {
+            let cmd = <Cli as clap::CommandFactory>::command();
+            match out {
+                Some(dir) => {
+                    std::fs::create_dir_all(&dir)
+                        .with_context(|| format!("creating {}", dir.display()))?;
+                    clap_mangen::generate_to(cmd, &dir).with_context(|| {
+                        format!("writing the manual pages into {}", dir.display())
+                    })?;
+                    if !g.quiet {
+                        eprintln!("wrote the manual pages into {}", dir.display());
+                    }
+                }
+                None => clap_mangen::Man::new(cmd)
+                    .render(&mut std::io::stdout())
+                    .context("writing the manual page")?,
             }
             Ok(())
         }

@@ -95,6 +95,10 @@ pub struct Level {
     pub background: (f64, f64),
     /// Relative error of `S` at the peak shell.
     pub peak_error: f64,
+    /// The peak shell's wavenumber, 1/σ.
+    pub k_peak: f64,
+    /// The peak shell's decay rate per cycle and its error, if resolved.
+    pub peak_decay: Option<(f64, f64)>,
     /// The standard-form fit, if the spectrum has a peak.
     pub standard: Option<SpectrumFit>,
     /// Why there is no fit.
@@ -443,6 +447,13 @@ pub fn validate(
             frames,
             background: bg,
             peak_error,
+            k_peak,
+            peak_decay: serde_json::from_str::<serde_json::Value>(&summary)
+                .ok()
+                .and_then(|v| {
+                    let d = v.get("decay")?;
+                    Some((d.get("rate")?.as_f64()?, d.get("error")?.as_f64()?))
+                }),
             s_max: standard
                 .as_ref()
                 .map(|f| f.noise.value / f.epsilon.value.abs()),
@@ -723,10 +734,15 @@ impl Report {
         for l in &self.levels {
             let Some(f) = &l.standard else {
                 out.push(format!(
-                    "{:>6} {:>6} {:>8.1}%  no fit: {}",
+                    "{:>6} {:>6} {:>8.1}%  peak shell k {:.4}/σ{}; no fit: {}",
                     l.gamma,
                     l.frames,
                     100.0 * l.peak_error,
+                    l.k_peak,
+                    l.peak_decay.map_or(String::new(), |d| format!(
+                        ", r {:.4} ± {:.4}/cycle",
+                        d.0, d.1
+                    )),
                     l.no_fit.as_deref().unwrap_or("")
                 ));
                 continue;
