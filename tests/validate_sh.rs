@@ -61,8 +61,11 @@ fn bundle(dir: &Path, gamma: f64, gamma_exp: f64) {
         .unwrap();
     }
     std::fs::write(dir.join("shells.csv"), csv).unwrap();
+    let rate = goldman_eps.abs() / TAU0;
     let json = format!(
-        "{{\"k_peak\": {K0}, \"frames\": 100, \"s_peak_relative_error\": 0.03, \"dk\": {dk}}}"
+        "{{\"k_peak\": {K0}, \"frames\": 100, \"s_peak_relative_error\": 0.03, \"dk\": {dk}, \
+         \"decay\": {{\"rate\": {rate}, \"error\": {}}}}}",
+        0.05 * rate
     );
     std::fs::write(dir.join("fluctuations.json"), json).unwrap();
 }

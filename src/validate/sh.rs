@@ -39,8 +39,10 @@
 //!   ν = ½ by construction);
 //! - the fitted `k0` within one k-shell (`2π/50σ`) of the pattern's
 //!   wavenumber just above onset (the onset sweep's first Γ above Γc);
-//! - the decay rate `r` of the peak shell's modes against Goldman's `|ε|/τ0`:
-//!   one `τ0` (in cycles) fits every Γ with `χ²/dof ≤ 2`;
+//! - the decay rate `r` of the peak shell's modes against Goldman's `|ε|/τ0`
+//!   with `ε = (Γ − Γc)/Γc`: model-free, `r(Γ)` over the Γ with an f/2 peak is
+//!   a line (`χ²/dof ≤ 2`) vanishing within ±0.05 of the measured onset; its
+//!   slope is `−1/(Γc τ0)`;
 //! - a linear Swift–Hohenberg run (`g3 = 0`, the fitted `ε'`, `k0`, `F'` in
 //!   σ units, the same 100σ box and 1σ grid) reproduces the EDMD shells in the
 //!   window within their errors (`χ²/dof ≤ 2`, both errors).
@@ -156,8 +158,10 @@ pub struct Report {
     pub width_exponent: Option<f64>,
     /// Its error.
     pub width_exponent_err: Option<f64>,
-    /// `τ0` in cycles.
+    /// `τ0` in cycles, from the slope of the decay rates.
     pub tau0: Option<f64>,
+    /// Where the line of the decay rates against Γ vanishes, and its error.
+    pub decay_root: Option<(f64, f64)>,
     /// The pattern's wavenumber just above onset, 1/σ.
     pub k_pattern: Option<f64>,
     /// The verdicts.
@@ -252,7 +256,8 @@ fn window(rings: &Table, lo: f64, hi: f64, bg: (f64, f64)) -> MeasuredSpectrum {
 }
 
 /// Fits the standard form in the window around `k0`, then again around the
-/// fitted `k0`; returns the fit and the rings of its window.
+/// fitted `k0` (unless that window holds fewer rings, and fewer than five);
+/// returns the fit and the rings of its window.
 fn fit_level(
     rings: &Table,
     k_peak: f64,
@@ -277,7 +282,16 @@ fn fit_level(
     }
     let f = fit_spectrum(&first, FitForm::Standard).map_err(explain)?;
     let k0 = f.k0.value;
+    if !(0.5 * k_peak..1.5 * k_peak).contains(&k0) {
+        return Err(format!(
+            "the fitted k0 = {k0:.4}/σ leaves the window around the peak shell's {k_peak:.4}/σ"
+        ));
+    }
     let data = window(rings, 0.5 * k0, 1.5 * k0, bg);
+    if data.k.len() < first.k.len().min(5) {
+        // The window around the fitted k0 holds too few rings to refit.
+        return Ok((f, first));
+    }
     let f = fit_spectrum(&data, FitForm::Standard).map_err(explain)?;
     Ok((f, data))
 }
@@ -645,44 +659,54 @@ fn judge(
             "no fit or no pattern above onset bundled",
         )),
     }
-    // Decay rates against |ε|/τ0.
-    let criterion = format!("decay rate r = |ε|/τ0 with one τ0 (χ²/dof ≤ {CHI2_MAX})");
+    // Decay rates against |ε|/τ0, model-free: Goldman's r = |ε|/τ0 with
+    // ε = (Γ − Γc)/Γc is a line in Γ through zero at Γc, of slope −1/(Γc τ0).
+    let criterion = format!(
+        "decay rate r(Γ) of the peak's modes a line (χ²/dof ≤ {CHI2_MAX}) vanishing within \
+         ±{ONSET_TOLERANCE} of the measured Γc (r = |ε|/τ0)"
+    );
     let rates: Vec<(f64, f64, f64)> = levels
         .iter()
-        .filter_map(|l| Some((l.epsilon?.abs(), l.decay?.0, l.decay?.1)))
+        .filter(|l| {
+            !l.no_fit
+                .as_deref()
+                .is_some_and(|w| w.starts_with("no f/2 peak"))
+        })
+        .filter_map(|l| Some((l.gamma, l.peak_decay?.0, l.peak_decay?.1)))
         .filter(|p| p.2 > 0.0)
         .collect();
     let mut tau0 = None;
-    if rates.len() >= 2 {
-        // Weighted least squares of r = a|ε| through the origin, a = 1/τ0.
-        let sw: f64 = rates.iter().map(|p| p.0 * p.0 / (p.2 * p.2)).sum();
-        let a = rates.iter().map(|p| p.0 * p.1 / (p.2 * p.2)).sum::<f64>() / sw;
-        let chi = rates
-            .iter()
-            .map(|p| ((p.1 - a * p.0) / p.2).powi(2))
-            .sum::<f64>()
-            / (rates.len() - 1) as f64;
-        tau0 = (a > 0.0).then(|| 1.0 / a);
-        checks.push(Check {
-            name: "decay",
-            criterion,
-            measured: format!(
-                "τ0 = {:.2} cycles, χ²/dof {chi:.2} ({})",
-                1.0 / a,
-                rates
-                    .iter()
-                    .map(|p| format!("|ε| {:.4}: r {:.4} ± {:.4}", p.0, p.1, p.2))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-            verdict: verdict(a > 0.0 && chi <= CHI2_MAX),
-        });
-    } else {
-        checks.push(missing(
+    let mut decay_root = None;
+    match ((rates.len() >= 3).then(|| line_of(&rates)).flatten(), gamma_c) {
+        (Some(l), Some(gc)) => {
+            let (root, err) = l.root();
+            let chi = l.chi2 / l.dof.max(1) as f64;
+            decay_root = Some((root, err));
+            tau0 = (l.slope < 0.0).then(|| -1.0 / (root * l.slope));
+            checks.push(Check {
+                name: "decay",
+                criterion,
+                measured: format!(
+                    "r = 0 at Γ {root:.3} ± {err:.3} (measured Γc {gc:.3}), χ²/dof {chi:.2}, \
+                     τ0 = {} cycles ({})",
+                    tau0.map_or("-".into(), |t| format!("{t:.2}")),
+                    rates
+                        .iter()
+                        .map(|p| format!("Γ {}: {:.4} ± {:.4}", p.0, p.1, p.2))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                verdict: verdict(
+                    l.slope < 0.0 && (root - gc).abs() <= ONSET_TOLERANCE && chi <= CHI2_MAX,
+                ),
+            });
+        }
+        (None, _) => checks.push(missing(
             "decay",
             criterion,
-            "fewer than two Γ with a resolved decay and ε",
-        ));
+            "fewer than three Γ with an f/2 peak and a resolved decay",
+        )),
+        (_, None) => checks.push(missing("decay", criterion, "the onset sweep is not bundled")),
     }
     // The SH run.
     let criterion = format!(
@@ -718,6 +742,7 @@ fn judge(
         width_exponent: exps[1].map(|e| e.0),
         width_exponent_err: exps[1].map(|e| e.1),
         tau0,
+        decay_root,
         k_pattern,
         checks,
         pass,
