@@ -30,6 +30,7 @@ fn exact_data_give_exact_parameters() {
             k: k.clone(),
             s,
             s_err: None,
+            mode_density: None,
         },
         FitForm::Standard,
     )
@@ -45,7 +46,7 @@ fn exact_data_give_exact_parameters() {
         .map(|&k| f / (-eps + xi0 * xi0 * (k * k - k0 * k0).powi(2) / (4.0 * k0 * k0)))
         .collect();
     let fit = fit_spectrum(
-        &MeasuredSpectrum { k, s, s_err: None },
+        &MeasuredSpectrum { k, s, s_err: None, mode_density: None },
         FitForm::Goldman { epsilon: eps },
     )
     .unwrap();
@@ -86,6 +87,7 @@ fn uncertainties_have_unit_pulls() {
                 k: k.clone(),
                 s,
                 s_err: Some(err),
+                mode_density: None,
             },
             FitForm::Standard,
         )
@@ -139,12 +141,14 @@ fn simulate_and_fit(eps: f64, f: f64, seed: u64) -> (SpectrumFit, SpectrumFit, f
         k: pick(&r.k),
         s: pick(&r.value),
         s_err: None,
+        mode_density: None,
     };
     let theory = avg.radial_of(|k| p.linear_structure_factor(k));
     let binned = MeasuredSpectrum {
         k: pick(&theory.k),
         s: pick(&theory.value),
         s_err: None,
+        mode_density: None,
     };
     (
         fit_spectrum(&data, FitForm::Standard).unwrap(),
@@ -229,13 +233,14 @@ fn bad_spectra_are_refused() {
             k: k.clone(),
             s: monotone,
             s_err: None,
+            mode_density: None,
         },
         FitForm::Standard,
     );
     assert!(matches!(e, Err(SpectrumFitError::NoPeak(_))), "{e:?}");
     let s: Vec<f64> = k.iter().map(|&k| standard(k, -0.04, 1.0, 0.2)).collect();
     let e = fit_spectrum(
-        &MeasuredSpectrum { k, s, s_err: None },
+        &MeasuredSpectrum { k, s, s_err: None, mode_density: None },
         FitForm::Goldman { epsilon: 0.1 },
     );
     assert!(matches!(e, Err(SpectrumFitError::Epsilon(_))));

@@ -8,7 +8,7 @@ use shaken::output::check_output_file;
 use shaken::registry;
 use shaken::scene::{RunContext, SceneFile};
 use shaken::swift_hohenberg::figures::fit_figure;
-use shaken::swift_hohenberg::fit::{FitForm, MeasuredSpectrum, fit_spectrum};
+use shaken::swift_hohenberg::fit::{Estimate, FitForm, FitReport, MeasuredSpectrum, fit_report};
 use shaken::swift_hohenberg::run::{Outputs, RunSpec, ShJob, summary_line};
 use shaken::swift_hohenberg::{FormName, Numerics, ShParams};
 use std::path::PathBuf;
@@ -48,7 +48,7 @@ pub enum Cmd {
         /// Random seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// CSV of the spectrum: k,S,S_err[,S_linear].
+        /// CSV of the spectrum: k,S,S_err[,S_linear],mode_density.
         #[arg(long)]
         csv: Option<PathBuf>,
         /// Figure of S(k) (PNG or SVG by extension).
@@ -59,7 +59,39 @@ pub enum Cmd {
         json: bool,
     },
     /// Fit the linear SH structure factor to a measured spectrum CSV (columns
-    /// k,S and optionally S_err).
+    /// k,S and optionally S_err, mode_density); with --g3, the bare ε as well.
+    ///
+    /// The fitted form is exact for the linear equation. With the cubic term
+    /// -g3 ψ³ the fluctuations renormalise ε: to one loop (Hartree, ψ³ → 3<ψ²>ψ)
+    /// the spectrum is the linear one at
+    ///
+    ///     ε_R = ε − 3 g3 <ψ²>,   <ψ²> = ∫ d²k/(2π)² S(k),
+    ///
+    /// so the fitted ε is ε_R, further from onset than the ε in the equation.
+    /// <ψ²> is summed over the file's shells: with a mode_density column (the
+    /// modes of each shell per unit area, as `sh spectrum` writes it) exactly,
+    /// else with each shell's annulus in k. Its error comes from S_err (or the
+    /// fit's scatter). Without --g3 only ε_R is reported. With --g3 G, the cubic
+    /// coefficient the data are assumed to have, the output adds the shift
+    /// 3 G <ψ²> and the bare ε = ε_R + 3 G <ψ²> (--json: epsilon_renormalised,
+    /// mean_square, g3, hartree_shift, epsilon_bare); in Goldman's form the
+    /// given --epsilon is then the bare ε and the fit holds ε_R fixed.
+    ///
+    /// Example (the README's run):
+    ///
+    ///     shaken sh spectrum --epsilon -0.1 --noise 0.001 --n 64 --periods 16 \
+    ///         --time 2000 --dt 1 --seed 2 --csv s.csv
+    ///     shaken sh fit s.csv --g3 1
+    ///
+    /// gives ε_R = −0.1021 ± 0.0005, 3 g3 <ψ²> = 0.00205 and the bare
+    /// ε = −0.1000 ± 0.0005. The same run with --g3 0 fits −0.1007 ± 0.0005.
+    ///
+    /// The relation is that of the continuous-time equation, for spectra from
+    /// anywhere. This crate's own runs at dt = 1 hold only about 0.7 of the
+    /// shift (the cubic term is stepped on states that lack the step's noise),
+    /// so a bare ε from them comes out high by about 0.3 of the shift; at
+    /// dt = 0.1 they hold 0.95 of it.
+    #[command(verbatim_doc_comment)]
     Fit {
         /// The spectrum (CSV with a header; `#` lines are skipped).
         spectrum: PathBuf,
@@ -67,9 +99,14 @@ pub enum Cmd {
         /// F/(−ε + ξ0²(k² − k0²)²/(4k0²)) at the known ε given by --epsilon.
         #[arg(long, value_enum, default_value_t = FormName::Standard)]
         form: FormName,
-        /// The known distance from onset (< 0) for --form goldman.
+        /// The known distance from onset (< 0) for --form goldman (the bare
+        /// one when --g3 is given).
         #[arg(long, allow_hyphen_values = true)]
         epsilon: Option<f64>,
+        /// The cubic coefficient g3 (>= 0) the data are assumed to have: report the
+        /// bare ε = ε_R + 3 g3 <ψ²> beside the fitted, renormalised ε_R.
+        #[arg(long, allow_negative_numbers = true)]
+        g3: Option<f64>,
         /// Figure of data against fit (PNG or SVG).
         #[arg(long, default_value = "sh-fit.png")]
         png: PathBuf,
@@ -147,6 +184,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             spectrum,
             form,
             epsilon,
+            g3,
             png,
             json,
         } => {
@@ -163,34 +201,52 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 }
                 _ => FitForm::Standard,
             };
-            let fit = fit_spectrum(&data, form)
+            let report = fit_report(&data, form, g3)
                 .with_context(|| format!("fitting {}", spectrum.display()))?;
-            let fig = fit_figure(&spectrum.display().to_string(), &data, &fit);
+            let fit = &report.fit;
+            let fig = fit_figure(&spectrum.display().to_string(), &data, fit);
             fig.save(&png)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&fit)?);
+                println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
-                let e = |name: &str, v: shaken::swift_hohenberg::fit::Estimate| {
-                    if v.error == 0.0 {
-                        println!("{name:<8} = {} (fixed)", v.value);
-                    } else {
-                        println!("{name:<8} = {:.6e} ± {:.2e}", v.value, v.error);
-                    }
-                };
-                println!(
-                    "{} form, {} points, weights: {}",
-                    fit.form, fit.points, fit.weights
-                );
-                e("epsilon", fit.epsilon);
-                e("k0", fit.k0);
-                e("F", fit.noise);
-                if let Some(x) = fit.xi0 {
-                    e("xi0", x);
-                }
-                println!("chi2/dof = {:.4} ({} dof)", fit.reduced_chi2, fit.dof);
+                print_report(&report);
                 eprintln!("wrote {}", png.display());
             }
             Ok(())
         }
+    }
+}
+
+/// The text output of `sh fit`.
+fn print_report(report: &FitReport) {
+    let e = |name: &str, v: Estimate, note: &str| {
+        if v.error == 0.0 {
+            println!("{name:<8} = {} (fixed){note}", v.value);
+        } else {
+            println!("{name:<8} = {:.6e} ± {:.2e}{note}", v.value, v.error);
+        }
+    };
+    let fit = &report.fit;
+    println!(
+        "{} form, {} points, weights: {}",
+        fit.form, fit.points, fit.weights
+    );
+    let renormalised = match report.g3 {
+        Some(_) => " (renormalised, eps_R)",
+        None => " (renormalised by the fluctuations; --g3 G gives the bare epsilon)",
+    };
+    e("epsilon", fit.epsilon, renormalised);
+    e("k0", fit.k0, "");
+    e("F", fit.noise, "");
+    if let Some(x) = fit.xi0 {
+        e("xi0", x, "");
+    }
+    println!("chi2/dof = {:.4} ({} dof)", fit.reduced_chi2, fit.dof);
+    e("<psi^2>", report.mean_square, " (the spectrum summed over its shells)");
+    if let (Some(g3), Some(shift), Some(bare)) =
+        (report.g3, report.hartree_shift, report.epsilon_bare)
+    {
+        e("shift", shift, &format!(" (3 g3 <psi^2>, g3 = {g3}; one loop)"));
+        e("eps_bare", bare, " (eps_R + shift)");
     }
 }

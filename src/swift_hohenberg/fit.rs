@@ -13,6 +13,7 @@
 //! reduced χ². The starting point comes from the measured peak: `k0` at the
 //! peak, the width `w ≈ √|ε|/k0` (standard) and the height `F/|ε|`.
 
+use std::f64::consts::PI;
 use std::path::Path;
 
 use serde::Serialize;
@@ -70,6 +71,9 @@ pub enum SpectrumFitError {
     /// The least-squares fit failed.
     #[error(transparent)]
     Fit(#[from] FitError),
+    /// The cubic coefficient is not a number >= 0.
+    #[error("g3 = {0}: the cubic coefficient must be a finite number >= 0")]
+    G3(f64),
     /// The best fit is not a spectrum below onset.
     #[error("the best fit has epsilon = {0} >= 0, not a spectrum below onset")]
     AboveOnset(f64),
@@ -84,6 +88,9 @@ pub struct MeasuredSpectrum {
     pub s: Vec<f64>,
     /// Absolute standard errors of `s`, if given.
     pub s_err: Option<Vec<f64>>,
+    /// Fourier modes of each shell per unit box area, if given, so that
+    /// `<ψ²> = Σ mode_density·S` exactly (see [`mean_square`]).
+    pub mode_density: Option<Vec<f64>>,
 }
 
 impl MeasuredSpectrum {
@@ -92,24 +99,34 @@ impl MeasuredSpectrum {
         Self::from_table(&Table::read(path)?)
     }
 
-    /// Takes the columns `k`, `S` and optionally `S_err` of a table (any order,
-    /// other columns ignored). Rows with `k = 0` (the mean mode) are dropped and
-    /// rows are sorted by `k`.
+    /// Takes the columns `k`, `S` and optionally `S_err` and `mode_density` of
+    /// a table (any order, other columns ignored). Rows with `k = 0` (the mean
+    /// mode) are dropped and rows are sorted by `k`.
     pub fn from_table(table: &Table) -> Result<Self, SpectrumFitError> {
         let col = |name: &'static str| table.columns.iter().position(|n| n == name);
         let missing = |name| SpectrumFitError::MissingColumn(name, table.columns.clone());
         let ik = col("k").ok_or_else(|| missing("k"))?;
         let is = col("S").ok_or_else(|| missing("S"))?;
         let ie = col("S_err");
-        let mut rows: Vec<(f64, f64, f64)> = Vec::new();
+        let id = col("mode_density");
+        let mut rows: Vec<[f64; 4]> = Vec::new();
         for (i, r) in table.rows.iter().enumerate() {
             let row = i + 1;
             let (k, s) = (r[ik], r[is]);
             let e = ie.map_or(1.0, |j| r[j]);
-            if !(k.is_finite() && s.is_finite() && e.is_finite()) {
+            let density = id.map_or(1.0, |j| r[j]);
+            if !(k.is_finite() && s.is_finite() && e.is_finite() && density.is_finite()) {
                 return Err(SpectrumFitError::BadRow {
                     row,
-                    what: format!("k = {k}, S = {s}, S_err = {e}: values must be finite"),
+                    what: format!(
+                        "k = {k}, S = {s}, S_err = {e}, mode_density = {density}: values must be finite"
+                    ),
+                });
+            }
+            if density <= 0.0 {
+                return Err(SpectrumFitError::BadRow {
+                    row,
+                    what: format!("mode_density = {density} must be > 0"),
                 });
             }
             if k < 0.0 {
@@ -128,14 +145,16 @@ impl MeasuredSpectrum {
                 });
             }
             if k > 0.0 {
-                rows.push((k, s, e));
+                rows.push([k, s, e, density]);
             }
         }
-        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let column = |j: usize| rows.iter().map(|r| r[j]).collect::<Vec<f64>>();
         Ok(Self {
-            k: rows.iter().map(|r| r.0).collect(),
-            s: rows.iter().map(|r| r.1).collect(),
-            s_err: ie.map(|_| rows.iter().map(|r| r.2).collect()),
+            k: column(0),
+            s: column(1),
+            s_err: ie.map(|_| column(2)),
+            mode_density: id.map(|_| column(3)),
         })
     }
 }
@@ -327,6 +346,152 @@ pub fn fit_spectrum(
             })
         }
     }
+}
+
+/// The modes of each shell of `data` per unit box area: its `mode_density`
+/// column, or else the k-space area of the annulus between the midpoints to
+/// its neighbours over `(2π)²`, `(b_out² − b_in²)/(4π)` (the innermost reaching
+/// half a spacing in, the outermost half a spacing out).
+fn shell_densities(data: &MeasuredSpectrum) -> Vec<f64> {
+    if let Some(d) = &data.mode_density {
+        return d.clone();
+    }
+    let k = &data.k;
+    let n = k.len();
+    let gap = |i: usize| if n > 1 { k[i + 1] - k[i] } else { k[0] };
+    let edge = |i: usize| match i {
+        0 => (k[0] - 0.5 * gap(0)).max(0.0),
+        i if i == n => k[n - 1] + 0.5 * gap(n.saturating_sub(2)),
+        i => 0.5 * (k[i - 1] + k[i]),
+    };
+    (0..n)
+        .map(|i| (edge(i + 1).powi(2) - edge(i).powi(2)) / (4.0 * PI))
+        .collect()
+}
+
+/// `Σ ρ_i S_i` and `Σ ρ_i² σ_i²` with `σ_i` the absolute errors of `S_i`
+/// (`S_err`, or `S_i` times `relative`).
+fn shell_sums(data: &MeasuredSpectrum, relative: f64) -> (f64, f64) {
+    let rho = shell_densities(data);
+    let mut sum = 0.0;
+    let mut var = 0.0;
+    for (i, (&r, &s)) in rho.iter().zip(&data.s).enumerate() {
+        let e = data.s_err.as_ref().map_or(relative * s, |e| e[i]);
+        sum += r * s;
+        var += (r * e).powi(2);
+    }
+    (sum, var)
+}
+
+/// The mean square of the field behind a 2D radial spectrum,
+/// `<ψ²> = ∫ d²k/(2π)² S(k) = Σ_i ρ_i S_i` over its shells, `ρ_i` the
+/// shell's modes per unit box area: its `mode_density` column when there is
+/// one (`shaken sh spectrum` writes the grid's own count, which makes the sum
+/// the run's `<ψ²>` less its `k = 0` mode), else the continuum's count, the
+/// k-space area of the annulus from the midpoint to the shell below to the
+/// midpoint to the shell above over `(2π)²` (on the README's 64-point grid
+/// that is 1.2% high, from the corner shells beyond the Nyquist wavenumber
+/// that a square grid fills only in part). The shells in the data are all it
+/// sums: give the whole spectrum, not a window around the peak.
+///
+/// The error treats the shells as independent, with the absolute errors
+/// `S_err` or, without them, the fit's relative scatter `√(χ²/dof)` on every
+/// shell.
+pub fn mean_square(data: &MeasuredSpectrum, fit: &SpectrumFit) -> Estimate {
+    let relative = if data.s_err.is_some() {
+        0.0
+    } else {
+        fit.reduced_chi2.sqrt()
+    };
+    let (value, var) = shell_sums(data, relative);
+    Estimate {
+        value,
+        error: var.sqrt(),
+    }
+}
+
+/// A fit with the one-loop shift of ε by the cubic term made explicit
+/// (module docs): the `--json` output of `shaken sh fit`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitReport {
+    /// The fit (its keys at the top level of the JSON).
+    #[serde(flatten)]
+    pub fit: SpectrumFit,
+    /// The ε of the linear form the data follow, renormalised by the
+    /// fluctuations: the fitted ε (standard form), or the fixed one in
+    /// Goldman's form (which, with `g3`, is the bare ε less the shift).
+    pub epsilon_renormalised: Estimate,
+    /// `<ψ²>` of the data ([`mean_square`]).
+    pub mean_square: Estimate,
+    /// The cubic coefficient assumed (`None`: not given, and no bare ε).
+    pub g3: Option<f64>,
+    /// The shift `3 g3 <ψ²>`.
+    pub hartree_shift: Option<Estimate>,
+    /// The bare `ε = ε_R + 3 g3 <ψ²>` (standard form; the given ε in Goldman's).
+    pub epsilon_bare: Option<Estimate>,
+}
+
+/// Fits `form` to `data` and, given the cubic coefficient `g3` the data are
+/// assumed to have, returns the bare ε with the renormalised one: in the
+/// standard form `ε = ε_R + 3g3<ψ²>` (error: the two in quadrature, their
+/// covariance left out; the shift's error is about 1% of the fit's here); in
+/// Goldman's form the given ε is the bare one and the fit holds
+/// `ε_R = ε − 3g3<ψ²>` fixed. Without `g3`, [`FitReport::epsilon_bare`] is
+/// `None` and ε is only the renormalised one.
+pub fn fit_report(
+    data: &MeasuredSpectrum,
+    form: FitForm,
+    g3: Option<f64>,
+) -> Result<FitReport, SpectrumFitError> {
+    if let Some(g) = g3
+        && !(g.is_finite() && g >= 0.0)
+    {
+        return Err(SpectrumFitError::G3(g));
+    }
+    let g = g3.unwrap_or(0.0);
+    let fixed = match form {
+        FitForm::Goldman { epsilon } => Some(epsilon),
+        FitForm::Standard => None,
+    };
+    let form = match fixed {
+        Some(epsilon) if epsilon.is_finite() => FitForm::Goldman {
+            epsilon: epsilon - 3.0 * g * shell_sums(data, 0.0).0,
+        },
+        _ => form,
+    };
+    let fit = fit_spectrum(data, form)?;
+    let mean_square = mean_square(data, &fit);
+    let shift = Estimate {
+        value: 3.0 * g * mean_square.value,
+        error: 3.0 * g * mean_square.error,
+    };
+    let (renormalised, bare) = match fixed {
+        None => (
+            fit.epsilon,
+            Estimate {
+                value: fit.epsilon.value + shift.value,
+                error: fit.epsilon.error.hypot(shift.error),
+            },
+        ),
+        Some(epsilon) => (
+            Estimate {
+                value: fit.epsilon.value,
+                error: shift.error,
+            },
+            Estimate {
+                value: epsilon,
+                error: 0.0,
+            },
+        ),
+    };
+    Ok(FitReport {
+        epsilon_renormalised: renormalised,
+        mean_square,
+        g3,
+        hartree_shift: g3.map(|_| shift),
+        epsilon_bare: g3.map(|_| bare),
+        fit,
+    })
 }
 
 #[cfg(test)]

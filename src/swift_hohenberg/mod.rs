@@ -64,8 +64,9 @@
 //! [`run`] (what to run, [`run::RunSpec`], validated once; the loop; the job
 //! [`run::ShJob`]), [`observe`] (the observers of a run), [`scene`] (the
 //! TOML schema → a job), [`figures`] (the plots), [`fit`] (the linear
-//! structure factor fitted to a measured spectrum) and [`phi`] (the
-//! φ-functions). The grid and its FFTs are shared with the shallow layer
+//! structure factor fitted to a measured spectrum, and the bare ε behind a
+//! fitted one), [`hartree`] (the one-loop shift of ε by the cubic term,
+//! predicted for a run) and [`phi`] (the φ-functions). The grid and its FFTs are shared with the shallow layer
 //! ([`crate::analysis::grid`]).
 //!
 //! The model's one name is `swift-hohenberg`: the scene's `model` value and
@@ -73,6 +74,7 @@
 
 pub mod figures;
 pub mod fit;
+pub mod hartree;
 pub mod observe;
 pub mod params;
 pub mod phi;

@@ -215,6 +215,8 @@ pub struct RunOutput {
     pub s: Vec<f64>,
     /// Batch-means standard error of `s`.
     pub s_err: Vec<f64>,
+    /// Fourier modes of each shell per unit box area (`<ψ²> = Σ mode_density·S`).
+    pub mode_density: Vec<f64>,
     /// Linear theory binned into the same shells (below onset with noise only).
     pub s_linear: Option<Vec<f64>>,
     /// The structure-factor observer (its time average, batches and files).
@@ -303,6 +305,10 @@ pub fn run(spec: &RunSpec, outputs: &Outputs, progress: &Progress) -> Result<Run
         .collect();
     let k = radial.k[skip..].to_vec();
     let s = radial.value[skip..].to_vec();
+    let mode_density: Vec<f64> = radial.weight[skip..]
+        .iter()
+        .map(|w| w / grid.volume())
+        .collect();
     let below = spec.params.epsilon < 0.0 && spec.params.noise > 0.0;
     let s_linear = below.then(|| {
         total
@@ -336,6 +342,7 @@ pub fn run(spec: &RunSpec, outputs: &Outputs, progress: &Progress) -> Result<Run
         k,
         s,
         s_err,
+        mode_density,
         s_linear,
         spectrum,
         snapshots,
@@ -362,7 +369,7 @@ fn check_finite(solver: &Solver, dt: f64) -> Result<(), SolverError> {
 /// Where a run's outputs go; every path optional.
 #[derive(Debug, Clone, Default)]
 pub struct Outputs {
-    /// Radial spectrum CSV `k,S,S_err[,S_linear]`.
+    /// Radial spectrum CSV `k,S,S_err[,S_linear],mode_density`.
     pub csv: Option<PathBuf>,
     /// Spectrum figure (PNG).
     pub png: Option<PathBuf>,
@@ -447,7 +454,7 @@ impl ShJob {
             let path = ctx.path(p);
             spectrum_csv(out).write(
                 &path,
-                &self.provenance("time-averaged radially averaged structure factor S(k) = <|psi_hat|^2>/L^2; S_err: batch-means standard error")
+                &self.provenance("time-averaged radially averaged structure factor S(k) = <|psi_hat|^2>/L^2; S_err: batch-means standard error; mode_density: Fourier modes of the shell per unit area, <psi^2> = sum of mode_density*S")
                     .with("samples", out.summary.samples),
             )?;
             files.push(path);
@@ -476,17 +483,18 @@ impl ShJob {
     }
 }
 
-/// `k,S,S_err[,S_linear]` table of a run.
+/// `k,S,S_err[,S_linear],mode_density` table of a run.
 pub fn spectrum_csv(out: &RunOutput) -> Csv {
     let mut csv = if out.s_linear.is_some() {
-        Csv::new(&["k", "S", "S_err", "S_linear"])
+        Csv::new(&["k", "S", "S_err", "S_linear", "mode_density"])
     } else {
-        Csv::new(&["k", "S", "S_err"])
+        Csv::new(&["k", "S", "S_err", "mode_density"])
     };
     for i in 0..out.k.len() {
+        let (k, s, e, m) = (out.k[i], out.s[i], out.s_err[i], out.mode_density[i]);
         match &out.s_linear {
-            Some(l) => csv.push(&[out.k[i], out.s[i], out.s_err[i], l[i]]),
-            None => csv.push(&[out.k[i], out.s[i], out.s_err[i]]),
+            Some(l) => csv.push(&[k, s, e, l[i], m]),
+            None => csv.push(&[k, s, e, m]),
         }
     }
     csv

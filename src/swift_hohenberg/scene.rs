@@ -32,7 +32,7 @@
 //! snapshots = 4            # field snapshots kept
 //!
 //! [output]                 # every key optional
-//! csv = "sh-spectrum.csv"          # k,S,S_err[,S_linear]
+//! csv = "sh-spectrum.csv"          # k,S,S_err[,S_linear],mode_density
 //! png = "sh-spectrum.png"          # S(k), with linear theory below onset
 //! svg = "sh-spectrum.svg"
 //! field_npz = "sh-field.npz"       # field (snapshots × n × n), time

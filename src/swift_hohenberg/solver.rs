@@ -371,6 +371,62 @@ impl Solver {
         }
     }
 
+    /// Number of nonlinear evaluations per step: the states the scheme
+    /// evaluates `N` on (`u` and, for ETDRK2, `a`; for ETDRK4, `a`, `b`, `c`).
+    pub(crate) fn stage_count(&self) -> usize {
+        match self.stepping {
+            Stepping::Etd1 { .. } => 1,
+            Stepping::Etdrk2 { .. } => 2,
+            Stepping::Etdrk4 { .. } => 4,
+        }
+    }
+
+    /// One step of stored mode `i` with the nonlinear term replaced by a
+    /// linear one, `N(x) = gains[s]·x` on the `s`-th state the scheme
+    /// evaluates it on (zero outside the 2/3 rule when dealiasing): the
+    /// deterministic step is then `u → m·u`. Returns `m` and writes each
+    /// stage's state as a multiple of `u` into `stages` (`stages[0] = 1`);
+    /// both have [`Solver::stage_count`] entries. A linear solver ignores
+    /// `gains`.
+    pub(crate) fn linearised_step(&self, i: usize, gains: &[f64], stages: &mut [f64]) -> f64 {
+        let on = self
+            .nl
+            .as_ref()
+            .is_some_and(|nl| nl.mask.is_empty() || nl.mask[i]);
+        let g = |s: usize| if on { gains[s] } else { 0.0 };
+        stages[0] = 1.0;
+        match &self.stepping {
+            Stepping::Etd1 { e, p1 } => e[i] + g(0) * p1[i],
+            Stepping::Etdrk2 { e, p1, p2 } => {
+                let a = e[i] + g(0) * p1[i];
+                stages[1] = a;
+                a + (g(1) * a - g(0)) * p2[i]
+            }
+            Stepping::Etdrk4 {
+                e,
+                e2,
+                q,
+                f1,
+                f2,
+                f3,
+            } => {
+                let a = e2[i] + g(0) * q[i];
+                let b = e2[i] + g(1) * a * q[i];
+                let c = a * e2[i] + (2.0 * g(2) * b - g(0)) * q[i];
+                stages[1..4].copy_from_slice(&[a, b, c]);
+                e[i] + g(0) * f1[i] + 2.0 * (g(1) * a + g(2) * b) * f2[i] + g(3) * c * f3[i]
+            }
+        }
+    }
+
+    /// Variance of the noise increment of each stored mode in units of the
+    /// structure factor, `<|ΔY_k|²>·dV²/V` (empty without noise).
+    pub(crate) fn noise_variances(&self) -> Vec<f64> {
+        let g = &self.grid;
+        let f = g.cell_volume() * g.cell_volume() / g.volume();
+        self.noise_sd.iter().map(|sd| f * sd * sd).collect()
+    }
+
     /// Advances by `n` steps.
     pub fn run(&mut self, n: u64) {
         for _ in 0..n {
