@@ -11,7 +11,7 @@ use shaken::output::Progress;
 use shaken::swift_hohenberg::fit::{
     FitForm, MeasuredSpectrum, fit_report, fit_spectrum, mean_square,
 };
-use shaken::swift_hohenberg::hartree::{Hartree, hartree, hartree_stepper, mean_square_2d};
+use shaken::swift_hohenberg::hartree::{hartree, hartree_stepper, mean_square_2d};
 use shaken::swift_hohenberg::run::{Outputs, RunOutput, RunSpec, run};
 use shaken::swift_hohenberg::{Form, Grid, Numerics, Scheme, ShParams};
 
@@ -43,35 +43,6 @@ fn simulate(spec: &RunSpec) -> RunOutput {
     run(spec, &Outputs::default(), &Progress::new(steps, "sh", true)).unwrap()
 }
 
-fn measured(out: &RunOutput) -> MeasuredSpectrum {
-    MeasuredSpectrum {
-        k: out.k.clone(),
-        s: out.s.clone(),
-        s_err: Some(out.s_err.clone()),
-        mode_density: Some(out.mode_density.clone()),
-    }
-}
-
-/// The ε a standard-form fit gives for a predicted spectrum, binned as the
-/// run's and weighted with the run's relative errors.
-fn fitted_epsilon(prediction: &Hartree, out: &RunOutput) -> f64 {
-    let r = prediction.radial();
-    assert_eq!(r.k.len(), out.k.len(), "the same shells");
-    let err = r
-        .value
-        .iter()
-        .zip(out.s.iter().zip(&out.s_err))
-        .map(|(p, (s, e))| p * e / s)
-        .collect();
-    let data = MeasuredSpectrum {
-        k: r.k,
-        s: r.value,
-        s_err: Some(err),
-        mode_density: None,
-    };
-    fit_spectrum(&data, FitForm::Standard).unwrap().epsilon.value
-}
-
 #[test]
 fn fitted_epsilon_is_the_self_consistent_hartree_prediction() {
     // (ε, g3, F, dt): shifts 3g3<ψ²> from 0.006 to 0.011, the README's dt and a
@@ -87,14 +58,15 @@ fn fitted_epsilon_is_the_self_consistent_hartree_prediction() {
         let linear = spec(eps, 0.0, f, dt, 1100.0, 3);
         let grid = nonlinear.grid().unwrap();
         let (a, b) = (simulate(&nonlinear), simulate(&linear));
-        let fa = fit_report(&measured(&a), FitForm::Standard, Some(g3)).unwrap();
-        let fb = fit_spectrum(&measured(&b), FitForm::Standard).unwrap();
+        let (da, db) = (a.measured(), b.measured());
+        let fa = fit_report(&da, FitForm::Standard, Some(g3)).unwrap();
+        let fb = fit_spectrum(&db, FitForm::Standard).unwrap();
 
         let stepper = hartree_stepper(&nonlinear.params, grid, nonlinear.numerics).unwrap();
         let bare = hartree_stepper(&linear.params, grid, linear.numerics).unwrap();
         let continuum = hartree(&nonlinear.params, grid).unwrap();
-        let predicted = fitted_epsilon(&stepper, &a);
-        let predicted_bare = fitted_epsilon(&bare, &b);
+        let predicted = stepper.fit_like(&da).unwrap().epsilon.value;
+        let predicted_bare = bare.fit_like(&db).unwrap().epsilon.value;
         let shift = fa.fit.epsilon.value - fb.epsilon.value;
         let predicted_shift = predicted - predicted_bare;
         eprintln!(
@@ -136,7 +108,7 @@ fn the_spectrum_holds_the_runs_mean_square() {
     let s = spec(-0.1, 1.0, 1e-3, 1.0, 300.0, 4);
     let out = simulate(&s);
     let grid = s.grid().unwrap();
-    let data = measured(&out);
+    let data = out.measured();
     let fit = fit_spectrum(&data, FitForm::Standard).unwrap();
     let m = mean_square(&data, &fit);
     // Parseval: the shells' sum is the run's <ψ²> less its k = 0 mode.

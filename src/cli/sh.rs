@@ -219,14 +219,15 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
 
 /// The text output of `sh fit`.
 fn print_report(report: &FitReport) {
-    let e = |name: &str, v: Estimate, note: &str| {
-        if v.error == 0.0 {
+    let fit = &report.fit;
+    let fixed = fit.xi0.is_some();
+    let e = |name: &str, v: Estimate, fixed: bool, note: &str| {
+        if fixed {
             println!("{name:<8} = {} (fixed){note}", v.value);
         } else {
             println!("{name:<8} = {:.6e} ± {:.2e}{note}", v.value, v.error);
         }
     };
-    let fit = &report.fit;
     println!(
         "{} form, {} points, weights: {}",
         fit.form, fit.points, fit.weights
@@ -235,18 +236,20 @@ fn print_report(report: &FitReport) {
         Some(_) => " (renormalised, eps_R)",
         None => " (renormalised by the fluctuations; --g3 G gives the bare epsilon)",
     };
-    e("epsilon", fit.epsilon, renormalised);
-    e("k0", fit.k0, "");
-    e("F", fit.noise, "");
+    e("epsilon", fit.epsilon, fixed, renormalised);
+    e("k0", fit.k0, false, "");
+    e("F", fit.noise, false, "");
     if let Some(x) = fit.xi0 {
-        e("xi0", x, "");
+        e("xi0", x, false, "");
     }
     println!("chi2/dof = {:.4} ({} dof)", fit.reduced_chi2, fit.dof);
-    e("<psi^2>", report.mean_square, " (the spectrum summed over its shells)");
+    let note = " (the spectrum summed over its shells)";
+    e("<psi^2>", report.mean_square, false, note);
     if let (Some(g3), Some(shift), Some(bare)) =
         (report.g3, report.hartree_shift, report.epsilon_bare)
     {
-        e("shift", shift, &format!(" (3 g3 <psi^2>, g3 = {g3}; one loop)"));
-        e("eps_bare", bare, " (eps_R + shift)");
+        let note = format!(" (3 g3 <psi^2>, g3 = {g3}; one loop)");
+        e("shift", shift, false, &note);
+        e("eps_bare", bare, fixed, " (eps_R + shift)");
     }
 }

@@ -1,5 +1,5 @@
 //! Fitting the linear Swift–Hohenberg structure factor to a measured,
-//! radially averaged spectrum.
+//! radially averaged spectrum, and the bare ε behind the fitted one.
 //!
 //! Standard form: `S(k) = F/(−ε + (k² − k0²)²)`, fitted parameters `(ε, k0, F)`.
 //! Goldman's form: `S(k) = F/(−ε + ξ0²(k² − k0²)²/(4k0²))`. Its four parameters
@@ -12,6 +12,33 @@
 //! a standard error proportional to `S`) and the covariance is scaled by the
 //! reduced χ². The starting point comes from the measured peak: `k0` at the
 //! peak, the width `w ≈ √|ε|/k0` (standard) and the height `F/|ε|`.
+//!
+//! # The fitted ε is the renormalised one
+//!
+//! The form is exact for the linear equation only. With the cubic term
+//! `−g3ψ³` the fluctuations renormalise ε: to one loop (Hartree, `ψ³ → 3<ψ²>ψ`;
+//! derivation in [`super::hartree`]) the spectrum keeps the linear form at
+//!
+//! ```text
+//! ε_R = ε − 3 g3 <ψ²>,   <ψ²> = ∫ d²k/(2π)² S(k),
+//! ```
+//!
+//! so the ε a fit returns is `ε_R`, further from onset than the bare ε of the
+//! equation. The data hold `<ψ²>` themselves ([`mean_square`]: the spectrum
+//! summed over its shells, exactly with a `mode_density` column), so, given
+//! the `g3` the data are assumed to have, [`fit_report`] returns the bare
+//! `ε = ε_R + 3 g3 <ψ²>` with `ε_R`; in Goldman's form, where ε is not fitted,
+//! the given ε is taken as the bare one and `ε_R = ε − 3g3<ψ²>` is held fixed.
+//!
+//! Measured on the README's run (ε = −0.1, F = 10⁻³, g3 = 1; 16 wavelengths on
+//! 64 points, dt = 1, seed 2): `ε_R = −0.10209 ± 0.00046`, `<ψ²> = 6.843·10⁻⁴`,
+//! so `3g3<ψ²> = 0.00205` and the bare `ε = −0.10004 ± 0.00046`; the same run
+//! with `g3 = 0` fits `−0.10066 ± 0.00046` (fits of the shell-averaged linear
+//! theory itself return ε about 0.00015 low). The relation is the
+//! continuous-time equation's; this crate's ETDRK2 runs realise only part of
+//! the shift at large dt (0.69 of it at dt = 1, 0.95 at dt = 0.1, as
+//! [`super::hartree::hartree_stepper`] predicts), so the bare ε from such a run
+//! is high by the rest. One loop neglects terms of order `(g3<ψ²>)²/|ε|`.
 
 use std::f64::consts::PI;
 use std::path::Path;
@@ -71,6 +98,14 @@ pub enum SpectrumFitError {
     /// The least-squares fit failed.
     #[error(transparent)]
     Fit(#[from] FitError),
+    /// A prediction binned on other shells than the data's.
+    #[error("the data have {got} shells, the prediction {want}: not a run on the same grid")]
+    Shells {
+        /// Shells of the data.
+        got: usize,
+        /// Shells of the prediction.
+        want: usize,
+    },
     /// The cubic coefficient is not a number >= 0.
     #[error("g3 = {0}: the cubic coefficient must be a finite number >= 0")]
     G3(f64),

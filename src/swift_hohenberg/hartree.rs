@@ -55,12 +55,16 @@
 //! the scheme's linear map and `ξ` the exact increment of the bare rate, so
 //! the stationary `S_k = <|ξ|²>/(1 − m_k²)` ([`hartree_stepper`]). As
 //! `dt → 0` this is the continuous-time result; at `dt = 1` the predictor
-//! state of ETDRK2 (the deterministic step alone) has about 40% less variance
-//! than ψ near the ring, and a fit of the standard form sees only about 0.7 of
-//! the shift `3g3<ψ²>` (the README's table).
+//! state of ETDRK2 (the deterministic step alone, in which the modes away
+//! from the ring decay) has 40% less variance than ψ, and a fit of the
+//! standard form sees only about 0.7 of the shift `3g3<ψ²>` (0.94 at
+//! `dt = 0.1`; the README's table). Against runs the prediction holds to 2%
+//! while the shift is below a tenth of |ε| and to 3% at half of it, the
+//! terms beyond one loop.
 //!
 //! Only the cubic term is covered: `g2` and `gs` must be zero.
 
+use super::fit::{FitForm, MeasuredSpectrum, SpectrumFit, SpectrumFitError, fit_spectrum};
 use super::observe::shell_width;
 use super::{Coefficients, Grid, Numerics, ShParams, Solver, SolverError};
 use crate::analysis::spectrum::{RadialProfile, radial_average};
@@ -104,6 +108,35 @@ impl Hartree {
             r.weight.remove(0);
         }
         r
+    }
+
+    /// The standard-form fit of this spectrum binned as a run's
+    /// ([`Hartree::radial`]) and weighted like `data`, a run on the same grid:
+    /// each shell's error is the prediction times the data's relative error
+    /// `S_err/S` there (equal relative errors without `S_err`). Its ε is the
+    /// prediction for the ε fitted to `data`, shell-averaging bias included.
+    pub fn fit_like(&self, data: &MeasuredSpectrum) -> Result<SpectrumFit, SpectrumFitError> {
+        let r = self.radial();
+        if r.k.len() != data.k.len() {
+            return Err(SpectrumFitError::Shells {
+                got: data.k.len(),
+                want: r.k.len(),
+            });
+        }
+        let s_err = data.s_err.as_ref().map(|e| {
+            r.value
+                .iter()
+                .zip(e.iter().zip(&data.s))
+                .map(|(p, (e, s))| p * e / s)
+                .collect()
+        });
+        let binned = MeasuredSpectrum {
+            k: r.k,
+            s: r.value,
+            s_err,
+            mode_density: None,
+        };
+        fit_spectrum(&binned, FitForm::Standard)
     }
 }
 

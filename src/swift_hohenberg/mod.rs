@@ -55,7 +55,9 @@
 //! in linear theory, independent of the grid spacing (the grid noise has
 //! variance `2d/(dV·dt)` per cell). In the standard form `S = F/(−ε + (k² − k0²)²)`:
 //! the peak stays at k0, its height is `F/|ε|`, its full width at half maximum
-//! `≈ √|ε|/k0`.
+//! `≈ √|ε|/k0`. With the cubic term the spectrum keeps this form, to one loop,
+//! at a renormalised `ε_R = ε − 3g3<ψ²>` further from onset ([`hartree`]):
+//! the ε a fit of it returns ([`fit`]).
 //!
 //! # Layout
 //!

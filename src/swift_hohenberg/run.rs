@@ -9,6 +9,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::figures::spectrum_figure;
+use super::fit::MeasuredSpectrum;
 use super::observe::{BATCHES, SnapshotObserver, SpectrumAverage, SpectrumObserver, shell_width};
 use super::{Form, Grid, Numerics, Scheme, ShParams, Solver, SolverError};
 use crate::analysis::order::Orientation;
@@ -225,6 +226,18 @@ pub struct RunOutput {
     pub snapshots: Option<SnapshotObserver>,
     /// Summary numbers.
     pub summary: Summary,
+}
+
+impl RunOutput {
+    /// The radial spectrum as a fit reads it (`k`, `S`, `S_err`, `mode_density`).
+    pub fn measured(&self) -> MeasuredSpectrum {
+        MeasuredSpectrum {
+            k: self.k.clone(),
+            s: self.s.clone(),
+            s_err: Some(self.s_err.clone()),
+            mode_density: Some(self.mode_density.clone()),
+        }
+    }
 }
 
 /// Runs `spec`, advancing `progress` by one unit per step; `outputs` says
