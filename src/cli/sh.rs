@@ -90,7 +90,7 @@ pub enum Cmd {
     /// anywhere. This crate's own runs at dt = 1 hold only about 0.7 of the
     /// shift (the cubic term is stepped on states that lack the step's noise),
     /// so a bare ε from them comes out high by about 0.3 of the shift; at
-    /// dt = 0.1 they hold 0.95 of it.
+    /// dt = 0.1 they hold 0.94 of it.
     #[command(verbatim_doc_comment)]
     Fit {
         /// The spectrum (CSV with a header; `#` lines are skipped).

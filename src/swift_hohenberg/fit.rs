@@ -36,9 +36,10 @@
 //! with `g3 = 0` fits `−0.10066 ± 0.00046` (fits of the shell-averaged linear
 //! theory itself return ε about 0.00015 low). The relation is the
 //! continuous-time equation's; this crate's ETDRK2 runs realise only part of
-//! the shift at large dt (0.69 of it at dt = 1, 0.95 at dt = 0.1, as
+//! the shift at large dt (0.69 of it at dt = 1, 0.94 at dt = 0.1, as
 //! [`super::hartree::hartree_stepper`] predicts), so the bare ε from such a run
-//! is high by the rest. One loop neglects terms of order `(g3<ψ²>)²/|ε|`.
+//! is high by the rest. Beyond one loop: against runs the predicted shift
+//! holds to 2% while it is below a tenth of |ε|, to 3% at half of it.
 
 use std::f64::consts::PI;
 use std::path::Path;
