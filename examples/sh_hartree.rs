@@ -23,16 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     ];
     println!(
         "{:>6} {:>3} {:>6} {:>4} | {:>17} {:>9} | {:>8} {:>8} {:>8} | {:>17}",
-        "eps",
-        "g3",
-        "F",
-        "dt",
-        "fitted eps_R",
-        "g3 = 0",
-        "shift",
-        "stepper",
-        "dt -> 0",
-        "bare eps"
+        "eps", "g3", "F", "dt", "fitted eps_R", "g3 = 0", "shift", "stepper", "dt -> 0", "bare eps"
     );
     for dt in [1.0, 0.1] {
         for (eps, g3, noise) in cases {
@@ -71,7 +62,10 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
                 h.fit_like(&data[i]).map(|f| f.epsilon.value)
             };
             let stepper = predicted(&hartree_stepper(&with.params, grid, with.numerics)?, 0)?
-                - predicted(&hartree_stepper(&without.params, grid, without.numerics)?, 1)?;
+                - predicted(
+                    &hartree_stepper(&without.params, grid, without.numerics)?,
+                    1,
+                )?;
             let continuum = predicted(&hartree(&with.params, grid)?, 0)?
                 - predicted(&hartree(&without.params, grid)?, 1)?;
             let (a, b) = (&fits[0], &fits[1]);

@@ -146,7 +146,7 @@ fn every_cli_csv_loads_in_pandas_with_its_columns() {
                 "impact_velocity",
             ],
         ),
-        ("sh.csv", &["k", "S", "S_err", "S_linear"]),
+        ("sh.csv", &["k", "S", "S_err", "S_linear", "mode_density"]),
         (
             "lattice/frames.csv",
             &[

@@ -46,7 +46,12 @@ fn exact_data_give_exact_parameters() {
         .map(|&k| f / (-eps + xi0 * xi0 * (k * k - k0 * k0).powi(2) / (4.0 * k0 * k0)))
         .collect();
     let fit = fit_spectrum(
-        &MeasuredSpectrum { k, s, s_err: None, mode_density: None },
+        &MeasuredSpectrum {
+            k,
+            s,
+            s_err: None,
+            mode_density: None,
+        },
         FitForm::Goldman { epsilon: eps },
     )
     .unwrap();
@@ -240,7 +245,12 @@ fn bad_spectra_are_refused() {
     assert!(matches!(e, Err(SpectrumFitError::NoPeak(_))), "{e:?}");
     let s: Vec<f64> = k.iter().map(|&k| standard(k, -0.04, 1.0, 0.2)).collect();
     let e = fit_spectrum(
-        &MeasuredSpectrum { k, s, s_err: None, mode_density: None },
+        &MeasuredSpectrum {
+            k,
+            s,
+            s_err: None,
+            mode_density: None,
+        },
         FitForm::Goldman { epsilon: 0.1 },
     );
     assert!(matches!(e, Err(SpectrumFitError::Epsilon(_))));

@@ -221,10 +221,16 @@ fn goldman_form_takes_the_given_epsilon_as_bare() {
         mode_density: Some(density),
     };
     let r = fit_report(&data, FitForm::Goldman { epsilon: eps }, Some(g3)).unwrap();
-    assert!((r.epsilon_renormalised.value - eps_r).abs() < 1e-12, "{r:?}");
+    assert!(
+        (r.epsilon_renormalised.value - eps_r).abs() < 1e-12,
+        "{r:?}"
+    );
     assert_eq!(r.epsilon_bare.unwrap().value, eps);
     let xi = r.fit.xi0.unwrap().value;
-    assert!((xi - xi0).abs() < 1e-6 && (r.fit.noise.value - f).abs() < 1e-9, "{r:?}");
+    assert!(
+        (xi - xi0).abs() < 1e-6 && (r.fit.noise.value - f).abs() < 1e-9,
+        "{r:?}"
+    );
     // Without g3 nothing is bare, and a negative g3 is refused.
     let plain = fit_report(&data, FitForm::Standard, None).unwrap();
     assert!(plain.epsilon_bare.is_none() && plain.hartree_shift.is_none());
@@ -277,8 +283,14 @@ fn fit_command_reports_the_bare_epsilon() {
     let plain: serde_json::Value = serde_json::from_str(&fit(&["--json"])).unwrap();
     assert!(plain["epsilon_bare"].is_null() && plain["g3"].is_null());
     let text = fit(&[]);
-    assert!(text.contains("renormalised") && !text.contains("eps_bare"), "{text}");
+    assert!(
+        text.contains("renormalised") && !text.contains("eps_bare"),
+        "{text}"
+    );
     let text = fit(&["--g3", "4"]);
-    assert!(text.contains("eps_bare") && text.contains("shift"), "{text}");
+    assert!(
+        text.contains("eps_bare") && text.contains("shift"),
+        "{text}"
+    );
     std::fs::remove_dir_all(d).unwrap();
 }

@@ -106,7 +106,7 @@ fn same_seed_same_bytes() {
         );
     }
     let t = Table::read(&a.join("s.csv")).unwrap();
-    assert_eq!(t.columns, ["k", "S", "S_err", "S_linear"]);
+    assert_eq!(t.columns, ["k", "S", "S_err", "S_linear", "mode_density"]);
     assert!(t.rows.iter().all(|r| r[1] > 0.0 && r[2] > 0.0));
     let text = std::fs::read_to_string(a.join("s.csv")).unwrap();
     assert!(text.contains("# seed: 3") && text.contains("# epsilon: -0.1"));
