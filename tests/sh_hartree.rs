@@ -189,11 +189,8 @@ fn hartree_sum_is_self_consistent_and_holds_the_integral() {
         )
         .unwrap();
         let law = -(0.75 * f).powf(2.0 / 3.0);
-        assert!(
-            (h.epsilon_renormalised / law - 1.0).abs() < 0.1,
-            "F = {f}: {} vs {law}",
-            h.epsilon_renormalised
-        );
+        let off = (h.epsilon_renormalised / law - 1.0).abs();
+        assert!(off < 0.1, "F = {f}: {} vs {law}", h.epsilon_renormalised);
     }
 }
 

@@ -446,27 +446,6 @@ pub fn mean_square(data: &MeasuredSpectrum, fit: &SpectrumFit) -> Estimate {
     }
 }
 
-/// A fit with the one-loop shift of ε by the cubic term made explicit
-/// (module docs): the `--json` output of `shaken sh fit`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FitReport {
-    /// The fit (its keys at the top level of the JSON).
-    #[serde(flatten)]
-    pub fit: SpectrumFit,
-    /// The ε of the linear form the data follow, renormalised by the
-    /// fluctuations: the fitted ε (standard form), or the fixed one in
-    /// Goldman's form (which, with `g3`, is the bare ε less the shift).
-    pub epsilon_renormalised: Estimate,
-    /// `<ψ²>` of the data ([`mean_square`]).
-    pub mean_square: Estimate,
-    /// The cubic coefficient assumed (`None`: not given, and no bare ε).
-    pub g3: Option<f64>,
-    /// The shift `3 g3 <ψ²>`.
-    pub hartree_shift: Option<Estimate>,
-    /// The bare `ε = ε_R + 3 g3 <ψ²>` (standard form; the given ε in Goldman's).
-    pub epsilon_bare: Option<Estimate>,
-}
-
 /// Fits `form` to `data` and, given the cubic coefficient `g3` the data are
 /// assumed to have, returns the bare ε with the renormalised one: in the
 /// standard form `ε = ε_R + 3g3<ψ²>` (error: the two in quadrature, their
@@ -530,9 +509,50 @@ pub fn fit_report(
     })
 }
 
+/// A fit with the one-loop shift of ε by the cubic term made explicit
+/// (module docs): the `--json` output of `shaken sh fit`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitReport {
+    /// The fit (its keys at the top level of the JSON).
+    #[serde(flatten)]
+    pub fit: SpectrumFit,
+    /// The ε of the linear form the data follow, renormalised by the
+    /// fluctuations: the fitted ε (standard form), or the fixed one in
+    /// Goldman's form (which, with `g3`, is the bare ε less the shift).
+    pub epsilon_renormalised: Estimate,
+    /// `<ψ²>` of the data ([`mean_square`]).
+    pub mean_square: Estimate,
+    /// The cubic coefficient assumed (`None`: not given, and no bare ε).
+    pub g3: Option<f64>,
+    /// The shift `3 g3 <ψ²>` of ε by the fluctuations, to one loop
+    /// (`None` without `g3`).
+    pub hartree_shift: Option<Estimate>,
+    /// The bare `ε = ε_R + 3 g3 <ψ²>` (standard form; the given ε in Goldman's).
+    pub epsilon_bare: Option<Estimate>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn annuli_are_the_continuum_count() {
+        let dk = 0.1;
+        let data = MeasuredSpectrum {
+            k: (1..20).map(|i| i as f64 * dk).collect(),
+            s: vec![1.0; 19],
+            s_err: None,
+            mode_density: None,
+        };
+        let rho = shell_densities(&data);
+        for (k, r) in data.k.iter().zip(&rho) {
+            assert!((r - k * dk / (2.0 * PI)).abs() < 1e-15, "{k}: {r}");
+        }
+        // S = 1 everywhere: the disc out to 19.5 dk less the one of 0.5 dk, over (2π)².
+        let (sum, _) = shell_sums(&data, 0.0);
+        let disc = (19.5f64.powi(2) - 0.25) * dk * dk / (4.0 * PI);
+        assert!((sum - disc).abs() < 1e-12, "{sum} vs {disc}");
+    }
 
     #[test]
     fn gradients_match_finite_differences() {

@@ -404,15 +404,15 @@ impl Solver {
             }
             Stepping::Etdrk4 {
                 e,
-                e2,
+                e2: half,
                 q,
                 f1,
                 f2,
                 f3,
             } => {
-                let a = e2[i] + g(0) * q[i];
-                let b = e2[i] + g(1) * a * q[i];
-                let c = a * e2[i] + (2.0 * g(2) * b - g(0)) * q[i];
+                let a = half[i] + g(0) * q[i];
+                let b = half[i] + g(1) * a * q[i];
+                let c = a * half[i] + (2.0 * g(2) * b - g(0)) * q[i];
                 stages[1..4].copy_from_slice(&[a, b, c]);
                 e[i] + g(0) * f1[i] + 2.0 * (g(1) * a + g(2) * b) * f2[i] + g(3) * c * f3[i]
             }
