@@ -84,7 +84,8 @@ pub enum Cmd {
     ///     shaken sh fit s.csv --g3 1
     ///
     /// gives ε_R = −0.1021 ± 0.0005, 3 g3 <ψ²> = 0.00205 and the bare
-    /// ε = −0.1000 ± 0.0005. The same run with --g3 0 fits −0.1007 ± 0.0005.
+    /// ε = −0.1000 ± 0.0005. The same `sh spectrum` run with --g3 0 (no
+    /// cubic term) fits −0.1007 ± 0.0005.
     ///
     /// The relation is that of the continuous-time equation, for spectra from
     /// anywhere. This crate's own runs at dt = 1 hold only about 0.7 of the
