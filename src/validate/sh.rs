@@ -244,6 +244,7 @@ fn window(rings: &Table, lo: f64, hi: f64, bg: (f64, f64)) -> MeasuredSpectrum {
         k: rows.iter().map(|r| r[ck]).collect(),
         s: rows.iter().map(|r| r[cs] - bg.0).collect(),
         s_err: Some(rows.iter().map(|r| r[ce].hypot(bg.1)).collect()),
+        mode_density: None,
     }
 }
 
