@@ -68,7 +68,8 @@ fn bundle(dir: &Path, gamma: f64, gamma_exp: f64) {
 }
 
 fn report(gamma_exp: f64, name: &str) -> Report {
-    let root = std::env::temp_dir().join(format!("shaken-validate-sh-{name}-{}", std::process::id()));
+    let root =
+        std::env::temp_dir().join(format!("shaken-validate-sh-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
     for g in [2.16, 2.2, 2.24, 2.28] {
         bundle(&root.join(format!("{g}")), g, gamma_exp);
@@ -127,12 +128,22 @@ fn a_peak_growing_too_slowly_fails_its_exponent() {
 fn bundled_runs_below_onset() {
     let (gc, k) = sh::onset_reference(None);
     let r = sh::validate(None, gc, k).unwrap();
-    let by_gamma = |g: f64| r.levels.iter().find(|l| (l.gamma - g).abs() < 1e-9).unwrap();
+    let by_gamma = |g: f64| {
+        r.levels
+            .iter()
+            .find(|l| (l.gamma - g).abs() < 1e-9)
+            .unwrap()
+    };
     // Γ = 2.2: no wave above the grain-scale roughness.
     let low = by_gamma(2.2);
     assert!(low.no_fit.as_deref().unwrap().starts_with("no f/2 peak"));
     // Γ = 2.3: a peak sharper than the box resolves, at or above onset.
     let high = by_gamma(2.3);
-    assert!(high.no_fit.as_deref().unwrap().contains("at or above onset"));
+    assert!(
+        high.no_fit
+            .as_deref()
+            .unwrap()
+            .contains("at or above onset")
+    );
     assert!(!r.pass);
 }
