@@ -17,6 +17,18 @@ use shaken::swift_hohenberg::{Form, Grid, Numerics, Scheme, ShParams};
 
 /// A run of 8 wavelengths on 32 × 32 points (the README's spacing) from ψ = 0.
 fn spec(eps: f64, g3: f64, noise: f64, dt: f64, time: f64, seed: u64) -> RunSpec {
+    scheme_spec(eps, g3, noise, dt, time, seed, Scheme::Etdrk2)
+}
+
+fn scheme_spec(
+    eps: f64,
+    g3: f64,
+    noise: f64,
+    dt: f64,
+    time: f64,
+    seed: u64,
+    scheme: Scheme,
+) -> RunSpec {
     RunSpec {
         params: ShParams {
             g3,
@@ -27,7 +39,7 @@ fn spec(eps: f64, g3: f64, noise: f64, dt: f64, time: f64, seed: u64) -> RunSpec
         periods: 8.0,
         numerics: Numerics {
             dt,
-            scheme: Scheme::Etdrk2,
+            scheme,
             dealias: false,
         },
         time,
@@ -45,17 +57,19 @@ fn simulate(spec: &RunSpec) -> RunOutput {
 
 #[test]
 fn fitted_epsilon_is_the_self_consistent_hartree_prediction() {
-    // (ε, g3, F, dt): shifts 3g3<ψ²> from 0.006 to 0.011, the README's dt and a
-    // smaller one.
+    // (ε, g3, F, dt, scheme): shifts 3g3<ψ²> from 0.006 to 0.011, the
+    // README's dt and a smaller one, and the other two schemes.
     let cases = [
-        (-0.1, 4.0, 1e-3, 1.0),
-        (-0.05, 2.0, 1e-3, 1.0),
-        (-0.2, 2.0, 4e-3, 1.0),
-        (-0.1, 4.0, 1e-3, 0.25),
+        (-0.1, 4.0, 1e-3, 1.0, Scheme::Etdrk2),
+        (-0.05, 2.0, 1e-3, 1.0, Scheme::Etdrk2),
+        (-0.2, 2.0, 4e-3, 1.0, Scheme::Etdrk2),
+        (-0.1, 4.0, 1e-3, 0.25, Scheme::Etdrk2),
+        (-0.1, 4.0, 1e-3, 1.0, Scheme::Etd1),
+        (-0.1, 4.0, 1e-3, 1.0, Scheme::Etdrk4),
     ];
-    for (eps, g3, f, dt) in cases {
-        let nonlinear = spec(eps, g3, f, dt, 1100.0, 3);
-        let linear = spec(eps, 0.0, f, dt, 1100.0, 3);
+    for (eps, g3, f, dt, scheme) in cases {
+        let nonlinear = scheme_spec(eps, g3, f, dt, 1100.0, 3, scheme);
+        let linear = scheme_spec(eps, 0.0, f, dt, 1100.0, 3, scheme);
         let grid = nonlinear.grid().unwrap();
         let (a, b) = (simulate(&nonlinear), simulate(&linear));
         let (da, db) = (a.measured(), b.measured());
@@ -70,7 +84,7 @@ fn fitted_epsilon_is_the_self_consistent_hartree_prediction() {
         let shift = fa.fit.epsilon.value - fb.epsilon.value;
         let predicted_shift = predicted - predicted_bare;
         eprintln!(
-            "eps {eps} g3 {g3} F {f} dt {dt}: fitted {:.5} ± {:.5}, predicted {predicted:.5}; \
+            "eps {eps} g3 {g3} F {f} dt {dt} {scheme:?}: fitted {:.5} ± {:.5}, predicted {predicted:.5}; \
              shift against g3 = 0: {shift:.6}, stepper {predicted_shift:.6}, continuous time {:.6}; \
              <psi^2> data {:.4e}, stepper {:.4e}",
             fa.fit.epsilon.value,
@@ -86,12 +100,13 @@ fn fitted_epsilon_is_the_self_consistent_hartree_prediction() {
             fa.fit.epsilon
         );
         // ... and, against the same noise without the cubic term, the shift is
-        // the stepper's to 5%, while continuous time overstates it at dt = 1.
+        // the stepper's to 5%, while continuous time overstates it for ETDRK2
+        // at dt = 1 (its predictor stage lacks the step's noise).
         assert!(
             (shift / predicted_shift - 1.0).abs() < 0.05,
             "shift {shift} vs stepper {predicted_shift}"
         );
-        if dt == 1.0 {
+        if dt == 1.0 && scheme == Scheme::Etdrk2 {
             assert!(shift / -continuum.shift() < 0.85, "{shift}");
         }
         // The spectrum's <ψ²> is the prediction's, and the bare ε undoes the
