@@ -59,10 +59,9 @@
 //! from the ring decay) has 40% less variance than ψ, and a fit of the
 //! standard form sees only about 0.7 of the shift `3g3<ψ²>` (0.94 at
 //! `dt = 0.1`; the README's table). ETD1, which evaluates the cubic term on
-//! ψ alone, keeps 0.92 of it at `dt = 1`, ETDRK4 0.63. Against runs the
-//! prediction holds to 2%
-//! while the shift is below a tenth of |ε| and to 3% at half of it, the
-//! terms beyond one loop.
+//! ψ alone, keeps 0.92 of it at `dt = 1`, ETDRK4 0.63 (the tests' runs).
+//! Against runs the prediction holds to 2% while the shift is below a tenth
+//! of |ε| and to 3% at half of it, the terms beyond one loop.
 //!
 //! Only the cubic term is covered: `g2` and `gs` must be zero.
 
