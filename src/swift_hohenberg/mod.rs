@@ -55,7 +55,9 @@
 //! in linear theory, independent of the grid spacing (the grid noise has
 //! variance `2d/(dV·dt)` per cell). In the standard form `S = F/(−ε + (k² − k0²)²)`:
 //! the peak stays at k0, its height is `F/|ε|`, its full width at half maximum
-//! `≈ √|ε|/k0`.
+//! `≈ √|ε|/k0`. With the cubic term the spectrum keeps this form, to one loop,
+//! at a renormalised `ε_R = ε − 3g3<ψ²>` further from onset ([`hartree`]):
+//! the ε a fit of it returns ([`fit`]).
 //!
 //! # Layout
 //!
@@ -64,8 +66,9 @@
 //! [`run`] (what to run, [`run::RunSpec`], validated once; the loop; the job
 //! [`run::ShJob`]), [`observe`] (the observers of a run), [`scene`] (the
 //! TOML schema → a job), [`figures`] (the plots), [`fit`] (the linear
-//! structure factor fitted to a measured spectrum) and [`phi`] (the
-//! φ-functions). The grid and its FFTs are shared with the shallow layer
+//! structure factor fitted to a measured spectrum, and the bare ε behind a
+//! fitted one), [`hartree`] (the one-loop shift of ε by the cubic term,
+//! predicted for a run) and [`phi`] (the φ-functions). The grid and its FFTs are shared with the shallow layer
 //! ([`crate::analysis::grid`]).
 //!
 //! The model's one name is `swift-hohenberg`: the scene's `model` value and
@@ -73,6 +76,7 @@
 
 pub mod figures;
 pub mod fit;
+pub mod hartree;
 pub mod observe;
 pub mod params;
 pub mod phi;
