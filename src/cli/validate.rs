@@ -749,7 +749,7 @@ pub fn run_all() -> Result<()> {
                 .map(|c| c.name)
                 .collect();
             println!(
-                "sh        {}  {} Γ below onset; Γc extrapolated {}; {}",
+                "sh        {}  {} Γ bundled; Γc extrapolated {}; {}",
                 if r.pass { "PASS" } else { "FAIL" },
                 r.levels.len(),
                 r.gamma_c_extrapolated

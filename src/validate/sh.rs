@@ -678,7 +678,10 @@ fn judge(
         .collect();
     let mut tau0 = None;
     let mut decay_root = None;
-    match ((rates.len() >= 3).then(|| line_of(&rates)).flatten(), gamma_c) {
+    match (
+        (rates.len() >= 3).then(|| line_of(&rates)).flatten(),
+        gamma_c,
+    ) {
         (Some(l), Some(gc)) => {
             let (root, err) = l.root();
             let chi = l.chi2 / l.dof.max(1) as f64;
@@ -707,7 +710,11 @@ fn judge(
             criterion,
             "fewer than three Γ with an f/2 peak and a resolved decay",
         )),
-        (_, None) => checks.push(missing("decay", criterion, "the onset sweep is not bundled")),
+        (_, None) => checks.push(missing(
+            "decay",
+            criterion,
+            "the onset sweep is not bundled",
+        )),
     }
     // The SH run.
     let criterion = format!(
