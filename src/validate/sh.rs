@@ -811,7 +811,7 @@ impl Report {
 /// The EDMD rings at each Γ with the fitted curves, log axes.
 pub fn spectra_figure(report: &Report) -> Result<Figure, BoxError> {
     let mut fig = Figure::new(
-        "EDMD S(k) below onset and the fitted Swift–Hohenberg curves".to_string(),
+        "EDMD S_f/2(k) and the fitted Swift–Hohenberg curves (plus background)".to_string(),
         "k (1/σ)",
         "S(k) (σ⁴)",
     );
@@ -830,7 +830,7 @@ pub fn spectra_figure(report: &Report) -> Result<Figure, BoxError> {
             let curve = (1..=200)
                 .map(|i| {
                     let k = 0.6 * i as f64 / 200.0;
-                    (k, f.eval(k))
+                    (k, f.eval(k) + l.background.0)
                 })
                 .collect();
             fig.push(Series::line("", curve, c).unlabelled());
