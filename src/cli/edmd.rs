@@ -645,7 +645,8 @@ fn fluctuations(
     let sc = load(&dir.join(SCENE_FILE))?;
     let fields = HeightFields::read_run(dir).map_err(|e| anyhow::anyhow!(e))?;
     let f = Fluctuations::of_fields(&fields, opts).map_err(|e| anyhow::anyhow!(e))?;
-    let p = f.peak_shell();
+    let shell = f.peak_shell();
+    let p = shell.power;
     let (gamma, f_star) = sc.drive();
     let prov = Provenance::new("EDMD height fluctuations", dir.display().to_string())
         .seed(sc.seed())
@@ -667,10 +668,10 @@ fn fluctuations(
         "s_peak": p.s,
         "s_peak_err": p.s_err,
         "s_peak_relative_error": f.peak_relative_error(),
-        "tau_int_peak": p.tau_int,
+        "tau_int_peak": shell.tau_int,
         "raw_lag1": f.raw_lag1,
         "alternating": f.alternating,
-        "decay": p.decay,
+        "decay": shell.decay,
     });
     std::fs::write(&files[3], format!("{summary:#}\n"))
         .with_context(|| format!("writing {}", files[3].display()))?;
@@ -709,7 +710,7 @@ fn fluctuations(
             p.k,
             TAU / p.k,
             p.modes,
-            p.tau_int
+            shell.tau_int
         );
         println!(
             "raw amplitudes one cycle apart correlate {:+.3}: {}",
@@ -720,14 +721,14 @@ fn fluctuations(
                 "not alternating, correlated as ψ̂_k(n)"
             }
         );
-        match p.decay {
+        match shell.decay {
             Some(d) => println!(
                 "C(τ) ≈ {:.3} e^(−rτ) with r = {:.4} ± {:.4} per cycle over {} lags",
                 d.amplitude, d.rate, d.error, d.lags
             ),
             None => println!(
                 "C(1) = {:.3}: the modes decorrelate within a cycle or two; no decay rate resolved",
-                p.c[1]
+                shell.c[1]
             ),
         }
     }

@@ -103,9 +103,9 @@ pub struct Decay {
     pub lags: usize,
 }
 
-/// One shell of width `Δk`.
-#[derive(Debug, Clone, Serialize)]
-pub struct Shell {
+/// The power of a group of modes (a shell or a ring).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Power {
     /// Mean `|k|` of its modes, 1/σ.
     pub k: f64,
     /// `S`, σ⁴.
@@ -118,6 +118,31 @@ pub struct Shell {
     pub s_half_err: f64,
     /// Modes (full plane).
     pub modes: usize,
+}
+
+impl Power {
+    /// `k,S,S_err,S_half,S_half_err,modes`.
+    fn row(&self) -> [f64; 6] {
+        [
+            self.k,
+            self.s,
+            self.s_err,
+            self.s_half,
+            self.s_half_err,
+            self.modes as f64,
+        ]
+    }
+}
+
+/// The columns of [`Power::row`].
+const POWER_COLUMNS: [&str; 6] = ["k", "S", "S_err", "S_half", "S_half_err", "modes"];
+
+/// One shell of width `Δk`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Shell {
+    /// Its power (errors with its own `τ_int`).
+    #[serde(flatten)]
+    pub power: Power,
     /// Integrated autocorrelation time of `|ψ̂_k|²`, cycles.
     pub tau_int: f64,
     /// `C(τ)`, `τ = 0 ..= max_lag` cycles.
@@ -131,18 +156,9 @@ pub struct Shell {
 /// The modes of one exact `|k|`.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Ring {
-    /// `|k|`, 1/σ.
-    pub k: f64,
-    /// `S`, σ⁴.
-    pub s: f64,
-    /// Standard error of `S` (with its shell's `τ_int`).
-    pub s_err: f64,
-    /// `S_{f/2}`, σ⁴.
-    pub s_half: f64,
-    /// Its standard error.
-    pub s_half_err: f64,
-    /// Modes (full plane).
-    pub modes: usize,
+    /// Its power (errors with its shell's `τ_int`).
+    #[serde(flatten)]
+    pub power: Power,
     /// Index of its shell.
     pub shell: usize,
 }
@@ -448,12 +464,14 @@ impl Fluctuations {
                 let tau_int = tau_int(&c, decay);
                 let m_ind = (modes as f64 / 2.0).max(1.0);
                 Shell {
-                    k: groups.shell_k[b],
-                    s: shell_s[b],
-                    s_err: shell_s[b] * (2.0 * tau_int / (n_frames * m_ind)).sqrt(),
-                    s_half: shell_half[b],
-                    s_half_err: shell_half[b] * (2.0 * tau_int / (pairs * m_ind)).sqrt(),
-                    modes,
+                    power: Power {
+                        k: groups.shell_k[b],
+                        s: shell_s[b],
+                        s_err: shell_s[b] * (2.0 * tau_int / (n_frames * m_ind)).sqrt(),
+                        s_half: shell_half[b],
+                        s_half_err: shell_half[b] * (2.0 * tau_int / (pairs * m_ind)).sqrt(),
+                        modes,
+                    },
                     tau_int,
                     c,
                     c_err,
@@ -467,12 +485,14 @@ impl Fluctuations {
                 let m_ind = (groups.ring_modes[r] as f64 / 2.0).max(1.0);
                 let tau = shells[shell].tau_int;
                 Ring {
-                    k: groups.ring_k[r],
-                    s: ring_s[r],
-                    s_err: ring_s[r] * (2.0 * tau / (n_frames * m_ind)).sqrt(),
-                    s_half: ring_half[r],
-                    s_half_err: ring_half[r] * (2.0 * tau / (pairs * m_ind)).sqrt(),
-                    modes: groups.ring_modes[r],
+                    power: Power {
+                        k: groups.ring_k[r],
+                        s: ring_s[r],
+                        s_err: ring_s[r] * (2.0 * tau / (n_frames * m_ind)).sqrt(),
+                        s_half: ring_half[r],
+                        s_half_err: ring_half[r] * (2.0 * tau / (pairs * m_ind)).sqrt(),
+                        modes: groups.ring_modes[r],
+                    },
                     shell,
                 }
             })
@@ -499,16 +519,16 @@ impl Fluctuations {
 
     /// Relative statistical error of `S` at the peak shell.
     pub fn peak_relative_error(&self) -> f64 {
-        let p = self.peak_shell();
+        let p = self.peak_shell().power;
         p.s_err / p.s
     }
 
     /// The rings as rows `k,S,S_err,S_half,S_half_err,modes` (`shaken sh fit`
     /// reads `k,S,S_err`).
     pub fn rings_csv(&self) -> Csv {
-        let mut csv = Csv::new(&["k", "S", "S_err", "S_half", "S_half_err", "modes"]);
+        let mut csv = Csv::new(&POWER_COLUMNS);
         for r in &self.rings {
-            csv.push(&[r.k, r.s, r.s_err, r.s_half, r.s_half_err, r.modes as f64]);
+            csv.push(&r.power.row());
         }
         csv
     }
@@ -516,30 +536,17 @@ impl Fluctuations {
     /// The shells as rows `k,S,S_err,S_half,S_half_err,modes,tau_int,rate,rate_err`
     /// (decay rate per cycle, NaN where unresolved).
     pub fn shells_csv(&self) -> Csv {
-        let mut csv = Csv::new(&[
-            "k",
-            "S",
-            "S_err",
-            "S_half",
-            "S_half_err",
-            "modes",
-            "tau_int",
-            "rate",
-            "rate_err",
-        ]);
-        for s in self.shells.iter().filter(|s| s.modes > 0) {
+        let columns: Vec<&str> = POWER_COLUMNS
+            .iter()
+            .copied()
+            .chain(["tau_int", "rate", "rate_err"])
+            .collect();
+        let mut csv = Csv::new(&columns);
+        for s in self.shells.iter().filter(|s| s.power.modes > 0) {
             let (r, e) = s.decay.map_or((f64::NAN, f64::NAN), |d| (d.rate, d.error));
-            csv.push(&[
-                s.k,
-                s.s,
-                s.s_err,
-                s.s_half,
-                s.s_half_err,
-                s.modes as f64,
-                s.tau_int,
-                r,
-                e,
-            ]);
+            let mut row = s.power.row().to_vec();
+            row.extend([s.tau_int, r, e]);
+            csv.push(&row);
         }
         csv
     }
@@ -569,7 +576,10 @@ impl Fluctuations {
                     "psi_k(n)"
                 },
             )
-            .with("peak shell k", format!("{:.5} 1/σ", self.peak_shell().k));
+            .with(
+                "peak shell k",
+                format!("{:.5} 1/σ", self.peak_shell().power.k),
+            );
         self.rings_csv()
             .write(&dir.join("fluctuations.csv"), &prov)?;
         self.shells_csv().write(&dir.join("shells.csv"), &prov)?;
@@ -584,6 +594,7 @@ impl Fluctuations {
         let (k, s, e): (Vec<f64>, Vec<f64>, Vec<f64>) = self
             .rings
             .iter()
+            .map(|r| r.power)
             .filter(|r| r.s > 0.0)
             .map(|r| (r.k, r.s, r.s_err))
             .fold((vec![], vec![], vec![]), |mut acc, (k, s, e)| {
@@ -602,6 +613,7 @@ impl Fluctuations {
         let half: Vec<(f64, f64)> = self
             .rings
             .iter()
+            .map(|r| r.power)
             .filter(|r| r.s_half > 0.0)
             .map(|r| (r.k, r.s_half))
             .collect();
@@ -609,6 +621,7 @@ impl Fluctuations {
         let shells: Vec<(f64, f64)> = self
             .shells
             .iter()
+            .map(|s| s.power)
             .filter(|s| s.modes > 0 && s.s > 0.0)
             .map(|s| (s.k, s.s))
             .collect();
@@ -751,8 +764,8 @@ mod tests {
             "raw lag 1 {}",
             f.raw_lag1
         );
-        let p = f.peak_shell();
-        let d = p.decay.expect("a resolved decay");
+        let shell = f.peak_shell();
+        let (p, d) = (shell.power, shell.decay.expect("a resolved decay"));
         assert!(
             (d.rate + a.ln()).abs() < 4.0 * d.error + 0.02,
             "{d:?} vs {}",
@@ -773,20 +786,20 @@ mod tests {
         // τ_int = ½ (1 + a²)/(1 − a²).
         let tau = 0.5 * (1.0 + a * a) / (1.0 - a * a);
         assert!(
-            (p.tau_int - tau).abs() < 0.1 * tau,
+            (shell.tau_int - tau).abs() < 0.1 * tau,
             "τ_int {} vs {tau}",
-            p.tau_int
+            shell.tau_int
         );
         // The shell's rings (|m|² = 13, 16, 17, 18, 20) share its power.
         let rings: Vec<&Ring> = f.rings.iter().filter(|r| r.shell == 3).collect();
         assert!(rings.len() >= 3);
         for r in rings {
             assert!(
-                (r.s - expect).abs() < 4.0 * r.s_err,
+                (r.power.s - expect).abs() < 4.0 * r.power.s_err,
                 "ring {r:?} vs {expect}"
             );
         }
         // Shells without waves hold nothing.
-        assert!(f.shells[1].s < 1e-20 * expect);
+        assert!(f.shells[1].power.s < 1e-20 * expect);
     }
 }

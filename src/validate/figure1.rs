@@ -104,12 +104,7 @@ pub struct Row {
 /// The bundled reference directory: `models/reference/figure1` below the
 /// current directory, else in the source tree the binary was built from.
 pub fn default_dir() -> PathBuf {
-    let here = PathBuf::from("models/reference/figure1");
-    if here.is_dir() {
-        here
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/reference/figure1")
-    }
+    super::reference_dir("figure1")
 }
 
 fn judge(panel: Panel, dir: &Path) -> Result<Row, BoxError> {

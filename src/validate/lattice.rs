@@ -105,7 +105,7 @@ pub struct Refused {
 
 /// The default bundle directory.
 pub fn default_dir() -> PathBuf {
-    PathBuf::from("models/reference/lattice")
+    super::reference_dir("lattice")
 }
 
 /// Fits the tracks of every `mu-*` bundle under `reference` (default

@@ -20,3 +20,18 @@ pub mod lattice;
 pub mod onset;
 pub mod sh;
 pub mod shallow;
+
+use std::path::{Path, PathBuf};
+
+/// The bundles `models/reference/NAME`: below the current directory, else in
+/// the source tree the binary was built from.
+pub fn reference_dir(name: &str) -> PathBuf {
+    let here = Path::new("models/reference").join(name);
+    if here.is_dir() {
+        here
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("models/reference")
+            .join(name)
+    }
+}

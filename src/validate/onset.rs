@@ -131,12 +131,7 @@ pub struct Onset {
 /// The bundled sweeps: `models/reference/onset` below the current directory,
 /// else in the source tree the binary was built from.
 pub fn default_dir() -> PathBuf {
-    let here = PathBuf::from("models/reference/onset");
-    if here.is_dir() {
-        here
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/reference/onset")
-    }
+    super::reference_dir("onset")
 }
 
 /// `⟨rms²⟩` and its block standard error over the window of the bundle in `dir`.

@@ -173,12 +173,7 @@ pub struct Report {
 /// The bundled runs below onset: `models/reference/preonset` below the current
 /// directory, else in the source tree the binary was built from.
 pub fn default_dir() -> PathBuf {
-    let here = PathBuf::from("models/reference/preonset");
-    if here.is_dir() {
-        here
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/reference/preonset")
-    }
+    super::reference_dir("preonset")
 }
 
 /// The onset of the bundled friction sweep (`shaken validate onset`) and the
