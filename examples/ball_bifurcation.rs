@@ -4,8 +4,8 @@
 //! `cargo run --release --example ball_bifurcation`
 
 use shaken::ball::Tolerances;
+use shaken::ball::figures::bifurcation_figure;
 use shaken::ball::locate::locate;
-use shaken::ball::scene::bifurcation_figure;
 use shaken::ball::sweep::{SweepOptions, bifurcation};
 use shaken::ball::transitions::TransitionOptions;
 use shaken::output::Progress;

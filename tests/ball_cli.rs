@@ -201,6 +201,17 @@ fn scene_errors_name_the_file_the_key_and_what_is_allowed() {
     );
     assert!(stderr(&o).contains("gamma > 1"), "{}", stderr(&o));
 
+    // The basin scan of an orbit is checked like that of the other jobs.
+    let o = check(
+        &format!("{base}[run]\nbasins = {{ phases = 0, speeds = 3 }}\n"),
+        &d,
+    );
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("`phases` = 0") && e.contains("launch phases"),
+        "{e}"
+    );
+
     let o = check("model = \"balls\"\n", &d);
     assert!(
         stderr(&o).contains("`model` = \"balls\"") && stderr(&o).contains("`ball`"),

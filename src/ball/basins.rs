@@ -13,8 +13,8 @@
 
 use super::orbit::describe;
 use super::orbit::{Attractor, SearchOptions, find_attractor_from};
+use super::params::{BallError, BallParams};
 use super::sim::Tolerances;
-use super::{BallError, BallParams};
 use crate::error::{ParamError, require_count};
 use std::f64::consts::{PI, TAU};
 

@@ -15,11 +15,11 @@
 
 use super::basins::{Basin, scan};
 use super::orbit::{Attractor, Orbit, find_attractor_from};
+use super::params::{BallError, BallParams};
 use super::sim::Tolerances;
 use super::transitions::{
     Transition, TransitionOptions, describe, end_of_orbit, merge, transition,
 };
-use super::{BallError, BallParams};
 use crate::output::Progress;
 use rayon::prelude::*;
 

@@ -71,8 +71,8 @@
 //! reaches down to the `e = 0` whole-period flight as `e^(1/2)`. Above
 //! `e ≈ 0.02` (for n = 1) the orbit is physical from its birth.
 
-use super::BallParams;
 use super::flight::Arcs;
+use super::params::BallParams;
 use super::sim::{Ball, Flight, Outcome, Tolerances, advance};
 use std::f64::consts::{PI, TAU};
 

@@ -3,7 +3,7 @@
 //! ([`super::transitions`]), a bouncing ball's from its impact map
 //! ([`super::bouncing`]).
 
-use super::BallError;
+use super::params::BallError;
 use super::sim::Tolerances;
 use super::transitions::{Transition, TransitionOptions, locate_inelastic};
 use crate::output::Progress;

@@ -5,22 +5,18 @@
 //! cycle)` (`e = 0`, a rest every period), `chatter (2 cycles)` (`e > 0`, a
 //! complete chattering every period), `P2 (2 cycles)` (bouncing without rest),
 //! `aperiodic`. The points run in parallel (rayon); the result is in grid order.
-//! The figure colours the regions by [`category`]: rest once per period of 1 …
-//! 5 cycles (a stick for `e = 0`, a complete chattering for `e > 0`: the same
-//! superstable orbit through rest), longer rest periods, periodic orbits
-//! without rest, aperiodic.
+//! The figure ([`super::figures::map_figure`]) colours the regions by
+//! [`category`]: rest once per period of 1 … 5 cycles (a stick for `e = 0`, a
+//! complete chattering for `e > 0`: the same superstable orbit through rest),
+//! longer rest periods, periodic orbits without rest, aperiodic.
 
-use super::check_gamma_range;
 use super::orbit::describe;
 use super::orbit::{Attractor, SearchOptions, find_attractor};
+use super::params::{BallError, BallParams, check_gamma_range};
 use super::sim::Tolerances;
-use super::{BallError, BallParams};
 use crate::error::{ParamError, require, require_count};
-use crate::output::plot::{Figure, PALETTE, Series};
-use crate::output::{Csv, Progress, Provenance};
-use crate::scene::{BoxError, Job, RunContext, RunReport};
+use crate::output::Progress;
 use rayon::prelude::*;
-use std::path::PathBuf;
 
 /// The (Γ, e) grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -182,37 +178,6 @@ pub fn category(c: &Cell) -> (usize, String) {
     }
 }
 
-/// A category's index, label and grid points.
-type CategoryPoints = (usize, String, Vec<(f64, f64)>);
-
-/// The map as a scatter of grid points, one colour per [`category`].
-pub fn map_figure(cells: &[Cell], opts: &MapOptions) -> Figure {
-    let mut fig = Figure::new(
-        "Ball on a plate: attractor reached from rest over (Γ, e)",
-        "plate acceleration Γ = Aω²/g",
-        "coefficient of restitution e",
-    );
-    fig.size = (1400, 800);
-    let pad_g = 0.5 * (opts.gamma_max - opts.gamma_min) / opts.gamma_steps.max(2) as f64;
-    let pad_e = 0.5 * (opts.e_max - opts.e_min).max(0.02) / opts.e_steps.max(2) as f64;
-    fig.x_range = Some((opts.gamma_min - pad_g, opts.gamma_max + pad_g));
-    fig.y_range = Some((opts.e_min - pad_e, opts.e_max + pad_e));
-    let radius = (600 / opts.gamma_steps.max(1)).clamp(1, 6) as u32;
-    let mut series: Vec<CategoryPoints> = Vec::new();
-    for c in cells {
-        let (idx, label) = category(c);
-        match series.iter_mut().find(|(i, _, _)| *i == idx) {
-            Some((_, _, pts)) => pts.push((c.gamma, c.restitution)),
-            None => series.push((idx, label, vec![(c.gamma, c.restitution)])),
-        }
-    }
-    series.sort_by_key(|(i, _, _)| *i);
-    for (idx, label, pts) in series {
-        fig.push(Series::dots(label, pts, idx % PALETTE.len(), radius));
-    }
-    fig
-}
-
 /// Column names of the map's CSV.
 pub const MAP_COLUMNS: [&str; 6] = [
     "gamma",
@@ -222,86 +187,3 @@ pub const MAP_COLUMNS: [&str; 6] = [
     "period_cycles",
     "rests",
 ];
-
-/// The map job: CSV and figure.
-#[derive(Debug, Clone)]
-pub struct MapJob {
-    /// The grid.
-    pub opts: MapOptions,
-    /// Accuracy knobs.
-    pub tol: Tolerances,
-    /// Provenance.
-    pub source: String,
-    /// CSV output.
-    pub csv: Option<PathBuf>,
-    /// PNG output.
-    pub png: Option<PathBuf>,
-    /// SVG output.
-    pub svg: Option<PathBuf>,
-}
-
-impl Job for MapJob {
-    fn summary(&self) -> String {
-        let o = &self.opts;
-        format!(
-            "ball orbit-type map: gamma {}..{} ({} values) × e {}..{} ({} values), from rest",
-            o.gamma_min, o.gamma_max, o.gamma_steps, o.e_min, o.e_max, o.e_steps
-        )
-    }
-
-    fn outputs(&self) -> Vec<PathBuf> {
-        crate::scene::given(&[&self.csv, &self.png, &self.svg])
-    }
-
-    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
-        let total = (self.opts.gamma_steps * self.opts.e_steps) as u64;
-        let progress = Progress::new(total, "map", ctx.quiet);
-        let cells = map(&self.opts, self.tol, &progress)?;
-        progress.finish();
-        let mut report = RunReport::default();
-        report.lines.push(format!(
-            "{} grid points; share of the map by category:",
-            cells.len()
-        ));
-        let mut counts: Vec<(usize, String, usize)> = Vec::new();
-        for c in &cells {
-            let (idx, label) = category(c);
-            match counts.iter_mut().find(|(i, _, _)| *i == idx) {
-                Some((_, _, n)) => *n += 1,
-                None => counts.push((idx, label, 1)),
-            }
-        }
-        counts.sort_by_key(|(i, _, _)| *i);
-        for (_, label, n) in counts {
-            report.lines.push(format!(
-                "  {:<26} {:>5.1}%",
-                label,
-                100.0 * n as f64 / cells.len() as f64
-            ));
-        }
-        if let Some(p) = &self.csv {
-            let path = ctx.path(p);
-            let mut csv = Csv::new(&MAP_COLUMNS);
-            for c in &cells {
-                csv.push_fields(&[
-                    format!("{}", c.gamma),
-                    format!("{}", c.restitution),
-                    c.kind.clone(),
-                    c.flights.to_string(),
-                    c.period_cycles.to_string(),
-                    c.rests.to_string(),
-                ]);
-            }
-            let prov = Provenance::new(
-                "ball attractor from rest over (gamma, restitution)",
-                &self.source,
-            )
-            .with("root_tol", self.tol.root);
-            csv.write(&path, &prov)?;
-            report.files.push(path);
-        }
-        let fig = map_figure(&cells, &self.opts);
-        ctx.save_figure(&fig, [&self.png, &self.svg], &mut report.files)?;
-        Ok(report)
-    }
-}

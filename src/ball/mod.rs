@@ -17,6 +17,21 @@
 //! ([`transitions`], and [`bouncing`] for `e > 0`), coexisting attractors and
 //! their basins ([`basins`]) and the map of orbit types over (Γ, e) ([`map`]).
 //!
+//! # Layout
+//! - [`params`]: [`BallParams`] and its one validation, the checks of the
+//!   jobs' other knobs (restitution, Γ range, root tolerance, cycles drawn)
+//!   and the model's error, [`BallError`];
+//! - [`flight`], [`sim`]: the stepper — exact flights and the ball that
+//!   advances flight by flight ([`Ball`]);
+//! - [`orbit`], [`impact`], [`sweep`], [`transitions`], [`bouncing`],
+//!   [`basins`], [`map`], [`locate`]: the analysis over the flights;
+//! - [`run`]: the loop ([`run::drive`]) and the jobs, each validated by its
+//!   `new`, for scenes and the command line alike;
+//! - [`observe`]: the observers of a run on the crate's observer trait (the
+//!   drawn trajectory);
+//! - [`scene`]: the TOML schema, turned into a job;
+//! - [`figures`]: the plots.
+//!
 //! In the granular layer (Melo, Umbanhowar & Swinney, PRL 75, 3838, 1995; Moon et
 //! al., PRE 65, 011301, 2001) these transitions line up with the pattern
 //! sequence: f/2 squares and stripes while the flight is shorter than a period,
@@ -30,102 +45,20 @@
 
 pub mod basins;
 pub mod bouncing;
+pub mod figures;
 pub mod flight;
 pub mod impact;
 pub mod locate;
 pub mod map;
+pub mod observe;
 pub mod orbit;
+pub mod params;
+pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod sweep;
 pub mod transitions;
 
 pub use orbit::{Attractor, Orbit, find_attractor};
+pub use params::{BallError, BallParams, MAX_GAMMA};
 pub use sim::{Ball, ChatterMode, Flight, Outcome, Tolerances};
-
-use crate::error::{ParamError, require, short};
-use thiserror::Error;
-
-/// Largest plate acceleration Γ accepted: vibrated layers are driven at a few g,
-/// and at Γ = 100 a flight already lasts about 30 drive periods.
-pub const MAX_GAMMA: f64 = 100.0;
-
-/// The two physical parameters of the ball.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct BallParams {
-    /// Dimensionless plate acceleration `Γ = Aω²/g`.
-    pub gamma: f64,
-    /// Coefficient of restitution `e` against the plate, `0 ≤ e < 1`.
-    pub restitution: f64,
-}
-
-impl BallParams {
-    /// Checks the restitution and that Γ is finite.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let e = self.restitution;
-        require(
-            "restitution",
-            e,
-            "0 <= restitution < 1",
-            (0.0..1.0).contains(&e),
-        )?;
-        require(
-            "gamma",
-            self.gamma,
-            "a finite gamma >= 0, at most 100",
-            (0.0..=MAX_GAMMA).contains(&self.gamma),
-        )
-    }
-
-    /// As [`validate`](Self::validate), and Γ > 1 so that the ball leaves the plate.
-    pub fn validate_flying(&self) -> Result<(), ParamError> {
-        require(
-            "gamma",
-            self.gamma,
-            "a finite gamma > 1, at most 100 (at gamma <= 1 the plate never accelerates down faster than g, so the ball never leaves it)",
-            self.gamma > 1.0 && self.gamma <= MAX_GAMMA,
-        )?;
-        self.validate()
-    }
-}
-
-/// Errors of the ball model.
-#[derive(Debug, Error)]
-pub enum BallError {
-    /// A parameter out of range.
-    #[error(transparent)]
-    Param(#[from] ParamError),
-    /// A flight whose contact could not be bracketed (non-finite state).
-    #[error("no contact found for a flight launched at phase {theta} rad at gamma = {gamma}")]
-    Flight {
-        /// Γ of the run.
-        gamma: f64,
-        /// Launch phase.
-        theta: f64,
-    },
-}
-
-/// Checks a Γ range: a finite `gamma_min >= 0`, and a finite `gamma_max` above
-/// both `gamma_min` and 1. `note` is appended to the allowed range of `gamma_max`
-/// in the error message.
-pub(crate) fn check_gamma_range(
-    gamma_min: f64,
-    gamma_max: f64,
-    note: &str,
-) -> Result<(), ParamError> {
-    require(
-        "gamma_min",
-        gamma_min,
-        "a finite gamma_min >= 0, at most 100",
-        (0.0..=MAX_GAMMA).contains(&gamma_min),
-    )?;
-    require(
-        "gamma_max",
-        gamma_max,
-        &format!(
-            "gamma_max > gamma_min = {} and gamma_max > 1, at most 100{note}",
-            short(gamma_min)
-        ),
-        gamma_max > gamma_min && gamma_max > 1.0 && gamma_max <= MAX_GAMMA,
-    )
-}

@@ -22,8 +22,8 @@
 //! exact impact map and carries the two multipliers of its monodromy matrix.
 
 use super::impact::{Multiplier, bouncing_orbit};
+use super::params::{BallError, BallParams};
 use super::sim::{Ball, Flight, Outcome, Tolerances, advance};
-use super::{BallError, BallParams};
 use std::f64::consts::TAU;
 
 /// One flight's place in an orbit: whether it ended on the plate (stick or

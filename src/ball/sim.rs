@@ -26,7 +26,7 @@
 //! followed one by one.
 
 use super::flight::{Arcs, Contact, Gap, first_contact};
-use super::{BallError, BallParams};
+use super::params::{BallError, BallParams};
 use std::f64::consts::TAU;
 
 /// Accuracy knobs of the ball simulation.
@@ -143,7 +143,7 @@ pub struct Ball {
 impl Ball {
     /// A ball resting on the plate at phase 0 of cycle 0.
     pub fn new(params: BallParams, tol: Tolerances) -> Result<Self, BallError> {
-        params.validate_flying()?;
+        params.validate()?;
         Ok(Self {
             arcs: Arcs::new(params.gamma),
             params,

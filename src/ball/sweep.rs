@@ -11,8 +11,8 @@
 
 use super::basins::{BasinOptions, scan};
 use super::orbit::{Attractor, SearchOptions, classify_flights};
+use super::params::{BallError, BallParams, check_gamma_range};
 use super::sim::{Ball, Tolerances};
-use super::{BallError, BallParams, check_gamma_range};
 use crate::error::{ParamError, require_count, require_memory};
 use crate::output::Progress;
 use rayon::prelude::*;

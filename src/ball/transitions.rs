@@ -40,8 +40,8 @@ use super::orbit::{
     Attractor, Orbit, SearchOptions, Step, bouncing, find_attractor, orbit_from_rest,
     relaunch_orbit, rest_orbit,
 };
+use super::params::{BallError, BallParams, check_gamma_range};
 use super::sim::{Ball, Flight, Tolerances};
-use super::{BallError, BallParams, check_gamma_range};
 use crate::error::{ParamError, require, require_count};
 use crate::output::Progress;
 use rayon::prelude::*;

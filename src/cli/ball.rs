@@ -4,10 +4,8 @@ use super::{Global, print_report};
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::ball::basins::BasinOptions;
-use shaken::ball::map::{MapJob, MapOptions};
-use shaken::ball::scene::{
-    BifurcationJob, OrbitJob, TransitionsJob, check_orbit_cycles, check_root_tol,
-};
+use shaken::ball::map::MapOptions;
+use shaken::ball::run::{BifurcationJob, Files, MapJob, OrbitJob, TransitionsJob};
 use shaken::ball::sweep::SweepOptions;
 use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{BallParams, Tolerances};
@@ -171,20 +169,17 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 restitution,
                 basins: basins.then(BasinOptions::default),
             };
-            sweep.validate()?;
-            check_root_tol(root_tol)?;
             let tol = Tolerances {
                 root: root_tol,
                 ..Tolerances::default()
             };
-            let job = BifurcationJob {
-                sweep,
-                tol,
-                source,
+            let files = Files {
                 csv: Some(csv),
                 png: Some(png),
                 svg,
+                json: None,
             };
+            let job = BifurcationJob::new(sweep, tol, source, files)?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
@@ -198,11 +193,6 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             speeds,
             json,
         } => {
-            BallParams {
-                gamma: 2.0,
-                restitution,
-            }
-            .validate()?;
             let opts = TransitionOptions {
                 gamma_min,
                 gamma_max,
@@ -211,15 +201,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 basins: BasinOptions { phases, speeds },
                 ..TransitionOptions::default()
             };
-            opts.validate()?;
-            let job = TransitionsJob {
+            let job = TransitionsJob::new(
                 opts,
-                tol: Tolerances::default(),
+                Tolerances::default(),
+                basins,
                 source,
-                coexistence: basins,
-                json: None,
-                csv: None,
-            };
+                Files::default(),
+            )?;
             let found = job.locate(g.quiet)?;
             if json {
                 println!("{}", found.to_json()?);
@@ -246,15 +234,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 e_max,
                 e_steps,
             };
-            opts.validate()?;
-            let job = MapJob {
-                opts,
-                tol: Tolerances::default(),
-                source,
+            let files = Files {
                 csv: Some(csv),
                 png: Some(png),
                 svg,
+                json: None,
             };
+            let job = MapJob::new(opts, Tolerances::default(), source, files)?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
@@ -267,18 +253,20 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             basins,
         } => {
             let params = BallParams { gamma, restitution };
-            params.validate_flying()?;
-            check_orbit_cycles(cycles)?;
-            let job = OrbitJob {
-                params,
-                cycles,
-                tol: Tolerances::default(),
-                source,
-                basins: basins.then(BasinOptions::default),
+            let files = Files {
                 csv,
                 png: Some(png),
                 svg: None,
+                json: None,
             };
+            let job = OrbitJob::new(
+                params,
+                cycles,
+                basins.then(BasinOptions::default),
+                Tolerances::default(),
+                source,
+                files,
+            )?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }

@@ -1,0 +1,610 @@
+//! The ball's jobs and its loop.
+//!
+//! [`drive`] is the loop of a single ball: from rest, a transient of
+//! unrecorded flights, then one flight at a time, each shown to the
+//! observers ([`super::observe`]) until a flight lands past the cycles asked
+//! for. The jobs are what a scene or the command line runs: a bifurcation
+//! diagram over Γ ([`BifurcationJob`]), one orbit drawn with its attractor
+//! and basins ([`OrbitJob`]), the located transitions ([`TransitionsJob`])
+//! and the map of orbit types over (Γ, e) ([`MapJob`]). Each job's `new` is
+//! the one way in, for scenes and the command line alike: it validates what
+//! the job is given, so a job that exists can run.
+
+use super::basins::{BasinOptions, Coexistence, coexistence, coexistence_table, scan};
+use super::bouncing;
+use super::figures::{bifurcation_figure, map_figure};
+use super::locate::locate;
+use super::map::{MAP_COLUMNS, MapOptions, category, map};
+use super::observe::{FlightEvent, TrajectoryObserver};
+use super::orbit::{Attractor, SearchOptions, describe, find_attractor};
+use super::params::{BallError, BallParams, check_orbit_cycles, check_restitution, check_root_tol};
+use super::sim::{Ball, Tolerances};
+use super::sweep::{CSV_COLUMNS, CSV_COLUMNS_BASINS, SweepOptions, diagram};
+use super::transitions::{Transition, TransitionOptions, refine};
+use crate::error::ParamError;
+use crate::observe::{Observers, Sink};
+use crate::output::{Csv, Progress, Provenance};
+use crate::scene::{BoxError, Job, RunContext, RunReport};
+use std::f64::consts::TAU;
+use std::path::PathBuf;
+
+/// The files a job writes, each if a path is given; a relative path resolves
+/// against the run's output directory. The bifurcation, orbit and map jobs
+/// write the CSV and the figures, the transitions job the JSON and the CSV.
+#[derive(Debug, Clone, Default)]
+pub struct Files {
+    /// The table.
+    pub csv: Option<PathBuf>,
+    /// The figure as PNG.
+    pub png: Option<PathBuf>,
+    /// The figure as SVG.
+    pub svg: Option<PathBuf>,
+    /// The transitions as JSON.
+    pub json: Option<PathBuf>,
+}
+
+/// The loop: a ball with `params` starts at rest, flies `transient` flights
+/// unrecorded, then flies on one flight at a time, showing each (with the
+/// rest before it) to the observers that ask for events, until a flight
+/// lands `cycles` cycles or more after the transient. Times in the events
+/// are in cycles from the end of the transient.
+pub fn drive(
+    params: BallParams,
+    tol: Tolerances,
+    transient: usize,
+    cycles: usize,
+    observers: &mut Observers<Ball, FlightEvent>,
+) -> Result<(), BallError> {
+    let mut ball = Ball::new(params, tol)?;
+    for _ in 0..transient {
+        ball.next_flight()?;
+    }
+    let (c0, _) = ball.time();
+    let to_t = |c: u64, th: f64| (c as f64 - c0 as f64) + th / TAU;
+    let t_end = cycles as f64;
+    let mut t_done = 0.0f64;
+    while t_done < t_end {
+        let (c, th) = ball.time();
+        let flight = ball.next_flight()?;
+        observers.event(&FlightEvent {
+            rested_from: to_t(c, th),
+            takeoff: to_t(flight.takeoff_cycle, flight.takeoff_theta),
+            flight,
+        });
+        t_done = to_t(flight.landing_cycle, flight.landing_theta);
+    }
+    Ok(())
+}
+
+/// The sampled trajectory over `cycles` cycles after `transient` flights:
+/// (time in cycles, ball height, plate height) in units of A, as
+/// [`TrajectoryObserver`] records it.
+pub fn trajectory(
+    params: BallParams,
+    tol: Tolerances,
+    transient: usize,
+    cycles: usize,
+) -> Result<Vec<[f64; 3]>, BallError> {
+    let mut observers = Observers::default();
+    observers.add(Some(Box::new(TrajectoryObserver::new(
+        params,
+        cycles,
+        None,
+        [None, None],
+    ))));
+    drive(params, tol, transient, cycles, &mut observers)?;
+    Ok(observers
+        .find::<TrajectoryObserver>()
+        .map_or_else(Vec::new, |o| o.rows().to_vec()))
+}
+
+/// A bifurcation diagram with its transitions marked.
+#[derive(Debug, Clone)]
+pub struct BifurcationJob {
+    sweep: SweepOptions,
+    tol: Tolerances,
+    source: String,
+    files: Files,
+}
+
+impl BifurcationJob {
+    /// Checks the sweep, then the root tolerance; `source` (scene file or
+    /// command line) goes into the CSV's provenance.
+    pub fn new(
+        sweep: SweepOptions,
+        tol: Tolerances,
+        source: String,
+        files: Files,
+    ) -> Result<Self, ParamError> {
+        sweep.validate()?;
+        check_root_tol(tol.root)?;
+        Ok(Self {
+            sweep,
+            tol,
+            source,
+            files,
+        })
+    }
+}
+
+impl Job for BifurcationJob {
+    fn summary(&self) -> String {
+        format!(
+            "ball bifurcation diagram: gamma {}..{} ({} values), e = {}, {} flights recorded after {}",
+            self.sweep.gamma_min,
+            self.sweep.gamma_max,
+            self.sweep.steps,
+            self.sweep.restitution,
+            self.sweep.impacts,
+            self.sweep.transient
+        )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        let f = &self.files;
+        crate::scene::given(&[&f.csv, &f.png, &f.svg])
+    }
+
+    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
+        let progress = Progress::new(self.sweep.steps as u64, "bifurcation", ctx.quiet);
+        let d = diagram(&self.sweep, self.tol, &progress)?;
+        progress.finish();
+        // For e = 0 the same runs classify the attractors, and the transitions
+        // between them are refined from there.
+        let precision = TransitionOptions::default().precision;
+        let transitions = refine(&d.gammas, &d.attractors, precision, self.tol);
+        let samples = d.samples;
+        let mut report = RunReport::default();
+        report.lines.push(format!(
+            "{} samples at {} values of gamma",
+            samples.len(),
+            self.sweep.steps
+        ));
+        if let Some(p) = &self.files.csv {
+            let path = ctx.path(p);
+            let csv = if self.sweep.basins.is_some() {
+                let mut csv = Csv::new(&CSV_COLUMNS_BASINS);
+                samples.iter().for_each(|s| csv.push(&s.row_basins()));
+                csv
+            } else {
+                let mut csv = Csv::new(&CSV_COLUMNS);
+                samples.iter().for_each(|s| csv.push(&s.row()));
+                csv
+            };
+            let prov = Provenance::new(
+                "ball bifurcation diagram: phases in cycles, velocities in units of A*omega",
+                &self.source,
+            )
+            .with("restitution", self.sweep.restitution)
+            .with("transient_flights", self.sweep.transient)
+            .with("root_tol", self.tol.root);
+            csv.write(&path, &prov)?;
+            report.files.push(path);
+        }
+        let fig = bifurcation_figure(&samples, &transitions, &self.sweep);
+        ctx.save_figure(&fig, [&self.files.png, &self.files.svg], &mut report.files)?;
+        for t in &transitions {
+            report
+                .lines
+                .push(format!("  {:<20} gamma = {:.10}", t.kind, t.gamma));
+        }
+        Ok(report)
+    }
+}
+
+/// Ball and plate trajectories over a few cycles after the transient, and
+/// the attractor (and, if asked for, every attractor of a basin scan).
+#[derive(Debug, Clone)]
+pub struct OrbitJob {
+    params: BallParams,
+    cycles: usize,
+    basins: Option<BasinOptions>,
+    tol: Tolerances,
+    source: String,
+    files: Files,
+}
+
+impl OrbitJob {
+    /// Checks the parameters, the cycles drawn and the basin scan (`None`:
+    /// no scan); `source` goes into the CSV's provenance.
+    pub fn new(
+        params: BallParams,
+        cycles: usize,
+        basins: Option<BasinOptions>,
+        tol: Tolerances,
+        source: String,
+        files: Files,
+    ) -> Result<Self, ParamError> {
+        params.validate()?;
+        check_orbit_cycles(cycles)?;
+        if let Some(b) = &basins {
+            b.validate()?;
+        }
+        check_root_tol(tol.root)?;
+        Ok(Self {
+            params,
+            cycles,
+            basins,
+            tol,
+            source,
+            files,
+        })
+    }
+}
+
+impl Job for OrbitJob {
+    fn summary(&self) -> String {
+        format!(
+            "ball orbit at gamma = {}, e = {}, {} cycles drawn",
+            self.params.gamma, self.params.restitution, self.cycles
+        )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        let f = &self.files;
+        crate::scene::given(&[&f.csv, &f.png, &f.svg])
+    }
+
+    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
+        let attractor = find_attractor(self.params, self.tol, SearchOptions::default())?;
+        let mut report = RunReport::default();
+        report.lines.push(orbit_summary(&attractor));
+        if let Some(b) = &self.basins {
+            let found = scan(self.params, self.tol, SearchOptions::default(), b)?;
+            report.lines.push(format!(
+                "attractors from rest and {} launches (basin fraction: attractor):",
+                b.runs() - 1
+            ));
+            for basin in &found {
+                report.lines.push(format!(
+                    "  {:.3}: {}",
+                    basin.fraction,
+                    orbit_summary(&basin.attractor)
+                ));
+            }
+        }
+        let f = &self.files;
+        if f.csv.is_none() && f.png.is_none() && f.svg.is_none() {
+            return Ok(report);
+        }
+        let mut observers = Observers::default();
+        observers.add(Some(Box::new(TrajectoryObserver::new(
+            self.params,
+            self.cycles,
+            f.csv.clone(),
+            [f.png.clone(), f.svg.clone()],
+        ))));
+        drive(
+            self.params,
+            self.tol,
+            SearchOptions::default().transient,
+            self.cycles,
+            &mut observers,
+        )?;
+        let provenance = Provenance::new("", &self.source).with("gamma", self.params.gamma);
+        report.files = observers.write(&Sink {
+            dir: &ctx.out_dir,
+            suffix: "",
+            provenance: &provenance,
+        })?;
+        Ok(report)
+    }
+}
+
+/// One line describing an attractor: period, flights, rest and multiplier.
+pub fn orbit_summary(a: &Attractor) -> String {
+    match a {
+        Attractor::Aperiodic(f) => format!(
+            "no period up to {} flights (chaotic or very long cycle)",
+            f.len() / 2 - 1
+        ),
+        Attractor::Periodic(o) if o.floquet.is_some() => {
+            let shown: Vec<String> = o
+                .flights
+                .iter()
+                .take(8)
+                .map(|f| format!("{:.6}", f.periods()))
+                .collect();
+            let more = o.flights.len().saturating_sub(8);
+            let more = if more > 0 {
+                format!(", … {more} more")
+            } else {
+                String::new()
+            };
+            let m = o.floquet.unwrap_or_default();
+            format!(
+                "{}: period {} cycle(s), {} flight(s) of [{}{}] periods, rest on plate: {}, multipliers: {}, {} (largest modulus {:.6})",
+                describe(a),
+                o.period_cycles,
+                o.flights.len(),
+                shown.join(", "),
+                more,
+                if o.rests() {
+                    "yes (complete chattering)"
+                } else {
+                    "no"
+                },
+                m[0],
+                m[1],
+                m[0].norm()
+            )
+        }
+        Attractor::Periodic(o) => {
+            let flights: Vec<String> = o
+                .flights
+                .iter()
+                .map(|f| format!("{:.6}", f.periods()))
+                .collect();
+            let m = o
+                .multiplier
+                .map_or("undefined".to_string(), |m| format!("{m:.6}"));
+            format!(
+                "{}: period {} cycle(s), {} flight(s) of [{}] periods, rest on plate: {}, multiplier: {}",
+                describe(a),
+                o.period_cycles,
+                o.flights.len(),
+                flights.join(", "),
+                if o.rests() { "yes" } else { "no" },
+                m
+            )
+        }
+    }
+}
+
+/// Located transitions written as JSON and/or CSV.
+#[derive(Debug, Clone)]
+pub struct TransitionsJob {
+    opts: TransitionOptions,
+    tol: Tolerances,
+    coexistence: bool,
+    source: String,
+    files: Files,
+}
+
+/// Located transitions and, if asked for, the coexistence ranges.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TransitionsReport {
+    /// The transitions, sorted by Γ.
+    pub transitions: Vec<Transition>,
+    /// Γ ranges of the grid where two or more attractors were found.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coexistence: Option<Vec<Coexistence>>,
+}
+
+impl TransitionsReport {
+    /// JSON: the array of transitions alone, or with a basin scan an object
+    /// `{transitions, coexistence}`.
+    pub fn to_json(&self) -> serde_json::Result<String> {
+        if self.coexistence.is_some() {
+            serde_json::to_string_pretty(self)
+        } else {
+            serde_json::to_string_pretty(&self.transitions)
+        }
+    }
+
+    /// The readable table, then the coexistence ranges if scanned.
+    pub fn lines(&self) -> Vec<String> {
+        let mut lines = transitions_table(&self.transitions);
+        if let Some(c) = &self.coexistence {
+            lines.extend(coexistence_table(c));
+        }
+        lines
+    }
+}
+
+impl TransitionsJob {
+    /// Checks the restitution, the range and grid, then the root tolerance;
+    /// `coexistence` adds the Γ ranges where attractors coexist (a basin
+    /// scan); `source` goes into the CSV's provenance.
+    pub fn new(
+        opts: TransitionOptions,
+        tol: Tolerances,
+        coexistence: bool,
+        source: String,
+        files: Files,
+    ) -> Result<Self, ParamError> {
+        check_restitution(opts.restitution)?;
+        opts.validate()?;
+        check_root_tol(tol.root)?;
+        Ok(Self {
+            opts,
+            tol,
+            coexistence,
+            source,
+            files,
+        })
+    }
+
+    /// Locates the transitions (and the coexistence ranges if asked for).
+    pub fn locate(&self, quiet: bool) -> Result<TransitionsReport, BallError> {
+        let progress = Progress::new(self.opts.grid as u64, "transitions", quiet);
+        if self.opts.restitution > 0.0 {
+            let found = bouncing::locate(&self.opts, self.tol, &progress)?;
+            progress.finish();
+            return Ok(TransitionsReport {
+                coexistence: self
+                    .coexistence
+                    .then(|| coexistence(&found.gammas, &found.scans)),
+                transitions: found.transitions,
+            });
+        }
+        let transitions = locate(&self.opts, self.tol, &progress);
+        progress.finish();
+        let transitions = transitions?;
+        let coexistence = if self.coexistence {
+            let progress = Progress::new(self.opts.grid as u64, "basins", quiet);
+            let (gammas, scans) = bouncing::scan_grid(&self.opts, self.tol, &progress)?;
+            progress.finish();
+            Some(coexistence(&gammas, &scans))
+        } else {
+            None
+        };
+        Ok(TransitionsReport {
+            transitions,
+            coexistence,
+        })
+    }
+}
+
+impl Job for TransitionsJob {
+    fn summary(&self) -> String {
+        format!(
+            "ball transitions for gamma in {}..{}{}",
+            self.opts.gamma_min,
+            self.opts.gamma_max,
+            if self.opts.restitution > 0.0 {
+                format!(", e = {}", self.opts.restitution)
+            } else {
+                String::new()
+            }
+        )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        crate::scene::given(&[&self.files.json, &self.files.csv])
+    }
+
+    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
+        let all = self.locate(ctx.quiet)?;
+        let mut report = RunReport::default();
+        report.lines.extend(all.lines());
+        if let Some(p) = &self.files.json {
+            let path = ctx.path(p);
+            crate::output::write_atomic(&path, all.to_json()?.as_bytes())?;
+            report.files.push(path);
+        }
+        let found = all.transitions;
+        if let Some(p) = &self.files.csv {
+            let path = ctx.path(p);
+            let mut csv = Csv::new(&["kind", "gamma", "below", "above"]);
+            for t in &found {
+                csv.push_fields(&[
+                    t.kind.to_string(),
+                    format!("{}", t.gamma),
+                    t.below.clone(),
+                    t.above.clone(),
+                ]);
+            }
+            csv.write(
+                &path,
+                &Provenance::new(
+                    format!("ball transitions (e = {})", self.opts.restitution),
+                    &self.source,
+                ),
+            )?;
+            report.files.push(path);
+        }
+        Ok(report)
+    }
+}
+
+/// A readable table of transitions.
+pub fn transitions_table(found: &[Transition]) -> Vec<String> {
+    let mut lines = vec![format!(
+        "{:<20} {:>16}  {:<22} {:<22}",
+        "kind", "gamma", "below", "above"
+    )];
+    for t in found {
+        lines.push(format!(
+            "{:<20} {:>16.10}  {:<22} {:<22}",
+            t.kind, t.gamma, t.below, t.above
+        ));
+    }
+    lines
+}
+
+/// The map of orbit types over (Γ, e): CSV and figure.
+#[derive(Debug, Clone)]
+pub struct MapJob {
+    opts: MapOptions,
+    tol: Tolerances,
+    source: String,
+    files: Files,
+}
+
+impl MapJob {
+    /// Checks the grid, then the root tolerance; `source` goes into the
+    /// CSV's provenance.
+    pub fn new(
+        opts: MapOptions,
+        tol: Tolerances,
+        source: String,
+        files: Files,
+    ) -> Result<Self, ParamError> {
+        opts.validate()?;
+        check_root_tol(tol.root)?;
+        Ok(Self {
+            opts,
+            tol,
+            source,
+            files,
+        })
+    }
+}
+
+impl Job for MapJob {
+    fn summary(&self) -> String {
+        let o = &self.opts;
+        format!(
+            "ball orbit-type map: gamma {}..{} ({} values) × e {}..{} ({} values), from rest",
+            o.gamma_min, o.gamma_max, o.gamma_steps, o.e_min, o.e_max, o.e_steps
+        )
+    }
+
+    fn outputs(&self) -> Vec<PathBuf> {
+        let f = &self.files;
+        crate::scene::given(&[&f.csv, &f.png, &f.svg])
+    }
+
+    fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
+        let total = (self.opts.gamma_steps * self.opts.e_steps) as u64;
+        let progress = Progress::new(total, "map", ctx.quiet);
+        let cells = map(&self.opts, self.tol, &progress)?;
+        progress.finish();
+        let mut report = RunReport::default();
+        report.lines.push(format!(
+            "{} grid points; share of the map by category:",
+            cells.len()
+        ));
+        let mut counts: Vec<(usize, String, usize)> = Vec::new();
+        for c in &cells {
+            let (idx, label) = category(c);
+            match counts.iter_mut().find(|(i, _, _)| *i == idx) {
+                Some((_, _, n)) => *n += 1,
+                None => counts.push((idx, label, 1)),
+            }
+        }
+        counts.sort_by_key(|(i, _, _)| *i);
+        for (_, label, n) in counts {
+            report.lines.push(format!(
+                "  {:<26} {:>5.1}%",
+                label,
+                100.0 * n as f64 / cells.len() as f64
+            ));
+        }
+        if let Some(p) = &self.files.csv {
+            let path = ctx.path(p);
+            let mut csv = Csv::new(&MAP_COLUMNS);
+            for c in &cells {
+                csv.push_fields(&[
+                    format!("{}", c.gamma),
+                    format!("{}", c.restitution),
+                    c.kind.clone(),
+                    c.flights.to_string(),
+                    c.period_cycles.to_string(),
+                    c.rests.to_string(),
+                ]);
+            }
+            let prov = Provenance::new(
+                "ball attractor from rest over (gamma, restitution)",
+                &self.source,
+            )
+            .with("root_tol", self.tol.root);
+            csv.write(&path, &prov)?;
+            report.files.push(path);
+        }
+        let fig = map_figure(&cells, &self.opts);
+        ctx.save_figure(&fig, [&self.files.png, &self.files.svg], &mut report.files)?;
+        Ok(report)
+    }
+}
