@@ -5,10 +5,10 @@ use criterion::{BatchSize, Bencher, Criterion, Throughput, criterion_group, crit
 use rand::RngExt;
 use shaken::edmd::bench::elastic_gas_engine;
 use shaken::edmd::calendar::{Calendar, IndexedHeap, Tournament};
-use shaken::edmd::init::task_rng;
 use shaken::edmd::scene::EdmdScene;
 use shaken::edmd::{Engine, Omega, Spin};
 use shaken::scene::SceneFile;
+use shaken::seed::frozen::stream_in_state;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -113,7 +113,7 @@ fn run_calendar<C: Calendar>(n: usize, ops: &[(usize, f64)]) -> f64 {
 
 fn calendars(c: &mut Criterion) {
     let n = 60_000;
-    let mut rng = task_rng(3, 3);
+    let mut rng = stream_in_state(3, 3);
     let ops: Vec<(usize, f64)> = (0..1_000_000)
         .map(|_| (rng.random_range(0..n), rng.random::<f64>()))
         .collect();

@@ -2,7 +2,8 @@
 //! (harmonic and anharmonic) and BAOAB Langevin.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use shaken::lattice::{Langevin, Lattice, LatticeParams, Modulation, rng};
+use shaken::lattice::{Langevin, Lattice, LatticeParams, Modulation};
+use shaken::seed::rng;
 use std::hint::black_box;
 
 const STEPS: u64 = 100;

@@ -31,6 +31,10 @@
 //! A scene file (TOML) names a model, its parameters, the effects that are on, the
 //! run and the outputs; [`scene`] parses and validates it strictly and
 //! [`registry`] names the models it can pick.
+//!
+//! # Randomness
+//! Every stochastic run takes a `u64` seed; [`seed`] turns it into the
+//! run's generators, one stream per task.
 
 #![warn(missing_docs)]
 
@@ -46,6 +50,7 @@ pub mod observe;
 pub mod output;
 pub mod registry;
 pub mod scene;
+pub mod seed;
 pub mod shallow;
 pub mod swift_hohenberg;
 pub mod validate;

@@ -84,8 +84,8 @@ fn assert_first_contact(gap: &Gap, arcs: &Arcs, tol: f64) -> f64 {
 /// contact is always the first one.
 #[test]
 fn first_contact_is_never_stepped_over() {
-    use rand::{RngExt, SeedableRng};
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+    use rand::RngExt;
+    let mut rng = shaken::seed::frozen::expanded(11);
     for _ in 0..3000 {
         let gamma = rng.random_range(1.05..11.0);
         let theta = rng.random_range(0.0..TAU);

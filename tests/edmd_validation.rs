@@ -173,7 +173,7 @@ fn walton_rule_conserves_momenta_and_loses_the_analytic_energy() {
     // Tolerances: momentum and angular momentum about the contact point to 1e-12,
     // energy loss equal to ½m*(1-e²)v_n² + ½m*K/(1+K)(1-β²)|v_s|² to 1e-12.
     use rand::RngExt;
-    let mut rng = shaken::edmd::init::task_rng(99, 1);
+    let mut rng = shaken::seed::frozen::stream_in_state(99, 1);
     let mut sliding = 0;
     let mut rolling = 0;
     for k in 0..2000 {

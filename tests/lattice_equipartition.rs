@@ -2,7 +2,8 @@
 //! Lindemann ratio against the exact mode sum, and the temperature over a long run.
 
 use shaken::lattice::dispersion::{ModeProjector, lindemann_analytic};
-use shaken::lattice::{Langevin, Lattice, LatticeParams, rng};
+use shaken::lattice::{Langevin, Lattice, LatticeParams};
+use shaken::seed::rng;
 
 fn params(n: usize) -> LatticeParams {
     LatticeParams {

@@ -6,7 +6,8 @@ use rand::RngExt;
 use rand_distr::{Distribution, Normal};
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::run::{Record, RunResult, RunSpec, run};
-use shaken::lattice::{Langevin, LatticeError, LatticeParams, rng};
+use shaken::lattice::{Langevin, LatticeError, LatticeParams};
+use shaken::seed::rng;
 use std::fmt::Write;
 
 fn params() -> LatticeParams {

@@ -5,7 +5,8 @@
 use rand_distr::{Distribution, StandardNormal};
 use shaken::lattice::dispersion::modes;
 use shaken::lattice::model::Vec2;
-use shaken::lattice::{Langevin, Lattice, LatticeParams, Modulation, rng};
+use shaken::lattice::{Langevin, Lattice, LatticeParams, Modulation};
+use shaken::seed::rng;
 use std::f64::consts::PI;
 
 fn params(beta: Option<f64>) -> LatticeParams {

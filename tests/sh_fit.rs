@@ -7,11 +7,12 @@ use std::f64::consts::PI;
 
 use rand_distr::{Distribution, StandardNormal};
 use shaken::output::Table;
+use shaken::seed::frozen::seed_mixed;
 use shaken::swift_hohenberg::fit::{
     FitForm, MeasuredSpectrum, SpectrumFit, SpectrumFitError, fit_spectrum,
 };
 use shaken::swift_hohenberg::observe::SpectrumAverage;
-use shaken::swift_hohenberg::{Form, Grid, Numerics, Scheme, ShParams, Solver, rng_for};
+use shaken::swift_hohenberg::{Form, Grid, Numerics, Scheme, ShParams, Solver};
 
 fn standard(k: f64, eps: f64, k0: f64, f: f64) -> f64 {
     f / (-eps + (k * k - k0 * k0).powi(2))
@@ -68,7 +69,7 @@ fn exact_data_give_exact_parameters() {
 fn uncertainties_have_unit_pulls() {
     let k = grid_k();
     let (eps, k0, f) = (-0.05, 1.0, 0.1);
-    let mut rng = rng_for(42, 0);
+    let mut rng = seed_mixed(42, 0);
     let mut pulls = [Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..300 {
         let truth: Vec<f64> = k.iter().map(|&k| standard(k, eps, k0, f)).collect();

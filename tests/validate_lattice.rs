@@ -6,7 +6,8 @@
 
 use rand_distr::{Distribution, Normal};
 use shaken::lattice::run::{Record, RunSpec, run};
-use shaken::lattice::{Langevin, LatticeParams, rng};
+use shaken::lattice::{Langevin, LatticeParams};
+use shaken::seed::rng;
 use shaken::validate::lattice::validate;
 use std::fmt::Write;
 use std::path::Path;

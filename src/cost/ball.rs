@@ -24,8 +24,8 @@ const LAUNCHES: usize = 200_000;
 
 /// Flight durations from a fixed spread of launches at root tolerance `root`.
 fn landing_angles(root: f64) -> Result<(Vec<f64>, f64), BallError> {
-    use rand::{RngExt, SeedableRng};
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(2);
+    use rand::RngExt;
+    let mut rng = crate::seed::frozen::expanded(2);
     let launches: Vec<(f64, f64, f64)> = (0..LAUNCHES)
         .map(|_| {
             let gamma = rng.random_range(1.05..11.0);

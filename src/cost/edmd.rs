@@ -207,7 +207,7 @@ mod tests {
         // over the band's five shells by about 4%; counting all m modes as
         // independent would be off by 41%.
         let (nx, ny, l, n) = (16, 16, 16.0, 64);
-        let mut rng = crate::edmd::init::task_rng(3, 1);
+        let mut rng = crate::seed::frozen::stream_in_state(3, 1);
         let fields: Vec<f64> = (0..nx * ny * n)
             .map(|_| StandardNormal.sample(&mut rng))
             .collect();

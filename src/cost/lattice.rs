@@ -11,7 +11,8 @@ use rand_distr::{Distribution, StandardNormal};
 use std::time::Instant;
 
 use super::Point;
-use crate::lattice::{Langevin, Lattice, LatticeParams, rng};
+use crate::lattice::{Langevin, Lattice, LatticeParams};
+use crate::seed::rng;
 
 fn params(beta: Option<f64>) -> LatticeParams {
     LatticeParams {

@@ -288,13 +288,13 @@ impl Calendar for IndexedHeap {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{RngExt, SeedableRng};
+    use rand::RngExt;
 
     fn check<C: Calendar>() {
         let n = 37;
         let mut c = C::new(n);
         let mut naive = vec![f64::INFINITY; n];
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let mut rng = crate::seed::frozen::expanded(5);
         for _ in 0..5000 {
             let i = rng.random_range(0..n);
             let t: f64 = rng.random();
@@ -314,7 +314,7 @@ mod tests {
 
     #[test]
     fn runner_up_is_the_second_earliest_with_probability_127_in_128() {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        let mut rng = crate::seed::frozen::expanded(9);
         let second = |t: &[f64]| {
             let mut s = t.to_vec();
             s.sort_by(f64::total_cmp);
@@ -345,7 +345,7 @@ mod tests {
 
     #[test]
     fn runner_up_passes_over_the_particle_it_is_told_to_skip() {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(10);
+        let mut rng = crate::seed::frozen::expanded(10);
         // Up to 128 leaves every beaten subtree is looked at: with the second
         // earliest skipped, the third earliest, wherever the two lie.
         for n in [3, 9, 16, 100, 128] {

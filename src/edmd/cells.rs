@@ -444,8 +444,8 @@ mod tests {
         // Twelve particles in a 3×3×3 grid, moved at random, mostly into
         // two cells so that records fill and overflow lists grow and shrink;
         // checked against a plain list of which particle is where.
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        use rand::RngExt;
+        let mut rng = crate::seed::frozen::expanded(5);
         let np = 12;
         let mut g = Grid::new([3; 3], [1.0; 3], [0.0; 3], [true; 3], [3.0; 3], np);
         let pick = |rng: &mut rand_pcg::Pcg64| -> [u32; 3] {

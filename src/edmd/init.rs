@@ -1,21 +1,13 @@
 //! Initial configurations: lattices with random velocities.
 
 use super::ParticleInit;
+use crate::seed::frozen::stream_in_state;
 use rand_distr::{Distribution, StandardNormal, Uniform};
-use rand_pcg::Pcg64;
 
 /// Stream of the velocity generator (the seed picks the sequence, this the task).
 const STREAM_VELOCITIES: u64 = 0x5eed_0001;
 /// Stream of the diameter generator.
 const STREAM_DIAMETERS: u64 = 0x5eed_0002;
-
-/// A generator for one task of a run: `Pcg64` seeded from `(seed, stream)`.
-pub fn task_rng(seed: u64, stream: u64) -> Pcg64 {
-    Pcg64::new(
-        ((seed as u128) << 64) | stream as u128,
-        0xa02b_dbf7_bb3c_0a7a_c28f_a16a_64ab_f96d_u128 | 1,
-    )
-}
 
 /// `n` unit spheres on a simple cubic lattice filling the box `[0,l]³`
 /// (`k³ ≥ n` sites, the first `n` used), velocities Maxwellian with temperature
@@ -24,7 +16,7 @@ pub fn task_rng(seed: u64, stream: u64) -> Pcg64 {
 pub fn cubic_gas(n: usize, l: f64, temperature: f64, seed: u64) -> Vec<ParticleInit> {
     let k = (n as f64).cbrt().ceil() as usize;
     let a = l / k as f64;
-    let mut rng = task_rng(seed, STREAM_VELOCITIES);
+    let mut rng = stream_in_state(seed, STREAM_VELOCITIES);
     let mut out = Vec::with_capacity(n);
     'fill: for iz in 0..k {
         for iy in 0..k {
@@ -100,8 +92,8 @@ pub fn layer(
     let ny = ((size[1] / spacing).floor() as usize).max(1);
     let ax = size[0] / nx as f64;
     let ay = size[1] / ny as f64;
-    let mut rng = task_rng(seed, STREAM_VELOCITIES);
-    let mut drng = task_rng(seed, STREAM_DIAMETERS);
+    let mut rng = stream_in_state(seed, STREAM_VELOCITIES);
+    let mut drng = stream_in_state(seed, STREAM_DIAMETERS);
     let dist = Uniform::new_inclusive(1.0 - poly, 1.0 + poly).ok();
     let mut out = Vec::with_capacity(n);
     let mut k = 0usize;

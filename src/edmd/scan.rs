@@ -468,7 +468,7 @@ impl Batch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{RngExt, SeedableRng};
+    use rand::RngExt;
 
     /// The one-at-a-time test the kernel replaces: prune on the lower bound
     /// `c / (-2b)`, else the exact root; ties to the lower index.
@@ -587,7 +587,7 @@ mod tests {
     }
 
     fn kernel_matches_one_at_a_time(periodic: bool, seed: u64) {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let mut rng = crate::seed::frozen::expanded(seed);
         for trial in 0..200 {
             let np = rng.random_range(2..190);
             let mut grid = Grid::new([3; 3], [1.0; 3], [0.0; 3], [periodic; 3], [3.0; 3], np);

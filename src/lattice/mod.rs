@@ -82,8 +82,6 @@ pub mod structure;
 pub use model::Lattice;
 pub use params::{FrictionMap, Langevin, LatticeParams, Modulation};
 
-use rand_pcg::Pcg64;
-
 /// Errors of the lattice model and its analysis.
 #[derive(Debug, thiserror::Error)]
 pub enum LatticeError {
@@ -107,12 +105,4 @@ pub enum LatticeError {
     /// An observer that could not take its sample.
     #[error(transparent)]
     Observe(crate::scene::BoxError),
-}
-
-/// The generator for task `stream` of a run with `seed` (PCG-64, independent streams).
-pub fn rng(seed: u64, stream: u64) -> Pcg64 {
-    Pcg64::new(
-        (u128::from(seed) << 64) | 0x853c_49e6_748f_ea9b,
-        u128::from(stream),
-    )
 }

@@ -16,11 +16,12 @@ use super::observe::{LatticeObservers, RunFiles, State};
 use super::params::non_negative;
 pub use super::params::{Record, RunSpec};
 use super::spectrum::fit_dispersion;
-use super::{Langevin, Lattice, LatticeError, LatticeParams, rng};
+use super::{Langevin, Lattice, LatticeError, LatticeParams};
 use crate::error::ParamError;
 use crate::observe::{At, Observer, Sink};
 use crate::output::{Progress, Provenance};
 use crate::scene::{BoxError, Job, RunContext, RunReport};
+use crate::seed::rng;
 
 /// One lattice run: what [`LatticeRun::drive`] advances.
 #[derive(Debug, Clone, Copy, PartialEq)]

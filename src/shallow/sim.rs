@@ -2,8 +2,8 @@
 
 use super::scheme::{self, Field, Spectral, Workspace};
 use super::{Cycle, Numerics};
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64;
+use crate::seed::frozen::expanded;
+use rand::RngExt;
 
 /// A layer being driven: the field, the orbit it follows and the clock.
 ///
@@ -118,7 +118,7 @@ impl Layer {
 /// Add zero-mean uniform noise of amplitude `amp` to the thickness (mass is
 /// unchanged up to round-off); `seed` selects the PCG-64 stream.
 pub fn add_noise(field: &mut Field, amp: f64, seed: u64) {
-    let mut rng = Pcg64::seed_from_u64(seed);
+    let mut rng = expanded(seed);
     let noise: Vec<f64> = (0..field.h.len())
         .map(|_| amp * (2.0 * rng.random::<f64>() - 1.0))
         .collect();

@@ -82,7 +82,7 @@ pub mod solver;
 
 pub use crate::analysis::grid::{Grid, Transform};
 pub use params::{Coefficients, Form, FormName, Numerics, Scheme, ShParams};
-pub use solver::{INITIAL_STREAM, NOISE_STREAM, Solver, rng_for};
+pub use solver::{INITIAL_STREAM, NOISE_STREAM, Solver};
 
 /// Errors of the Swift–Hohenberg model.
 #[derive(Debug, thiserror::Error)]

@@ -8,6 +8,7 @@ use super::SolverError;
 use super::params::{Coefficients, Numerics, Scheme, ShParams};
 use super::phi::phi123;
 use super::{Grid, Transform};
+use crate::seed::frozen::seed_mixed;
 
 const ZERO: Complex64 = Complex64::new(0.0, 0.0);
 
@@ -15,15 +16,6 @@ const ZERO: Complex64 = Complex64::new(0.0, 0.0);
 pub const NOISE_STREAM: u64 = 0;
 /// Random stream used for random initial fields.
 pub const INITIAL_STREAM: u64 = 1;
-
-/// A PCG64 generator for `(seed, stream)`: distinct streams are independent sequences.
-pub fn rng_for(seed: u64, stream: u64) -> Pcg64 {
-    // Spread the seed over 128 bits (SplitMix-style constants) so nearby seeds
-    // start far apart; the stream selects the PCG increment.
-    let state = (u128::from(seed) << 64)
-        | u128::from(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03);
-    Pcg64::new(state, u128::from(stream))
-}
 
 /// Per-mode coefficients of one step (all of length `n_modes`).
 enum Stepping {
@@ -247,7 +239,7 @@ impl Solver {
             rates,
             stepping,
             noise_sd,
-            rng: rng_for(seed, NOISE_STREAM),
+            rng: seed_mixed(seed, NOISE_STREAM),
             nl,
             state: vec![ZERO; m],
             stage: vec![vec![ZERO; m]; n_stage],
@@ -325,7 +317,7 @@ impl Solver {
     /// Sets a white-noise field of standard deviation `amplitude` drawn from
     /// stream [`INITIAL_STREAM`] of `seed`.
     pub fn set_random_field(&mut self, amplitude: f64, seed: u64) {
-        let mut rng = rng_for(seed, INITIAL_STREAM);
+        let mut rng = seed_mixed(seed, INITIAL_STREAM);
         let field: Vec<f64> = (0..self.grid.n_points())
             .map(|_| {
                 let z: f64 = StandardNormal.sample(&mut rng);
