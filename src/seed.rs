@@ -18,14 +18,25 @@
 //!
 //! # Frozen derivations
 //!
-//! Three models drew their generators another way before this module, and
-//! their streams are pinned: by tests that assert numbers a trajectory
-//! produces, by the collision counts the EDMD engine is checked by, and by
-//! bundled references that record the seed they were made with. Moving any
-//! of them to [`rng`] would change every number it draws, so each keeps its
-//! derivation, byte for byte, in [`frozen`], which says which pinned number
-//! each guards. All three draw from the same generator type; only the way
-//! the seed and stream become the 128-bit state and increment differs.
+//! Three models drew their generators another way before this module. All
+//! three draw from the same generator type; only the way the seed and the
+//! stream become the 128-bit state and increment differs, and no one
+//! function of (seed, stream) gives all four, because the seed enters each
+//! differently: alone in the high word ([`rng`]), also mixed into the low
+//! word, with the stream beside it in the low word, or expanded by a second
+//! generator. On [`rng`] each would draw other numbers, and numbers the
+//! crate is checked by would change, so each keeps its derivation, byte for
+//! byte, in [`frozen`]:
+//!
+//! | model | derivation | streams | what would change |
+//! |---|---|---|---|
+//! | Swift–Hohenberg | [`frozen::seed_mixed`] | noise 0, initial field 1 | `tests/sh_patterns.rs` (the stripes of seed 1) |
+//! | EDMD | [`frozen::stream_in_state`] | velocities `0x5eed_0001`, diameters `0x5eed_0002` | the 804,235 collisions of the ball-check run, the bench layer's 11,299,951, `tests/edmd_validation.rs` (the settling layer) |
+//! | shallow layer | [`frozen::expanded`] | one seed a run; point k of a sweep: seed + k | every noisy layer (no test pins it) |
+//!
+//! [`frozen::expanded`] also draws the random launches of `shaken cost ball`
+//! and the data of a few tests. What each change was measured to do is in
+//! `docs/seeding.md`; a test here pins the first draws of each derivation.
 //!
 //! # References
 //! - M. E. O'Neill, *PCG: A family of simple fast space-efficient
@@ -52,16 +63,15 @@ pub fn rng(seed: u64, stream: u64) -> Pcg64 {
 }
 
 /// The derivations of the models that drew before [`rng`] existed, kept
-/// byte for byte because their numbers are pinned. New code does not use
-/// them.
+/// byte for byte (see the module docs for what each guards). New code does
+/// not use them.
 pub mod frozen {
     use rand::SeedableRng;
     use rand_pcg::Pcg64;
 
     /// Swift–Hohenberg (noise: stream 0, random initial field: stream 1):
     /// as [`super::rng`], but the seed is also spread over the state's low
-    /// word (SplitMix-style constants). Under [`super::rng`] every noisy
-    /// field changes; `tests/sh_*.rs` assert numbers of those fields.
+    /// word (SplitMix-style constants).
     pub fn seed_mixed(seed: u64, stream: u64) -> Pcg64 {
         let state = (u128::from(seed) << 64)
             | u128::from(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03);
@@ -70,10 +80,7 @@ pub mod frozen {
 
     /// Event-driven MD (velocities: stream `0x5eed_0001`, diameters:
     /// `0x5eed_0002`): the stream in the state's low word, one fixed
-    /// increment for all. Under [`super::rng`] every initial velocity
-    /// changes, and with them the collision counts the engine is checked by
-    /// (804,235 in the first 20 cycles of `models/edmd-ball-check.toml`,
-    /// 11,299,951 in the layer of `shaken edmd bench`).
+    /// increment for all.
     pub fn stream_in_state(seed: u64, stream: u64) -> Pcg64 {
         Pcg64::new(
             (u128::from(seed) << 64) | u128::from(stream),
@@ -82,11 +89,10 @@ pub mod frozen {
     }
 
     /// The shallow layer's initial noise (one seed per run; the k-th point
-    /// of a hysteresis sweep takes `seed + k`), and the random points of
-    /// `shaken cost ball`: `rand`'s own `seed_from_u64`, which expands the
-    /// seed into state and increment with a PCG-32. Under [`super::rng`]
-    /// every noisy initial layer changes, and with it the pattern its tests
-    /// and the bundled sweeps measure.
+    /// of a hysteresis sweep takes `seed + k`), the random launches of
+    /// `shaken cost ball` and some tests' data: `rand`'s own
+    /// `seed_from_u64`, which expands the seed into state and increment with
+    /// a PCG-32.
     pub fn expanded(seed: u64) -> Pcg64 {
         Pcg64::seed_from_u64(seed)
     }
