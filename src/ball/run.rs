@@ -31,7 +31,8 @@ use std::path::PathBuf;
 /// The files a job writes, each if a path is given; a relative path resolves
 /// against the run's output directory. The bifurcation, orbit and map jobs
 /// write the CSV and the figures, the transitions job the JSON and the CSV.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Files {
     /// The table.
     pub csv: Option<PathBuf>,
@@ -41,6 +42,26 @@ pub struct Files {
     pub svg: Option<PathBuf>,
     /// The transitions as JSON.
     pub json: Option<PathBuf>,
+}
+
+/// What every job takes beside its own options: the accuracy knobs, where
+/// its files' provenance says they come from (`source`: the scene file or
+/// the command line) and the files it writes.
+#[derive(Debug, Clone, Default)]
+pub struct Setup {
+    /// The accuracy knobs.
+    pub tol: Tolerances,
+    /// The scene file or command line.
+    pub source: String,
+    /// The files.
+    pub files: Files,
+}
+
+impl Setup {
+    /// Checks the root tolerance.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_root_tol(self.tol.root)
+    }
 }
 
 /// The loop: a ball with `params` starts at rest, flies `transient` flights
@@ -102,28 +123,15 @@ pub fn trajectory(
 #[derive(Debug, Clone)]
 pub struct BifurcationJob {
     sweep: SweepOptions,
-    tol: Tolerances,
-    source: String,
-    files: Files,
+    setup: Setup,
 }
 
 impl BifurcationJob {
-    /// Checks the sweep, then the root tolerance; `source` (scene file or
-    /// command line) goes into the CSV's provenance.
-    pub fn new(
-        sweep: SweepOptions,
-        tol: Tolerances,
-        source: String,
-        files: Files,
-    ) -> Result<Self, ParamError> {
+    /// Checks the sweep, then the setup.
+    pub fn new(sweep: SweepOptions, setup: Setup) -> Result<Self, ParamError> {
         sweep.validate()?;
-        check_root_tol(tol.root)?;
-        Ok(Self {
-            sweep,
-            tol,
-            source,
-            files,
-        })
+        setup.validate()?;
+        Ok(Self { sweep, setup })
     }
 }
 
@@ -141,18 +149,18 @@ impl Job for BifurcationJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        let f = &self.files;
+        let f = &self.setup.files;
         crate::scene::given(&[&f.csv, &f.png, &f.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let progress = Progress::new(self.sweep.steps as u64, "bifurcation", ctx.quiet);
-        let d = diagram(&self.sweep, self.tol, &progress)?;
+        let d = diagram(&self.sweep, self.setup.tol, &progress)?;
         progress.finish();
         // For e = 0 the same runs classify the attractors, and the transitions
         // between them are refined from there.
         let precision = TransitionOptions::default().precision;
-        let transitions = refine(&d.gammas, &d.attractors, precision, self.tol);
+        let transitions = refine(&d.gammas, &d.attractors, precision, self.setup.tol);
         let samples = d.samples;
         let mut report = RunReport::default();
         report.lines.push(format!(
@@ -160,7 +168,7 @@ impl Job for BifurcationJob {
             samples.len(),
             self.sweep.steps
         ));
-        if let Some(p) = &self.files.csv {
+        if let Some(p) = &self.setup.files.csv {
             let path = ctx.path(p);
             let csv = if self.sweep.basins.is_some() {
                 let mut csv = Csv::new(&CSV_COLUMNS_BASINS);
@@ -173,16 +181,20 @@ impl Job for BifurcationJob {
             };
             let prov = Provenance::new(
                 "ball bifurcation diagram: phases in cycles, velocities in units of A*omega",
-                &self.source,
+                &self.setup.source,
             )
             .with("restitution", self.sweep.restitution)
             .with("transient_flights", self.sweep.transient)
-            .with("root_tol", self.tol.root);
+            .with("root_tol", self.setup.tol.root);
             csv.write(&path, &prov)?;
             report.files.push(path);
         }
         let fig = bifurcation_figure(&samples, &transitions, &self.sweep);
-        ctx.save_figure(&fig, [&self.files.png, &self.files.svg], &mut report.files)?;
+        ctx.save_figure(
+            &fig,
+            [&self.setup.files.png, &self.setup.files.svg],
+            &mut report.files,
+        )?;
         for t in &transitions {
             report
                 .lines
@@ -199,35 +211,29 @@ pub struct OrbitJob {
     params: BallParams,
     cycles: usize,
     basins: Option<BasinOptions>,
-    tol: Tolerances,
-    source: String,
-    files: Files,
+    setup: Setup,
 }
 
 impl OrbitJob {
-    /// Checks the parameters, the cycles drawn and the basin scan (`None`:
-    /// no scan); `source` goes into the CSV's provenance.
+    /// Checks the parameters, the cycles drawn, the basin scan (`None`: no
+    /// scan), then the setup.
     pub fn new(
         params: BallParams,
         cycles: usize,
         basins: Option<BasinOptions>,
-        tol: Tolerances,
-        source: String,
-        files: Files,
+        setup: Setup,
     ) -> Result<Self, ParamError> {
         params.validate()?;
         check_orbit_cycles(cycles)?;
         if let Some(b) = &basins {
             b.validate()?;
         }
-        check_root_tol(tol.root)?;
+        setup.validate()?;
         Ok(Self {
             params,
             cycles,
             basins,
-            tol,
-            source,
-            files,
+            setup,
         })
     }
 }
@@ -241,16 +247,16 @@ impl Job for OrbitJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        let f = &self.files;
+        let f = &self.setup.files;
         crate::scene::given(&[&f.csv, &f.png, &f.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
-        let attractor = find_attractor(self.params, self.tol, SearchOptions::default())?;
+        let attractor = find_attractor(self.params, self.setup.tol, SearchOptions::default())?;
         let mut report = RunReport::default();
         report.lines.push(orbit_summary(&attractor));
         if let Some(b) = &self.basins {
-            let found = scan(self.params, self.tol, SearchOptions::default(), b)?;
+            let found = scan(self.params, self.setup.tol, SearchOptions::default(), b)?;
             report.lines.push(format!(
                 "attractors from rest and {} launches (basin fraction: attractor):",
                 b.runs() - 1
@@ -263,7 +269,7 @@ impl Job for OrbitJob {
                 ));
             }
         }
-        let f = &self.files;
+        let f = &self.setup.files;
         if f.csv.is_none() && f.png.is_none() && f.svg.is_none() {
             return Ok(report);
         }
@@ -276,12 +282,12 @@ impl Job for OrbitJob {
         ))));
         drive(
             self.params,
-            self.tol,
+            self.setup.tol,
             SearchOptions::default().transient,
             self.cycles,
             &mut observers,
         )?;
-        let provenance = Provenance::new("", &self.source).with("gamma", self.params.gamma);
+        let provenance = Provenance::new("", &self.setup.source).with("gamma", self.params.gamma);
         report.files = observers.write(&Sink {
             dir: &ctx.out_dir,
             suffix: "",
@@ -355,10 +361,8 @@ pub fn orbit_summary(a: &Attractor) -> String {
 #[derive(Debug, Clone)]
 pub struct TransitionsJob {
     opts: TransitionOptions,
-    tol: Tolerances,
     coexistence: bool,
-    source: String,
-    files: Files,
+    setup: Setup,
 }
 
 /// Located transitions and, if asked for, the coexistence ranges.
@@ -393,25 +397,21 @@ impl TransitionsReport {
 }
 
 impl TransitionsJob {
-    /// Checks the restitution, the range and grid, then the root tolerance;
+    /// Checks the restitution, the range and grid, then the setup;
     /// `coexistence` adds the Γ ranges where attractors coexist (a basin
-    /// scan); `source` goes into the CSV's provenance.
+    /// scan).
     pub fn new(
         opts: TransitionOptions,
-        tol: Tolerances,
         coexistence: bool,
-        source: String,
-        files: Files,
+        setup: Setup,
     ) -> Result<Self, ParamError> {
         check_restitution(opts.restitution)?;
         opts.validate()?;
-        check_root_tol(tol.root)?;
+        setup.validate()?;
         Ok(Self {
             opts,
-            tol,
             coexistence,
-            source,
-            files,
+            setup,
         })
     }
 
@@ -419,7 +419,7 @@ impl TransitionsJob {
     pub fn locate(&self, quiet: bool) -> Result<TransitionsReport, BallError> {
         let progress = Progress::new(self.opts.grid as u64, "transitions", quiet);
         if self.opts.restitution > 0.0 {
-            let found = bouncing::locate(&self.opts, self.tol, &progress)?;
+            let found = bouncing::locate(&self.opts, self.setup.tol, &progress)?;
             progress.finish();
             return Ok(TransitionsReport {
                 coexistence: self
@@ -428,12 +428,12 @@ impl TransitionsJob {
                 transitions: found.transitions,
             });
         }
-        let transitions = locate(&self.opts, self.tol, &progress);
+        let transitions = locate(&self.opts, self.setup.tol, &progress);
         progress.finish();
         let transitions = transitions?;
         let coexistence = if self.coexistence {
             let progress = Progress::new(self.opts.grid as u64, "basins", quiet);
-            let (gammas, scans) = bouncing::scan_grid(&self.opts, self.tol, &progress)?;
+            let (gammas, scans) = bouncing::scan_grid(&self.opts, self.setup.tol, &progress)?;
             progress.finish();
             Some(coexistence(&gammas, &scans))
         } else {
@@ -461,20 +461,20 @@ impl Job for TransitionsJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        crate::scene::given(&[&self.files.json, &self.files.csv])
+        crate::scene::given(&[&self.setup.files.json, &self.setup.files.csv])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let all = self.locate(ctx.quiet)?;
         let mut report = RunReport::default();
         report.lines.extend(all.lines());
-        if let Some(p) = &self.files.json {
+        if let Some(p) = &self.setup.files.json {
             let path = ctx.path(p);
             crate::output::write_atomic(&path, all.to_json()?.as_bytes())?;
             report.files.push(path);
         }
         let found = all.transitions;
-        if let Some(p) = &self.files.csv {
+        if let Some(p) = &self.setup.files.csv {
             let path = ctx.path(p);
             let mut csv = Csv::new(&["kind", "gamma", "below", "above"]);
             for t in &found {
@@ -489,7 +489,7 @@ impl Job for TransitionsJob {
                 &path,
                 &Provenance::new(
                     format!("ball transitions (e = {})", self.opts.restitution),
-                    &self.source,
+                    &self.setup.source,
                 ),
             )?;
             report.files.push(path);
@@ -517,28 +517,15 @@ pub fn transitions_table(found: &[Transition]) -> Vec<String> {
 #[derive(Debug, Clone)]
 pub struct MapJob {
     opts: MapOptions,
-    tol: Tolerances,
-    source: String,
-    files: Files,
+    setup: Setup,
 }
 
 impl MapJob {
-    /// Checks the grid, then the root tolerance; `source` goes into the
-    /// CSV's provenance.
-    pub fn new(
-        opts: MapOptions,
-        tol: Tolerances,
-        source: String,
-        files: Files,
-    ) -> Result<Self, ParamError> {
+    /// Checks the grid, then the setup.
+    pub fn new(opts: MapOptions, setup: Setup) -> Result<Self, ParamError> {
         opts.validate()?;
-        check_root_tol(tol.root)?;
-        Ok(Self {
-            opts,
-            tol,
-            source,
-            files,
-        })
+        setup.validate()?;
+        Ok(Self { opts, setup })
     }
 }
 
@@ -552,14 +539,14 @@ impl Job for MapJob {
     }
 
     fn outputs(&self) -> Vec<PathBuf> {
-        let f = &self.files;
+        let f = &self.setup.files;
         crate::scene::given(&[&f.csv, &f.png, &f.svg])
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let total = (self.opts.gamma_steps * self.opts.e_steps) as u64;
         let progress = Progress::new(total, "map", ctx.quiet);
-        let cells = map(&self.opts, self.tol, &progress)?;
+        let cells = map(&self.opts, self.setup.tol, &progress)?;
         progress.finish();
         let mut report = RunReport::default();
         report.lines.push(format!(
@@ -582,7 +569,7 @@ impl Job for MapJob {
                 100.0 * n as f64 / cells.len() as f64
             ));
         }
-        if let Some(p) = &self.files.csv {
+        if let Some(p) = &self.setup.files.csv {
             let path = ctx.path(p);
             let mut csv = Csv::new(&MAP_COLUMNS);
             for c in &cells {
@@ -597,14 +584,18 @@ impl Job for MapJob {
             }
             let prov = Provenance::new(
                 "ball attractor from rest over (gamma, restitution)",
-                &self.source,
+                &self.setup.source,
             )
-            .with("root_tol", self.tol.root);
+            .with("root_tol", self.setup.tol.root);
             csv.write(&path, &prov)?;
             report.files.push(path);
         }
         let fig = map_figure(&cells, &self.opts);
-        ctx.save_figure(&fig, [&self.files.png, &self.files.svg], &mut report.files)?;
+        ctx.save_figure(
+            &fig,
+            [&self.setup.files.png, &self.setup.files.svg],
+            &mut report.files,
+        )?;
         Ok(report)
     }
 }

@@ -39,14 +39,13 @@
 use super::basins::BasinOptions;
 use super::map::MapOptions;
 use super::params::{BallParams, check_restitution, check_root_tol};
-use super::run::{BifurcationJob, Files, MapJob, OrbitJob, TransitionsJob};
+use super::run::{BifurcationJob, Files, MapJob, OrbitJob, Setup, TransitionsJob};
 use super::sim::Tolerances;
 use super::sweep::SweepOptions;
 use super::transitions::TransitionOptions;
 use crate::error::ParamError;
 use crate::scene::{Job, ModelEntry, SceneError, SceneFile};
 use serde::Deserialize;
-use std::path::PathBuf;
 
 /// The ball's entry in the scene registry.
 pub const ENTRY: ModelEntry = ModelEntry {
@@ -71,7 +70,7 @@ struct SceneSpec {
     #[serde(default)]
     accuracy: AccuracySpec,
     #[serde(default)]
-    output: OutputSpec,
+    output: Files,
     #[serde(default)]
     map: MapSpec,
 }
@@ -128,19 +127,9 @@ struct AccuracySpec {
     root_tol: Option<f64>,
 }
 
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct OutputSpec {
-    csv: Option<PathBuf>,
-    png: Option<PathBuf>,
-    svg: Option<PathBuf>,
-    json: Option<PathBuf>,
-}
-
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let spec: SceneSpec = file.parse()?;
     let perr = |p: ParamError| file.param_error(p);
-    let source = file.file();
     let e = spec.effects.restitution.map_or(0.0, |r| r.e);
     check_restitution(e).map_err(perr)?;
     let mut tol = Tolerances::default();
@@ -148,12 +137,10 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
         check_root_tol(t).map_err(perr)?;
         tol.root = t;
     }
-    let o = spec.output;
-    let files = Files {
-        csv: o.csv,
-        png: o.png,
-        svg: o.svg,
-        json: o.json,
+    let setup = Setup {
+        tol,
+        source: file.file(),
+        files: spec.output,
     };
     let job: Box<dyn Job> = match spec.job {
         JobKind::Bifurcation => {
@@ -167,7 +154,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 restitution: e,
                 basins: spec.run.basins,
             };
-            Box::new(BifurcationJob::new(sweep, tol, source, files).map_err(perr)?)
+            Box::new(BifurcationJob::new(sweep, setup).map_err(perr)?)
         }
         JobKind::Orbit => {
             let gamma = spec.drive.gamma.ok_or_else(|| {
@@ -180,9 +167,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 restitution: e,
             };
             let cycles = spec.run.impacts.unwrap_or(6);
-            Box::new(
-                OrbitJob::new(params, cycles, spec.run.basins, tol, source, files).map_err(perr)?,
-            )
+            Box::new(OrbitJob::new(params, cycles, spec.run.basins, setup).map_err(perr)?)
         }
         JobKind::Transitions => {
             let d = TransitionOptions::default();
@@ -195,7 +180,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 ..d
             };
             let coexistence = spec.run.basins.is_some();
-            Box::new(TransitionsJob::new(opts, tol, coexistence, source, files).map_err(perr)?)
+            Box::new(TransitionsJob::new(opts, coexistence, setup).map_err(perr)?)
         }
         JobKind::Map => {
             let d = MapOptions::default();
@@ -207,7 +192,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 e_max: spec.map.e_max.unwrap_or(d.e_max),
                 e_steps: spec.map.e_steps.unwrap_or(d.e_steps),
             };
-            Box::new(MapJob::new(opts, tol, source, files).map_err(perr)?)
+            Box::new(MapJob::new(opts, setup).map_err(perr)?)
         }
     };
     Ok(job)

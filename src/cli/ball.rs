@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::Subcommand;
 use shaken::ball::basins::BasinOptions;
 use shaken::ball::map::MapOptions;
-use shaken::ball::run::{BifurcationJob, Files, MapJob, OrbitJob, TransitionsJob};
+use shaken::ball::run::{BifurcationJob, Files, MapJob, OrbitJob, Setup, TransitionsJob};
 use shaken::ball::sweep::SweepOptions;
 use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{BallParams, Tolerances};
@@ -179,7 +179,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 svg,
                 json: None,
             };
-            let job = BifurcationJob::new(sweep, tol, source, files)?;
+            let job = BifurcationJob::new(sweep, Setup { tol, source, files })?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
@@ -201,13 +201,11 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 basins: BasinOptions { phases, speeds },
                 ..TransitionOptions::default()
             };
-            let job = TransitionsJob::new(
-                opts,
-                Tolerances::default(),
-                basins,
+            let setup = Setup {
                 source,
-                Files::default(),
-            )?;
+                ..Setup::default()
+            };
+            let job = TransitionsJob::new(opts, basins, setup)?;
             let found = job.locate(g.quiet)?;
             if json {
                 println!("{}", found.to_json()?);
@@ -240,7 +238,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 svg,
                 json: None,
             };
-            let job = MapJob::new(opts, Tolerances::default(), source, files)?;
+            let setup = Setup {
+                source,
+                files,
+                ..Setup::default()
+            };
+            let job = MapJob::new(opts, setup)?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
@@ -259,14 +262,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 svg: None,
                 json: None,
             };
-            let job = OrbitJob::new(
-                params,
-                cycles,
-                basins.then(BasinOptions::default),
-                Tolerances::default(),
+            let setup = Setup {
                 source,
                 files,
-            )?;
+                ..Setup::default()
+            };
+            let job = OrbitJob::new(params, cycles, basins.then(BasinOptions::default), setup)?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
