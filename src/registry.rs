@@ -1,9 +1,34 @@
 //! The models a scene file can name: the one list, above the models.
 //!
-//! Each model's `scene` module defines its [`ModelEntry`] (name, effects,
-//! builder) from the shared types in [`crate::scene`]; this module lists the
-//! entries and looks a scene's `model` key up in them. A new model adds one
-//! line to [`MODELS`].
+//! Each model's `scene` module defines its [`ModelEntry`] (name, effects, a
+//! scene to start from, builder) from the shared types in [`crate::scene`];
+//! this module lists the entries and looks a scene's `model` key up in them.
+//! The models import nothing from here.
+//!
+//! # Adding a model
+//!
+//! A model is a folder `src/<model>/` in the house shape (`mod.rs` with the
+//! equations and references, `params.rs`, its stepper, `run.rs`,
+//! `observe.rs`, `scene.rs`, `figures.rs`; the README's "Layout"), and outside
+//! it:
+//!
+//! 1. `pub mod <model>;` in `src/lib.rs`, the declaration Rust itself asks
+//!    for (without it the line below does not compile);
+//! 2. one line in [`MODELS`], `crate::<model>::scene::ENTRY`;
+//! 3. its tests in `tests/`, each against an oracle the model did not
+//!    produce.
+//!
+//! Its `scene.rs` defines `ENTRY`: the `model` key, a line on what it
+//! computes, its effects, a scene to start from (`example`, usually
+//! `include_str!` of a file in the folder) and the function that turns a
+//! parsed [`SceneFile`] into a validated [`Job`]. Nothing else names the
+//! model: `shaken run` and `shaken scene check` build its scenes,
+//! `shaken scene models` lists it, `shaken scene example <model>` prints its
+//! scene, and `tests/registry.rs` checks it with every other model (its
+//! example builds, it refuses every other model's effects naming their
+//! owners and an unknown effect listing its own). Scenes of its canonical
+//! jobs may go to `models/`, where the same test builds every file; a
+//! random stream comes from [`crate::seed::rng`].
 
 use crate::scene::{Job, ModelEntry, SceneError, SceneFile};
 use std::path::Path;

@@ -9,7 +9,6 @@ use std::path::Path;
 
 #[test]
 fn every_shipped_scene_loads_names_a_registered_model_and_builds() {
-    let mut seen = std::collections::BTreeSet::new();
     let mut count = 0;
     for entry in std::fs::read_dir("models").unwrap() {
         let path = entry.unwrap().path();
@@ -17,16 +16,41 @@ fn every_shipped_scene_loads_names_a_registered_model_and_builds() {
             continue;
         }
         let file = SceneFile::read(&path).unwrap_or_else(|e| panic!("{e}"));
-        let model = registry::entry(&file).unwrap_or_else(|e| panic!("{e}"));
-        seen.insert(model.name);
+        registry::entry(&file).unwrap_or_else(|e| panic!("{e}"));
         let job = registry::build(&file).unwrap_or_else(|e| panic!("{e}"));
         assert!(!job.summary().is_empty(), "{}", path.display());
         count += 1;
     }
-    assert!(count >= MODELS.len(), "{count} scenes");
-    // Every registered model ships at least one scene a user can start from.
+    assert!(count >= 5, "{count} scenes");
+}
+
+#[test]
+fn every_model_carries_a_scene_to_start_from_that_builds() {
+    // A user starts from `shaken scene example MODEL`; a model's folder
+    // carries it (ModelEntry::example), so a new model is checked here too.
     for m in MODELS {
-        assert!(seen.contains(m.name), "no models/*.toml for `{}`", m.name);
+        let path = format!("{} example", m.name);
+        let file = SceneFile::from_text(Path::new(&path), m.example.to_string())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(registry::entry(&file).unwrap().name, m.name, "{path}");
+        let job = registry::build(&file).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!job.summary().is_empty(), "{path}");
+    }
+}
+
+#[test]
+fn scene_example_prints_each_models_scene_and_names_the_models_otherwise() {
+    let d = common::scratch("registry-example");
+    for m in MODELS {
+        let o = common::shaken(&["scene", "example", m.name], &d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(String::from_utf8_lossy(&o.stdout), m.example, "{}", m.name);
+    }
+    let o = common::shaken(&["scene", "example", "wobble"], &d);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    for m in MODELS {
+        assert!(err.contains(m.name), "{err}");
     }
 }
 

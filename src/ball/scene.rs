@@ -52,6 +52,7 @@ pub const ENTRY: ModelEntry = ModelEntry {
     name: "ball",
     about: "completely inelastic (or bouncing) ball on a sinusoidally moving plate",
     effects: &["restitution"],
+    example: include_str!("../../models/ball-bifurcation.toml"),
     build,
 };
 

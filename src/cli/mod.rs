@@ -78,6 +78,11 @@ pub enum SceneCmd {
     },
     /// List the models a scene can name, with the effects each has.
     Models,
+    /// Print a scene of MODEL to start from (`shaken scene example ball > my.toml`).
+    Example {
+        /// The model, as a scene's `model` key names it.
+        model: String,
+    },
 }
 
 /// Global flags every command sees.
@@ -129,6 +134,14 @@ pub fn run(cli: Cli) -> Result<()> {
                     m.name, m.about, "", effects
                 );
             }
+            Ok(())
+        }
+        Command::Scene(SceneCmd::Example { model }) => {
+            let entry = MODELS.iter().find(|m| m.name == model).ok_or_else(|| {
+                let names: Vec<&str> = MODELS.iter().map(|m| m.name).collect();
+                anyhow::anyhow!("no model `{model}`: the models are {}", names.join(", "))
+            })?;
+            print!("{}", entry.example);
             Ok(())
         }
         Command::Ball(cmd) => ball::run(cmd, g),

@@ -59,6 +59,7 @@ pub const ENTRY: ModelEntry = ModelEntry {
     name: "edmd",
     about: "event-driven MD of inelastic (rough) hard spheres on a vibrating plate",
     effects: &["friction", "restitution", "polydispersity", "contact_time"],
+    example: include_str!("../../models/edmd-ball-check.toml"),
     build,
 };
 

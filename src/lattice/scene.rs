@@ -56,6 +56,7 @@ pub const ENTRY: ModelEntry = ModelEntry {
     name: "lattice",
     about: "oscillon lattice: masses on K1/K2 springs, Verlet or Langevin, dispersion and melting",
     effects: &["langevin", "k2", "anharmonic", "modulation"],
+    example: include_str!("../../models/lattice-seed.toml"),
     build,
 };
 

@@ -28,6 +28,9 @@ pub struct ModelEntry {
     pub about: &'static str,
     /// The effects the model has: the allowed keys of `[effects]`.
     pub effects: &'static [&'static str],
+    /// A scene of this model a user can start from (TOML text), printed by
+    /// `shaken scene example`; every model's is checked to build.
+    pub example: &'static str,
     /// Deserialises and validates a scene of this model into a runnable job.
     pub build: fn(&SceneFile) -> Result<Box<dyn Job>, SceneError>,
 }

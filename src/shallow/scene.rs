@@ -30,6 +30,7 @@ pub const ENTRY: ModelEntry = ModelEntry {
     name: "shallow",
     about: "shallow-water-like layer driven by impacts: f/2 waves, neutral curve, wavelength law",
     effects: &["noise", "friction"],
+    example: include_str!("../../models/shallow-pattern.toml"),
     build,
 };
 

@@ -55,6 +55,7 @@ pub const ENTRY: ModelEntry = ModelEntry {
     name: "swift-hohenberg",
     about: "stochastic Swift–Hohenberg equation: pre-onset structure factors and patterns",
     effects: &["noise", "quadratic", "square", "dealiasing"],
+    example: include_str!("../../models/sh-preonset.toml"),
     build,
 };
 
