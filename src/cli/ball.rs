@@ -4,10 +4,8 @@ use super::{Global, print_report};
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::ball::basins::BasinOptions;
-use shaken::ball::map::{MapJob, MapOptions};
-use shaken::ball::scene::{
-    BifurcationJob, OrbitJob, TransitionsJob, check_orbit_cycles, check_root_tol,
-};
+use shaken::ball::map::MapOptions;
+use shaken::ball::run::{BifurcationJob, Files, MapJob, OrbitJob, Setup, TransitionsJob};
 use shaken::ball::sweep::SweepOptions;
 use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{BallParams, Tolerances};
@@ -171,20 +169,17 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 restitution,
                 basins: basins.then(BasinOptions::default),
             };
-            sweep.validate()?;
-            check_root_tol(root_tol)?;
             let tol = Tolerances {
                 root: root_tol,
                 ..Tolerances::default()
             };
-            let job = BifurcationJob {
-                sweep,
-                tol,
-                source,
+            let files = Files {
                 csv: Some(csv),
                 png: Some(png),
                 svg,
+                json: None,
             };
+            let job = BifurcationJob::new(sweep, Setup { tol, source, files })?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
@@ -198,11 +193,6 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             speeds,
             json,
         } => {
-            BallParams {
-                gamma: 2.0,
-                restitution,
-            }
-            .validate()?;
             let opts = TransitionOptions {
                 gamma_min,
                 gamma_max,
@@ -211,15 +201,11 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 basins: BasinOptions { phases, speeds },
                 ..TransitionOptions::default()
             };
-            opts.validate()?;
-            let job = TransitionsJob {
-                opts,
-                tol: Tolerances::default(),
+            let setup = Setup {
                 source,
-                coexistence: basins,
-                json: None,
-                csv: None,
+                ..Setup::default()
             };
+            let job = TransitionsJob::new(opts, basins, setup)?;
             let found = job.locate(g.quiet)?;
             if json {
                 println!("{}", found.to_json()?);
@@ -246,15 +232,18 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 e_max,
                 e_steps,
             };
-            opts.validate()?;
-            let job = MapJob {
-                opts,
-                tol: Tolerances::default(),
-                source,
+            let files = Files {
                 csv: Some(csv),
                 png: Some(png),
                 svg,
+                json: None,
             };
+            let setup = Setup {
+                source,
+                files,
+                ..Setup::default()
+            };
+            let job = MapJob::new(opts, setup)?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
@@ -267,18 +256,18 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             basins,
         } => {
             let params = BallParams { gamma, restitution };
-            params.validate_flying()?;
-            check_orbit_cycles(cycles)?;
-            let job = OrbitJob {
-                params,
-                cycles,
-                tol: Tolerances::default(),
-                source,
-                basins: basins.then(BasinOptions::default),
+            let files = Files {
                 csv,
                 png: Some(png),
                 svg: None,
+                json: None,
             };
+            let setup = Setup {
+                source,
+                files,
+                ..Setup::default()
+            };
+            let job = OrbitJob::new(params, cycles, basins.then(BasinOptions::default), setup)?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
         }
