@@ -711,9 +711,7 @@ fn fit_decay(c: &[f64], err: &[f64]) -> Result<Option<Decay>, FitError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
-    use rand_pcg::Pcg64;
 
     /// Fields of standing waves on every mode of the shell |k| = 4Δk whose
     /// amplitudes are AR(1) processes with factor `a` and flip sign every
@@ -729,7 +727,7 @@ mod tests {
             .map(|(mx, my)| (dk * f64::from(mx), dk * f64::from(my)))
             .collect();
         let a: f64 = 0.7;
-        let mut rng = Pcg64::seed_from_u64(3);
+        let mut rng = crate::seed::rng(3, 0);
         let mut amp = vec![[0.0f64; 2]; waves.len()];
         let (mut height, mut cycle, mut phase) = (Vec::new(), Vec::new(), Vec::new());
         for c in 0..2000 {
