@@ -401,12 +401,21 @@ impl Fluctuations {
                 .max_by(|&a, &b| s[a].total_cmp(&s[b]))
                 .unwrap_or(0)
         };
-        let phase_power: Vec<(f64, f64)> = phases
+        // Every phase's transforms and ring powers, once: the phase is chosen on
+        // them and the chosen one's are kept.
+        let mut per_phase: Vec<_> = phases
             .iter()
             .map(|&p| {
                 let frames = transforms(&at_phase(p), &mut fft);
-                let half = to_shells(&ring_power(&frames, &groups, norm).1);
-                (p, half[peak_of(&half)])
+                let power = ring_power(&frames, &groups, norm);
+                (p, frames, power)
+            })
+            .collect();
+        let phase_power: Vec<(f64, f64)> = per_phase
+            .iter()
+            .map(|(p, _, power)| {
+                let half = to_shells(&power.1);
+                (*p, half[peak_of(&half)])
             })
             .collect();
         let phase = opts.phase.unwrap_or_else(|| {
@@ -415,19 +424,21 @@ impl Fluctuations {
                 .max_by(|a, b| a.1.total_cmp(&b.1))
                 .map_or(phases[0], |p| p.0)
         });
-        let chosen = at_phase(phase);
-        if chosen.len() < 4 {
+        let at = per_phase
+            .iter()
+            .position(|(p, _, _)| (p - phase).abs() < 1e-9)
+            .unwrap_or(0);
+        let (_, frames, (ring_s, ring_half, pairs)) = per_phase.swap_remove(at);
+        if frames.len() < 4 {
             return Err(format!(
                 "{name}: {} fields at phase {phase} from cycle {from} on (the last is at \
                  cycle {last}); the correlations need at least 4",
-                chosen.len()
+                frames.len()
             )
             .into());
         }
-        let frames = transforms(&chosen, &mut fft);
         let n_frames = frames.len() as f64;
         let max_lag = opts.max_lag.min(frames.len() / 2);
-        let (ring_s, ring_half, pairs) = ring_power(&frames, &groups, norm);
         if pairs < 2 {
             return Err(format!(
                 "{name}: fewer than two pairs of fields one cycle apart at phase {phase}"

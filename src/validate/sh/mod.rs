@@ -208,9 +208,8 @@ pub fn onset_reference(onset_dir: Option<&Path>) -> (Option<f64>, Option<f64>) {
     (Some(gc), k)
 }
 
-fn number(text: &str, key: &str) -> Option<f64> {
-    let v: serde_json::Value = serde_json::from_str(text).ok()?;
-    v.get(key)?.as_f64()
+fn number(summary: &serde_json::Value, key: &str) -> Option<f64> {
+    summary.get(key)?.as_f64()
 }
 
 /// The white background of grain-scale roughness: the mean `S_{f/2}` of the
@@ -425,6 +424,8 @@ pub fn validate(
         let (rings, shells) = (read("fluctuations.csv")?, read("shells.csv")?);
         let summary = std::fs::read_to_string(dir.join("fluctuations.json"))
             .map_err(|e| format!("{}: {e}", dir.join("fluctuations.json").display()))?;
+        let summary: serde_json::Value = serde_json::from_str(&summary)
+            .map_err(|e| format!("{}: {e}", dir.join("fluctuations.json").display()))?;
         let k_peak = number(&summary, "k_peak").ok_or("fluctuations.json: no k_peak")?;
         let frames = number(&summary, "frames").unwrap_or(0.0) as usize;
         let peak_error = number(&summary, "s_peak_relative_error").unwrap_or(f64::NAN);
@@ -461,12 +462,9 @@ pub fn validate(
             background: bg,
             peak_error,
             k_peak,
-            peak_decay: serde_json::from_str::<serde_json::Value>(&summary)
-                .ok()
-                .and_then(|v| {
-                    let d = v.get("decay")?;
-                    Some((d.get("rate")?.as_f64()?, d.get("error")?.as_f64()?))
-                }),
+            peak_decay: summary
+                .get("decay")
+                .and_then(|d| Some((d.get("rate")?.as_f64()?, d.get("error")?.as_f64()?))),
             s_max: standard
                 .as_ref()
                 .map(|f| f.noise.value / f.epsilon.value.abs()),
