@@ -241,7 +241,7 @@ fn orbit_scene_runs_and_reports_the_attractor() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("P1 (1 cycle)") && out.contains("rest on plate: no"),
+        out.contains("P1 (1 flight)") && out.contains("rest on plate: no"),
         "{out}"
     );
     assert!(d.join("o.png").exists() && d.join("o.csv").exists());
@@ -284,7 +284,7 @@ fn transitions_and_orbits_at_finite_restitution() {
             .as_array()
             .unwrap()
             .iter()
-            .any(|a| a[0] == "P1 (1 cycle)")),
+            .any(|a| a[0] == "P1 (1 flight)")),
         "{ranges:?}"
     );
 
@@ -304,7 +304,7 @@ fn transitions_and_orbits_at_finite_restitution() {
     );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        o.status.success() && out.contains("chatter (1 cycle)") && out.contains("multipliers: 0"),
+        o.status.success() && out.contains("P1 chatter") && out.contains("multipliers: 0"),
         "{out}{}",
         stderr(&o)
     );
@@ -341,8 +341,8 @@ fn map_writes_its_csv_and_figure() {
         "gamma,restitution,attractor,flights,period_cycles,rests"
     );
     assert_eq!(rows.len(), 1 + 8 * 3);
-    assert!(rows.iter().any(|r| r.contains("P1 rest (1 cycle)")));
-    assert!(rows.iter().any(|r| r.contains("chatter (1 cycle)")));
+    assert!(rows.iter().any(|r| r.contains("P1 rest (1 flight)")));
+    assert!(rows.iter().any(|r| r.contains("P1 chatter")));
     assert!(
         std::fs::read(d.join("ball-map.png"))
             .unwrap()

@@ -161,14 +161,14 @@ fn located_birth_and_period_doubling_match_the_closed_forms() {
                 .unwrap_or_else(|| panic!("e = {e}: no {kind} at {g} in {found:#?}"))
         };
         let b = at(birth, "window_start");
-        assert_eq!(b.above, "P1 (1 cycle)");
+        assert_eq!(b.above, "P1 (1 flight)");
         let m = b.multipliers.unwrap()[0];
         assert!((m.re - 1.0).abs() < 1e-3 && m.im == 0.0, "{m:?}");
         let d = at(pd, "period_doubling");
         assert!((d.multipliers.unwrap()[0].re + 1.0).abs() < 1e-3);
-        assert_eq!(d.below, "P1 (1 cycle)");
+        assert_eq!(d.below, "P1 (1 flight)");
         assert!(
-            ["P2 (2 cycles)", "aperiodic"].contains(&d.above.as_str()),
+            ["P2 (2 flights)", "aperiodic"].contains(&d.above.as_str()),
             "{d:?}"
         );
     }
@@ -271,8 +271,7 @@ fn complete_chattering_and_the_period_one_orbit_coexist() {
         .map(|b| shaken::ball::transitions::describe(&b.attractor))
         .collect();
     assert!(
-        names.contains(&"chatter (1 cycle)".to_string())
-            && names.contains(&"P1 (1 cycle)".to_string()),
+        names.contains(&"P1 chatter".to_string()) && names.contains(&"P1 (1 flight)".to_string()),
         "{names:?}"
     );
     let total: f64 = basins.iter().map(|b| b.fraction).sum();
@@ -302,7 +301,7 @@ fn end_of_complete_chattering_is_confirmed_bounce_by_bounce() {
     let found = transitions(1.4, 1.62, 40, e);
     let end = found
         .iter()
-        .find(|t| t.kind == "chattering_ends" && t.below == "chatter (1 cycle)")
+        .find(|t| t.kind == "chattering_ends" && t.below == "P1 chatter")
         .unwrap_or_else(|| panic!("{found:#?}"));
     let brute = Tolerances {
         chatter_mode: ChatterMode::BounceByBounce,

@@ -1,9 +1,9 @@
 //! The two-parameter map of orbit types over (Γ, e).
 //!
 //! At each point of an evenly spaced grid the ball starts at rest and the
-//! attractor it settles into is named as [`describe`] names it: `P1 rest (1
-//! cycle)` (`e = 0`, a rest every period), `chatter (2 cycles)` (`e > 0`, a
-//! complete chattering every period), `P2 (2 cycles)` (bouncing without rest),
+//! attractor it settles into is named as [`describe`] names it, by its period in cycles: `P1 rest (1
+//! flight)` (`e = 0`, a rest every period), `P2 chatter` (`e > 0`, a complete
+//! chattering every period), `P2 (2 flights)` (bouncing without rest),
 //! `aperiodic`. The points run in parallel (rayon); the result is in grid order.
 //! The figure ([`super::figures::map_figure`]) colours the regions by
 //! [`category`]: rest once per period of 1 … 5 cycles (a stick for `e = 0`, a
@@ -110,7 +110,7 @@ pub struct Cell {
     pub gamma: f64,
     /// Restitution.
     pub restitution: f64,
-    /// The attractor's name, e.g. `chatter (1 cycle)`.
+    /// The attractor's name, e.g. `P1 chatter`.
     pub kind: String,
     /// Flights per period (0 if aperiodic).
     pub flights: usize,

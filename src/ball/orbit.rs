@@ -415,21 +415,24 @@ pub fn multiplier(gamma: f64, flights: &[Flight]) -> Option<f64> {
     m.is_finite().then_some(m)
 }
 
-/// A short description of an attractor, e.g. `P2 (3 cycles)` or `P1 rest (1 cycle)`.
+/// A short description of an attractor, named by its period in drive cycles
+/// with its flights counted apart: `P1 (1 flight)`, `P2 (2 flights)`,
+/// `P2 rest (1 flight)` (`e = 0`: one flight, then a rest on the plate, every
+/// two cycles), `P1 chatter` (`e > 0`: a complete chattering back to rest every
+/// cycle), `aperiodic`.
 pub fn describe(a: &Attractor) -> String {
     match a {
         Attractor::Aperiodic(_) => "aperiodic".to_string(),
         Attractor::Periodic(o) if o.params.restitution > 0.0 && o.rests() => {
-            let c = o.period_cycles;
-            format!("chatter ({c} cycle{})", if c == 1 { "" } else { "s" })
+            format!("P{} chatter", o.period_cycles)
         }
         Attractor::Periodic(o) => {
-            let c = o.period_cycles;
+            let n = o.flights.len();
             format!(
-                "P{}{} ({c} cycle{})",
-                o.flights.len(),
+                "P{}{} ({n} flight{})",
+                o.period_cycles,
                 if o.rests() { " rest" } else { "" },
-                if c == 1 { "" } else { "s" }
+                if n == 1 { "" } else { "s" }
             )
         }
     }

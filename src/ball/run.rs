@@ -319,10 +319,9 @@ pub fn orbit_summary(a: &Attractor) -> String {
             };
             let m = o.floquet.unwrap_or_default();
             format!(
-                "{}: period {} cycle(s), {} flight(s) of [{}{}] periods, rest on plate: {}, multipliers: {}, {} (largest modulus {:.6})",
+                "{}: {} of [{}{}] drive periods, rest on plate: {}, multipliers: {}, {} (largest modulus {:.6})",
                 describe(a),
-                o.period_cycles,
-                o.flights.len(),
+                flights(o.flights.len()),
                 shown.join(", "),
                 more,
                 if o.rests() {
@@ -336,7 +335,7 @@ pub fn orbit_summary(a: &Attractor) -> String {
             )
         }
         Attractor::Periodic(o) => {
-            let flights: Vec<String> = o
+            let times: Vec<String> = o
                 .flights
                 .iter()
                 .map(|f| format!("{:.6}", f.periods()))
@@ -345,16 +344,20 @@ pub fn orbit_summary(a: &Attractor) -> String {
                 .multiplier
                 .map_or("undefined".to_string(), |m| format!("{m:.6}"));
             format!(
-                "{}: period {} cycle(s), {} flight(s) of [{}] periods, rest on plate: {}, multiplier: {}",
+                "{}: {} of [{}] drive periods, rest on plate: {}, multiplier: {}",
                 describe(a),
-                o.period_cycles,
-                o.flights.len(),
-                flights.join(", "),
+                flights(o.flights.len()),
+                times.join(", "),
                 if o.rests() { "yes" } else { "no" },
                 m
             )
         }
     }
+}
+
+/// `1 flight`, `2 flights`.
+fn flights(n: usize) -> String {
+    format!("{n} flight{}", if n == 1 { "" } else { "s" })
 }
 
 /// Located transitions written as JSON and/or CSV.

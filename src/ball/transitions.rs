@@ -54,7 +54,7 @@ pub struct Transition {
     pub kind: &'static str,
     /// Where, to the requested precision.
     pub gamma: f64,
-    /// The attractor just below, e.g. `"P1 rest (1 cycle)"`.
+    /// The attractor just below, e.g. `"P1 rest (1 flight)"`.
     pub below: String,
     /// The attractor just above.
     pub above: String,
