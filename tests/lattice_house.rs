@@ -169,6 +169,13 @@ fn observers_not_asked_for_write_nothing_and_the_sweep_table_reads_back() {
     let text = BASE
         .replace("dispersion = true\n", "")
         .replace("tracks = true\n", "");
+    // Their outputs are refused without them (tests/scene_strict.rs) ...
+    assert!(common::scene(&text).is_err());
+    // ... and without those the run writes only the frame log and its figure.
+    let text = text
+        .replace("dispersion = \"dispersion.csv\"\n", "")
+        .replace("png = \"dispersion.png\"\n", "")
+        .replace("peaks = \"peaks.csv\"\n", "");
     let job = common::scene(&text).expect("scene");
     assert_eq!(job.outputs().len(), 2, "{:?}", job.outputs());
     let ctx = RunContext {

@@ -128,8 +128,51 @@ struct AccuracySpec {
     root_tol: Option<f64>,
 }
 
+impl JobKind {
+    /// The scene's name of the job, for messages.
+    fn name(self) -> &'static str {
+        match self {
+            JobKind::Bifurcation => "job = \"bifurcation\"",
+            JobKind::Orbit => "job = \"orbit\"",
+            JobKind::Transitions => "job = \"transitions\"",
+            JobKind::Map => "job = \"map\"",
+        }
+    }
+
+    /// The keys of the schema this job does not read.
+    fn unused(self) -> &'static [&'static str] {
+        match self {
+            JobKind::Bifurcation => &["drive.gamma", "map", "output.json"],
+            JobKind::Orbit => &[
+                "drive.gamma_min",
+                "drive.gamma_max",
+                "run.steps",
+                "run.transient",
+                "map",
+                "output.json",
+            ],
+            JobKind::Transitions => &[
+                "drive.gamma",
+                "run.transient",
+                "run.impacts",
+                "map",
+                "output.png",
+                "output.svg",
+            ],
+            JobKind::Map => &[
+                "drive.gamma",
+                "run.transient",
+                "run.impacts",
+                "run.basins",
+                "output.json",
+            ],
+        }
+    }
+}
+
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let spec: SceneSpec = file.parse()?;
+    file.refuse_unused(spec.job.name(), spec.job.unused())?;
     let perr = |p: ParamError| file.param_error(p);
     let e = spec.effects.restitution.map_or(0.0, |r| r.e);
     check_restitution(e).map_err(perr)?;

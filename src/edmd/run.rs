@@ -8,7 +8,7 @@ use super::rules::{Omega, Spin};
 use super::run_dir::SCENE_FILE;
 use super::scene::EdmdScene;
 use super::state::{STATE_FILE, Track, read_state, write_state};
-use super::{EdmdError, Engine, ParticleInit, Vertical};
+use super::{EdmdError, Engine, ParticleInit, Restitution, Sides, Vertical};
 use crate::drive::phase_of_angle;
 use crate::observe::Sink;
 use crate::output::{Progress, Provenance, interrupt, write_atomic};
@@ -330,20 +330,51 @@ impl EdmdScene {
 
 impl Job for EdmdScene {
     fn summary(&self) -> String {
+        let c = &self.config;
+        let (gamma, f_star) = self.drive();
+        let sides = match c.sides {
+            Sides::Periodic => "periodic sides",
+            Sides::Walls => "walls",
+        };
+        let top = match c.vertical {
+            Vertical::Plate { lid: Some(h), .. } => format!("lid at {h} σ"),
+            Vertical::Plate { lid: None, .. } => "open top".to_string(),
+            Vertical::Periodic { height } => format!("periodic in z over {height} σ"),
+        };
+        let law = |r: &Restitution| match *r {
+            Restitution::Constant(e) => format!("constant e = {e}"),
+            Restitution::Bizon { e0, v0 } => format!("Bizon law e0 = {e0}, v0 = {v0} √(gσ)"),
+        };
+        let mut effects = vec![match c.friction {
+            Some(f) => format!("friction μ = {}, β0 = {}", f.mu, f.beta0),
+            None => "friction off (smooth spheres, no rotation)".to_string(),
+        }];
+        effects.push(if c.pair_restitution == Restitution::Constant(1.0) {
+            "restitution off (elastic grains)".to_string()
+        } else {
+            format!("restitution {}", law(&c.pair_restitution))
+        });
+        if c.wall_restitution != c.pair_restitution {
+            effects.push(format!("plate and walls {}", law(&c.wall_restitution)));
+        }
+        effects.push(match self.polydispersity() {
+            w if w > 0.0 => format!("polydispersity ±{}%", 100.0 * w),
+            _ => "polydispersity off (equal diameters)".to_string(),
+        });
+        effects.push(match c.contact_time {
+            t if t > 0.0 => format!("contact_time t_c = {t} √(σ/g)"),
+            _ => "contact_time off".to_string(),
+        });
         format!(
-            "edmd: {} particles in {} × {} σ (h = {:.3} σ), {} cycles of period {:.4} √(σ/g), friction {}, seed {}",
+            "edmd: {} particles in {} × {} σ, {sides}, {top} (h = {:.3} σ); Γ = {gamma}, f* = {f_star} (period {:.4} √(σ/g)); {} cycles, seed {}; {}",
             self.particles,
-            self.config.size[0],
-            self.config.size[1],
+            c.size[0],
+            c.size[1],
             self.depth,
-            self.cycles(),
             self.period,
-            if self.config.friction.is_some() {
-                "on"
-            } else {
-                "off"
-            },
-            self.seed()
+            self.cycles(),
+            self.seed(),
+            effects.join("; ")
         )
     }
 

@@ -577,15 +577,19 @@ impl EdmdScene {
         self.spec.run.seed
     }
 
-    /// Initial particles: a square lattice above the plate's highest point with
-    /// Maxwellian velocities of temperature 1 (`g σ`).
-    pub fn initial_particles(&self) -> Vec<ParticleInit> {
-        let poly = self
-            .spec
+    /// The relative width of the diameters' distribution (0: equal spheres).
+    pub fn polydispersity(&self) -> f64 {
+        self.spec
             .effects
             .polydispersity
             .as_ref()
-            .map_or(0.0, |p| p.width);
+            .map_or(0.0, |p| p.width)
+    }
+
+    /// Initial particles: a square lattice above the plate's highest point with
+    /// Maxwellian velocities of temperature 1 (`g σ`).
+    pub fn initial_particles(&self) -> Vec<ParticleInit> {
+        let poly = self.polydispersity();
         let a = match self.config.vertical {
             Vertical::Plate { amplitude, .. } => amplitude,
             Vertical::Periodic { .. } => 0.0,

@@ -151,6 +151,12 @@ type Track = Vec<(usize, [f64; 2])>;
 
 /// Fewest sites and frames the fit accepts.
 const MIN_SITES: usize = 16;
+
+/// Smallest side of an `n × n` patch of tracks the fit accepts as square. The
+/// patch is open (an experiment's field of view): `(n − 2)²` inner sites have
+/// four neighbours, the `4n − 4` on its rim fewer, and the median site has
+/// four only when `4n − 4 ≤ ⌊n²/2⌋`, first at `n = 7`.
+pub const MIN_SIDE: usize = 7;
 const MIN_FRAMES: usize = 32;
 
 /// Median over points of the distance to the nearest other point.

@@ -255,8 +255,17 @@ impl Job for RunJob {
             Some(b) => format!("Langevin γ = {}, T = {}", b.gamma, b.temperature),
             None => format!("Verlet from T = {}", self.run.initial_temperature),
         };
+        let anharmonic = p.beta.map_or("anharmonic off".to_string(), |b| {
+            format!("anharmonic β = {b}")
+        });
+        let modulation = p.modulation.map_or("modulation off".to_string(), |m| {
+            format!(
+                "modulation amplitude {}, frequency {}",
+                m.amplitude, m.frequency
+            )
+        });
         format!(
-            "lattice {n}×{n}, K1 = {k1}, K2 = {k2} (f_BZ = {f:.4}), {bath}, {t} time units at dt = {dt}",
+            "lattice {n}×{n}, K1 = {k1:.6}, K2 = {k2} (f_BZ = {f:.4}), {bath}, {anharmonic}, {modulation}, {t} time units at dt = {dt}",
             n = p.n,
             k1 = p.k1,
             k2 = p.k2,

@@ -44,6 +44,7 @@
 use serde::Deserialize;
 use std::path::PathBuf;
 
+use super::fit::MIN_SIDE;
 use super::melt::{MeltJob, MeltSweep};
 use super::observe::RunFiles;
 use super::run::{LatticeRun, Record, RunJob, RunSpec};
@@ -205,6 +206,42 @@ fn bath_of(spec: &LangevinSpec) -> Result<Bath, ParamError> {
     }
 }
 
+/// A run's outputs need the observations that make them, and the lattice
+/// must be big enough for what it observes: two branch points along each
+/// direction for the dispersion fit (`k = 2πj/(na)`, `j ≤ n/2`: `n ≥ 4`), and
+/// a patch `lattice fit` accepts as square for the peak tracks
+/// ([`MIN_SIDE`]).
+fn check_observed(record: &Record, out: &OutputSpec, n: usize) -> Result<(), ParamError> {
+    let needs = |key: &str, given: bool, observed: bool, flag: &str| {
+        if given && !observed {
+            Err(ParamError::Inconsistent(format!(
+                "`output.{key}` needs `observe.{flag} = true` (without it nothing writes the file)"
+            )))
+        } else {
+            Ok(())
+        }
+    };
+    needs("peaks", out.peaks.is_some(), record.tracks, "tracks")?;
+    needs(
+        "dispersion",
+        out.dispersion.is_some(),
+        record.dispersion,
+        "dispersion",
+    )?;
+    needs("png", out.png.is_some(), record.dispersion, "dispersion")?;
+    if record.dispersion && n < 4 {
+        return Err(ParamError::Inconsistent(format!(
+            "`observe.dispersion` needs `lattice.n` >= 4 (two wavenumbers along each direction to fit f_BZ and K2); n = {n}"
+        )));
+    }
+    if record.tracks && n < MIN_SIDE {
+        return Err(ParamError::Inconsistent(format!(
+            "`observe.tracks` needs `lattice.n` >= {MIN_SIDE}: `lattice fit` takes the tracks as an open patch, which is square only when its median site has four neighbours; n = {n}"
+        )));
+    }
+    Ok(())
+}
+
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let spec: SceneSpec = file.parse()?;
     let perr = |p: ParamError| file.param_error(p);
@@ -253,11 +290,11 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let source = file.file();
     match spec.job {
         JobKind::Run => {
-            if spec.sweep.is_some() {
-                return Err(perr(ParamError::Inconsistent(
-                    "`[sweep]` belongs to `job = \"melt\"`".into(),
-                )));
-            }
+            file.refuse_unused(
+                "job = \"run\" (`[sweep]` and `output.csv` belong to `job = \"melt\"`)",
+                &["sweep", "output.csv"],
+            )?;
+            check_observed(&spec.observe, &spec.output, l.n).map_err(perr)?;
             let bath = match bath {
                 None => None,
                 Some(Bath::Direct(b)) => Some(b),
@@ -292,11 +329,6 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                     )));
                 }
             };
-            if spec.output.csv.is_some() {
-                return Err(perr(ParamError::Inconsistent(
-                    "`output.csv` is the sweep table of `job = \"melt\"`; a run writes `frames`, `dispersion`, `peaks`".into(),
-                )));
-            }
             let run = LatticeRun {
                 params,
                 bath,
@@ -316,6 +348,17 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             Ok(Box::new(RunJob::new(run, files, source)))
         }
         JobKind::Melt => {
+            file.refuse_unused(
+                "job = \"melt\" (it writes `output.csv` and `output.png`)",
+                &[
+                    "observe",
+                    "run.initial_temperature",
+                    "output.frames",
+                    "output.dispersion",
+                    "output.peaks",
+                    "output.lindemann_png",
+                ],
+            )?;
             let Some(Bath::Friction(friction, None)) = bath else {
                 return Err(perr(ParamError::Inconsistent(
                     "`job = \"melt\"` needs `effects.langevin = { gamma_floor, gamma_per_mu, noise }` (no `mu`: the sweep sets it)".into(),

@@ -186,6 +186,18 @@ pub enum SceneError {
         /// The model's effects.
         allowed: String,
     },
+    /// Keys the scene's job does not use (they would be silently ignored).
+    #[error("{file}: {job} does not use {keys}: remove {them}, or choose a job that uses {them}")]
+    Unused {
+        /// The scene file.
+        file: String,
+        /// The job, e.g. `job = "orbit"`.
+        job: String,
+        /// The keys found, as dotted paths.
+        keys: String,
+        /// "it" or "them".
+        them: &'static str,
+    },
     /// A value out of range.
     #[error("{file}: {source}")]
     Param {
@@ -276,6 +288,41 @@ impl SceneFile {
         toml::from_str(&self.text).map_err(|e| SceneError::Parse {
             file: self.file(),
             message: plain_types(&e.to_string()),
+        })
+    }
+
+    /// Whether the document has the key at the dotted path `key`
+    /// (`"drive.gamma"`, `"map"`).
+    pub fn has(&self, key: &str) -> bool {
+        let mut table = &self.table;
+        let mut parts = key.split('.').peekable();
+        while let Some(part) = parts.next() {
+            match (table.get(part), parts.peek()) {
+                (Some(_), None) => return true,
+                (Some(toml::Value::Table(t)), Some(_)) => table = t,
+                _ => return false,
+            }
+        }
+        false
+    }
+
+    /// Refuses the keys among `keys` (dotted paths) that the file sets although
+    /// `job` does not use them: a key that does nothing is an error, not
+    /// silently ignored.
+    pub fn refuse_unused(&self, job: &str, keys: &[&str]) -> Result<(), SceneError> {
+        let found: Vec<String> = keys
+            .iter()
+            .filter(|k| self.has(k))
+            .map(|k| format!("`{k}`"))
+            .collect();
+        if found.is_empty() {
+            return Ok(());
+        }
+        Err(SceneError::Unused {
+            file: self.file(),
+            job: job.to_string(),
+            them: if found.len() == 1 { "it" } else { "them" },
+            keys: found.join(", "),
         })
     }
 

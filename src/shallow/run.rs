@@ -97,12 +97,22 @@ pub struct SimulateJob {
     pub svg: Option<PathBuf>,
 }
 
+/// The friction effect as a summary names it.
+fn friction(mu: f64) -> String {
+    if mu > 0.0 {
+        format!("friction μ = {mu}")
+    } else {
+        "friction off (smooth grains)".to_string()
+    }
+}
+
 impl Job for SimulateJob {
     fn summary(&self) -> String {
         format!(
-            "shallow layer: gamma = {}, f* = {}, {} x {} cells on {} x {} h, {} cycles, noise {}",
+            "shallow layer: gamma = {}, f* = {}, {}, {} x {} cells on {} x {} h, {} cycles, noise {}",
             self.params.gamma,
             self.params.f_star,
+            friction(self.params.mu),
             self.nx,
             self.ny,
             self.lx,
@@ -293,8 +303,11 @@ impl NeutralJob {
 impl Job for NeutralJob {
     fn summary(&self) -> String {
         format!(
-            "shallow neutral curve at f* = {}: {} wavenumbers up to k h = {}",
-            self.params.f_star, self.points, self.k_max
+            "shallow neutral curve at f* = {}, {}: {} wavenumbers up to k h = {}",
+            self.params.f_star,
+            friction(self.params.mu),
+            self.points,
+            self.k_max
         )
     }
 
@@ -426,8 +439,9 @@ pub fn dispersion_table(rows: &[Wavelength]) -> (Csv, Vec<String>) {
 impl Job for DispersionJob {
     fn summary(&self) -> String {
         format!(
-            "shallow dispersion relation at gamma = {}: {} values of f* from {} to {}",
+            "shallow dispersion relation at gamma = {}, {}: {} values of f* from {} to {}",
             self.params.gamma,
+            friction(self.params.mu),
             self.f_stars.len(),
             self.f_stars.first().copied().unwrap_or(f64::NAN),
             self.f_stars.last().copied().unwrap_or(f64::NAN)

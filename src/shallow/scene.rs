@@ -152,6 +152,33 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
     let depth = spec.layer.depth;
     let source = file.file();
     let out = spec.output;
+    let (name, unused): (&str, &[&str]) = match spec.job {
+        JobKind::Simulate => ("job = \"simulate\"", &["run.points", "run.k_max"]),
+        JobKind::Neutral => (
+            "job = \"neutral\"",
+            &[
+                "layer.box",
+                "layer.cells",
+                "effects.noise",
+                "run.cycles",
+                "run.seed",
+                "accuracy",
+                "output.npz",
+            ],
+        ),
+        JobKind::Dispersion => (
+            "job = \"dispersion\"",
+            &[
+                "layer.box",
+                "layer.cells",
+                "effects.noise",
+                "run",
+                "accuracy",
+                "output.npz",
+            ],
+        ),
+    };
+    file.refuse_unused(name, unused)?;
     let job: Box<dyn Job> = match spec.job {
         JobKind::Simulate => {
             params.validate().map_err(err)?;
