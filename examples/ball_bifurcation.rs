@@ -1,7 +1,9 @@
 //! A bifurcation diagram of the completely inelastic ball through the library:
 //! sweep Γ, locate the transitions, print them and draw the figure.
 //!
-//! `cargo run --release --example ball_bifurcation`
+//! `cargo run --release --example ball_bifurcation` (add `-- --quick` for a
+//! coarse sweep: 100 Γ values instead of 600; the transitions are located to
+//! the same precision).
 
 use shaken::ball::Tolerances;
 use shaken::ball::figures::bifurcation_figure;
@@ -11,12 +13,17 @@ use shaken::ball::transitions::TransitionOptions;
 use shaken::output::Progress;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let steps = if std::env::args().any(|a| a == "--quick") {
+        100
+    } else {
+        600
+    };
     // Γ from 2 to 5: the rest orbit, the whole-period flight, the period doubling,
     // and the soft landing near 4.6.
     let sweep = SweepOptions {
         gamma_min: 2.0,
         gamma_max: 5.0,
-        steps: 600,
+        steps,
         ..SweepOptions::default()
     };
     let tol = Tolerances::default();
@@ -27,7 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let opts = TransitionOptions {
         gamma_min: 2.0,
         gamma_max: 5.0,
-        grid: 600,
+        grid: steps,
         ..TransitionOptions::default()
     };
     let transitions = locate(&opts, tol, &Progress::new(0, "", true))?;

@@ -5,7 +5,8 @@
 //! for this solver's stepper and for continuous time, and the bare ε the
 //! spectrum gives back.
 //!
-//! `cargo run --release --example sh_hartree`
+//! `cargo run --release --example sh_hartree` (add `-- --quick` for the first
+//! case alone, at dt = 1).
 
 use shaken::output::Progress;
 use shaken::swift_hohenberg::fit::{FitForm, fit_report};
@@ -14,6 +15,7 @@ use shaken::swift_hohenberg::run::{Outputs, RunSpec, run};
 use shaken::swift_hohenberg::{Numerics, Scheme, ShParams};
 
 fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let quick = std::env::args().any(|a| a == "--quick");
     let cases = [
         (-0.1, 1.0, 1e-3),
         (-0.1, 4.0, 1e-3),
@@ -25,8 +27,13 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         "{:>6} {:>3} {:>6} {:>4} | {:>17} {:>9} | {:>8} {:>8} {:>8} | {:>17}",
         "eps", "g3", "F", "dt", "fitted eps_R", "g3 = 0", "shift", "stepper", "dt -> 0", "bare eps"
     );
-    for dt in [1.0, 0.1] {
-        for (eps, g3, noise) in cases {
+    let (cases, dts): (&[_], &[f64]) = if quick {
+        (&cases[..1], &[1.0])
+    } else {
+        (&cases, &[1.0, 0.1])
+    };
+    for &dt in dts {
+        for &(eps, g3, noise) in cases {
             let spec = |g3| RunSpec {
                 params: ShParams {
                     g3,
