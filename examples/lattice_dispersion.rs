@@ -10,7 +10,9 @@
 //!    is. The example computes the branch three ways: the closed form, the
 //!    eigenvalues of the 2 × 2 dynamical matrix `D(k)`, and the peak of the
 //!    space–time spectrum of a simulated lattice in a heat bath. The first two
-//!    agree to round-off; the simulation agrees within a frequency bin or so.
+//!    agree to round-off; the simulated peaks scatter by about 1%, a fraction
+//!    of the width γ/2π ≈ 0.008 the bath's damping gives each line, and a fit
+//!    of `f_BZ` to all of them recovers `sqrt(K1/m)/π` to 0.1%.
 //! 2. **Lindemann ratio.** In a bath at temperature `T` every normal mode holds
 //!    `T` of energy, so the neighbour-distance fluctuation
 //!    `γ = <|u_m − u_n|²>/a²` is a sum over modes, linear in `T`
