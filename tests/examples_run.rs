@@ -40,7 +40,7 @@ fn build_examples() {
             Some(other) => other.to_string(),
         };
         let status = Command::new(env!("CARGO"))
-            .args(["build", "--examples", "--profile", &profile])
+            .args(["build", "--quiet", "--examples", "--profile", &profile])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .status()
             .expect("cargo runs");
