@@ -18,7 +18,7 @@ use super::orbit::{Attractor, Orbit, find_attractor_from};
 use super::params::{BallError, BallParams};
 use super::sim::Tolerances;
 use super::transitions::{
-    Transition, TransitionOptions, describe, end_of_orbit, merge, transition,
+    Axis, Transition, TransitionOptions, describe, end_of_orbit, merge, transition,
 };
 use crate::output::Progress;
 use rayon::prelude::*;
@@ -107,7 +107,15 @@ pub fn locate(
         .par_iter()
         .filter_map(|&(i, o, upward)| {
             let step = if upward { h } else { -h };
-            let (g, end, bad) = end_of_orbit(o, gammas[i], step, (lo, hi), opts.precision, tol)?;
+            let (g, end, bad) = end_of_orbit(
+                o,
+                Axis::Gamma,
+                gammas[i],
+                step,
+                (lo, hi),
+                opts.precision,
+                tol,
+            )?;
             let j = gammas.partition_point(|&x| x < g);
             let beyond: Vec<usize> = if upward {
                 (j.min(n - 1)..n).take(5).collect()

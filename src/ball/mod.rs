@@ -15,7 +15,8 @@
 //! for `e > 0` Newton on the exact impact map, [`impact`]), bifurcation diagrams
 //! over Γ ([`sweep`]), exact location of the transitions between attractors
 //! ([`transitions`], and [`bouncing`] for `e > 0`), coexisting attractors and
-//! their basins ([`basins`]) and the map of orbit types over (Γ, e) ([`map`]).
+//! their basins ([`basins`]), the continuation of orbits in e at fixed Γ
+//! ([`continuation`]) and the map of orbit types over (Γ, e) ([`map`]).
 //!
 //! # Layout
 //! - [`params`]: [`BallParams`] and its one validation, the checks of the
@@ -24,7 +25,8 @@
 //! - [`flight`], [`sim`]: the stepper — exact flights and the ball that
 //!   advances flight by flight ([`Ball`]);
 //! - [`orbit`], [`impact`], [`sweep`], [`transitions`], [`bouncing`],
-//!   [`basins`], [`map`], [`locate`]: the analysis over the flights;
+//!   [`continuation`], [`basins`], [`map`], [`locate`]: the analysis over the
+//!   flights;
 //! - [`run`]: the loop ([`run::drive`]) and the jobs, each validated by its
 //!   `new`, for scenes and the command line alike;
 //! - [`observe`]: the observers of a run on the crate's observer trait (the
@@ -45,6 +47,7 @@
 
 pub mod basins;
 pub mod bouncing;
+pub mod continuation;
 pub mod figures;
 pub mod flight;
 pub mod impact;

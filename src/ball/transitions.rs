@@ -152,16 +152,37 @@ impl TransitionOptions {
     }
 }
 
-/// Whether the orbit `reference` still exists, with its itinerary, at `gamma`.
-fn continue_orbit(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<Orbit> {
-    let e = reference.params.restitution;
-    if e > 0.0 {
-        return continue_bouncing(reference, gamma, tol);
+/// The parameter an orbit is continued in, the other held fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    /// Γ, at the orbit's restitution.
+    Gamma,
+    /// The restitution e, at the orbit's Γ (`e > 0` orbits only).
+    Restitution,
+}
+
+impl Axis {
+    /// `base` with this parameter set to `x`.
+    pub fn at(self, base: BallParams, x: f64) -> BallParams {
+        match self {
+            Axis::Gamma => BallParams { gamma: x, ..base },
+            Axis::Restitution => BallParams {
+                restitution: x,
+                ..base
+            },
+        }
     }
-    let params = BallParams {
-        gamma,
-        restitution: 0.0,
-    };
+}
+
+/// Whether the orbit `reference` still exists, with its itinerary, at `params`.
+pub(super) fn continue_orbit(
+    reference: &Orbit,
+    params: BallParams,
+    tol: Tolerances,
+) -> Option<Orbit> {
+    if params.restitution > 0.0 {
+        return continue_bouncing(reference, params, tol);
+    }
     if reference.rests() {
         orbit_from_rest(params, tol, &reference.itinerary, reference.period_cycles)
             .ok()
@@ -181,11 +202,7 @@ fn continue_orbit(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<Orbi
 /// `e > 0`: an orbit through rest while the ball still rests with the same
 /// period; one without rest while Newton converges with both multipliers inside
 /// the unit circle.
-fn continue_bouncing(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<Orbit> {
-    let params = BallParams {
-        gamma,
-        ..reference.params
-    };
+fn continue_bouncing(reference: &Orbit, params: BallParams, tol: Tolerances) -> Option<Orbit> {
     if reference.rests() {
         return rest_orbit(params, tol, reference.period_cycles)
             .ok()
@@ -203,15 +220,10 @@ fn continue_bouncing(reference: &Orbit, gamma: f64, tol: Tolerances) -> Option<O
     o.floquet.filter(|m| m[0].norm() < 1.0).map(|_| o)
 }
 
-/// Flights just past the end of `end`'s validity, at `gamma`: from rest, or from
-/// its first launch phase.
-pub(super) fn probe(end: &Orbit, gamma: f64, tol: Tolerances) -> Vec<Flight> {
-    let e = end.params.restitution;
-    if e > 0.0 {
-        let params = BallParams {
-            gamma,
-            ..end.params
-        };
+/// Flights just past the end of `end`'s validity, at `params`: from rest, or
+/// from its first launch phase.
+pub(super) fn probe(end: &Orbit, params: BallParams, tol: Tolerances) -> Vec<Flight> {
+    if params.restitution > 0.0 {
         let f0 = end.flights[0];
         let ball = if end.rests() {
             Ball::new(params, tol)
@@ -225,10 +237,6 @@ pub(super) fn probe(end: &Orbit, gamma: f64, tol: Tolerances) -> Vec<Flight> {
             .map_while(|_| ball.next_flight().ok())
             .collect();
     }
-    let params = BallParams {
-        gamma,
-        restitution: 0.0,
-    };
     let start = if end.rests() {
         None
     } else {
@@ -328,11 +336,12 @@ fn classify_bouncing(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static s
     }
 }
 
-/// Continues `orbit` (valid at `from`) in steps of `step` (signed) until it stops
-/// being valid or leaves `[lo, hi]`, then bisects where it ends; `None` if it is
-/// valid over the whole range in that direction.
+/// Continues `orbit` (valid at `from`) along `axis` in steps of `step` (signed)
+/// until it stops being valid or leaves `[lo, hi]`, then bisects where it ends;
+/// `None` if it is valid over the whole range in that direction.
 pub(super) fn end_of_orbit(
     orbit: &Orbit,
+    axis: Axis,
     from: f64,
     step: f64,
     (lo, hi): (f64, f64),
@@ -346,7 +355,7 @@ pub(super) fn end_of_orbit(
         if next < lo || next > hi {
             return None;
         }
-        match continue_orbit(&last, next, tol) {
+        match continue_orbit(&last, axis.at(last.params, next), tol) {
             Some(o) => {
                 good = next;
                 last = o;
@@ -356,7 +365,7 @@ pub(super) fn end_of_orbit(
     };
     while (bad - good).abs() > precision {
         let mid = 0.5 * (good + bad);
-        match continue_orbit(&last, mid, tol) {
+        match continue_orbit(&last, axis.at(last.params, mid), tol) {
             Some(o) => {
                 good = mid;
                 last = o;
@@ -430,7 +439,8 @@ pub fn refine(
                 return None;
             };
             let step = if upward { h } else { -h };
-            let (g, end, bad) = end_of_orbit(o, gammas[i], step, (lo, hi), precision, tol)?;
+            let (g, end, bad) =
+                end_of_orbit(o, Axis::Gamma, gammas[i], step, (lo, hi), precision, tol)?;
             // This side is the continued orbit; the other is the first settled
             // attractor on the grid beyond (near a period doubling the simulation
             // settles slowly, so the nearest points may look aperiodic).
@@ -463,7 +473,11 @@ pub(super) fn transition(
     let this = describe(&Attractor::Periodic(end.clone()));
     let (below, above) = if upward { (this, other) } else { (other, this) };
     Transition {
-        kind: classify(end, &probe(end, bad, tol), upward),
+        kind: classify(
+            end,
+            &probe(end, Axis::Gamma.at(end.params, bad), tol),
+            upward,
+        ),
         gamma,
         below,
         above,

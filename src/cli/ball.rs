@@ -4,11 +4,15 @@ use super::{Global, print_report};
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::ball::basins::BasinOptions;
+use shaken::ball::continuation::{
+    ContinuationOptions, continue_in_restitution, report_lines, table,
+};
 use shaken::ball::map::MapOptions;
 use shaken::ball::run::{BifurcationJob, Files, MapJob, OrbitJob, Setup, TransitionsJob};
 use shaken::ball::sweep::SweepOptions;
 use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{BallParams, Tolerances};
+use shaken::output::{Provenance, check_output_files};
 use shaken::scene::{Job, RunContext};
 use std::path::PathBuf;
 
@@ -105,6 +109,40 @@ pub enum Cmd {
         /// × 3 speeds, with its basin fraction and multipliers.
         #[arg(long)]
         basins: bool,
+    },
+    /// Follow every periodic attractor found at one (Γ, e) in the restitution e at
+    /// fixed Γ, and locate where each ends (period doubling, saddle-node, grazing,
+    /// start or end of chattering) to |Δe| ≤ 1e-9.
+    ///
+    /// Example: `shaken ball continue --gamma 1.4 --e-from 0.5 --e-to 0.9` takes
+    /// the period-1 bouncing orbit to its period doubling in e; `--e-to 0.3` to its
+    /// birth at e = (π − Γ)/(π + Γ).
+    Continue {
+        /// Plate acceleration Γ > 1, held fixed.
+        #[arg(long, allow_negative_numbers = true)]
+        gamma: f64,
+        /// Restitution where the attractors are found (0 < e < 1).
+        #[arg(long, allow_negative_numbers = true)]
+        e_from: f64,
+        /// Restitution they are continued towards (0 < e < 1; below or above e-from).
+        #[arg(long, allow_negative_numbers = true)]
+        e_to: f64,
+        /// Continuation steps between e-from and e-to (each a row of the CSV).
+        #[arg(long, default_value_t = ContinuationOptions::default().steps)]
+        steps: usize,
+        /// Launch phases of the scan of initial conditions at e-from.
+        #[arg(long, default_value_t = BasinOptions::default().phases)]
+        phases: usize,
+        /// Launch speeds jπ/Γ (j = 0 … speeds − 1) of the scan.
+        #[arg(long, default_value_t = BasinOptions::default().speeds)]
+        speeds: usize,
+        /// CSV of every step of every branch:
+        /// orbit,restitution,flights,first_flight_periods,lambda1_re,lambda1_im,lambda2_re,lambda2_im.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print the branches as JSON (name, basin, samples, end) instead of the report.
+        #[arg(long)]
+        json: bool,
     },
     /// Map of the attractor reached from rest over (Γ, e): the regions of each orbit
     /// type as a figure and a CSV (gamma,restitution,attractor,flights,period_cycles,rests).
@@ -246,6 +284,40 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let job = MapJob::new(opts, setup)?;
             ctx.check_outputs(&job)?;
             print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
+        }
+        Cmd::Continue {
+            gamma,
+            e_from,
+            e_to,
+            steps,
+            phases,
+            speeds,
+            csv,
+            json,
+        } => {
+            let opts = ContinuationOptions {
+                gamma,
+                e_from,
+                e_to,
+                steps,
+                basins: BasinOptions { phases, speeds },
+                ..ContinuationOptions::default()
+            };
+            opts.validate()?;
+            check_output_files([csv.as_deref()])?;
+            let branches = continue_in_restitution(&opts, Tolerances::default())?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&branches)?);
+            } else {
+                report_lines(&opts, &branches)
+                    .iter()
+                    .for_each(|l| println!("{l}"));
+            }
+            if let Some(path) = csv {
+                let what = format!("ball orbits at gamma = {gamma} continued in e");
+                table(&branches).write(&path, &Provenance::new(what, &source))?;
+                eprintln!("wrote {}", path.display());
+            }
         }
         Cmd::Orbit {
             gamma,
