@@ -30,7 +30,8 @@
 //! # Scenes
 //! A scene file (TOML) names a model, its parameters, the effects that are on, the
 //! run and the outputs; [`scene`] parses and validates it strictly and
-//! [`registry`] names the models it can pick.
+//! [`registry`] names the models it can pick. `--set key=value` changes a
+//! scene's document before it is checked ([`scene::overrides`]).
 //!
 //! # Randomness
 //! Every stochastic run takes a `u64` seed; [`seed`] turns it into the

@@ -47,7 +47,7 @@ pub static MODELS: &[ModelEntry] = &[
 pub fn entry(file: &SceneFile) -> Result<&'static ModelEntry, SceneError> {
     let names: Vec<&str> = MODELS.iter().map(|m| m.name).collect();
     let unknown = |value: String| SceneError::UnknownModel {
-        file: file.file(),
+        file: file.origin(&["model"]),
         value,
         allowed: list(&names),
     };
@@ -63,7 +63,7 @@ pub fn entry(file: &SceneFile) -> Result<&'static ModelEntry, SceneError> {
     if let Some(effects) = file.table.get("effects") {
         let Some(effects) = effects.as_table() else {
             return Err(SceneError::Parse {
-                file: file.file(),
+                file: file.origin(&["effects"]),
                 message: "`effects` must be a table of effect names".to_string(),
             });
         };
@@ -78,14 +78,14 @@ pub fn entry(file: &SceneFile) -> Result<&'static ModelEntry, SceneError> {
                 .collect();
             return Err(if owners.is_empty() {
                 SceneError::UnknownEffect {
-                    file: file.file(),
+                    file: file.origin(&["effects", key]),
                     effect: key.clone(),
                     model: entry.name.to_string(),
                     allowed: list(entry.effects),
                 }
             } else {
                 SceneError::EffectNotInModel {
-                    file: file.file(),
+                    file: file.origin(&["effects", key]),
                     effect: key.clone(),
                     model: entry.name.to_string(),
                     owners: list(&owners),

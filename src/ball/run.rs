@@ -168,6 +168,8 @@ impl Job for BifurcationJob {
             samples.len(),
             self.sweep.steps
         ));
+        report.number("samples", samples.len() as f64);
+        report.number("transitions", transitions.len() as f64);
         if let Some(p) = &self.setup.files.csv {
             let path = ctx.path(p);
             let csv = if self.sweep.basins.is_some() {
@@ -253,7 +255,10 @@ impl Job for OrbitJob {
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let attractor = find_attractor(self.params, self.setup.tol, SearchOptions::default())?;
-        let mut report = RunReport::default();
+        let mut report = RunReport {
+            numbers: orbit_numbers(&attractor),
+            ..RunReport::default()
+        };
         report.lines.push(orbit_summary(&attractor));
         if let Some(b) = &self.basins {
             let found = scan(self.params, self.setup.tol, SearchOptions::default(), b)?;
@@ -295,6 +300,25 @@ impl Job for OrbitJob {
         })?;
         Ok(report)
     }
+}
+
+/// An attractor as [`RunReport::numbers`]: whether it is periodic, and if so
+/// its period, flights, whether it rests on the plate and its largest
+/// multiplier modulus (where defined).
+fn orbit_numbers(a: &Attractor) -> Vec<(String, f64)> {
+    let mut n = vec![("periodic".to_string(), 0.0)];
+    if let Attractor::Periodic(o) = a {
+        n[0].1 = 1.0;
+        n.push(("period_cycles".into(), o.period_cycles as f64));
+        n.push(("flights".into(), o.flights.len() as f64));
+        n.push(("rests".into(), f64::from(u8::from(o.rests()))));
+        let modulus = o
+            .multiplier
+            .map(f64::abs)
+            .or(o.floquet.map(|m| m[0].norm()));
+        n.extend(modulus.map(|m| ("multiplier_modulus".to_string(), m)));
+    }
+    n
 }
 
 /// One line describing an attractor: period, flights, rest and multiplier.
@@ -468,6 +492,7 @@ impl Job for TransitionsJob {
         let all = self.locate(ctx.quiet)?;
         let mut report = RunReport::default();
         report.lines.extend(all.lines());
+        report.number("transitions", all.transitions.len() as f64);
         if let Some(p) = &self.setup.files.json {
             let path = ctx.path(p);
             crate::output::write_atomic(&path, all.to_json()?.as_bytes())?;
@@ -549,6 +574,7 @@ impl Job for MapJob {
         let cells = map(&self.opts, self.setup.tol, &progress)?;
         progress.finish();
         let mut report = RunReport::default();
+        report.number("grid_points", cells.len() as f64);
         report.lines.push(format!(
             "{} grid points; share of the map by category:",
             cells.len()

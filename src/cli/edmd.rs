@@ -59,6 +59,9 @@ pub enum Cmd {
         /// The state is taken at a cycle's start, where the plate is at z = 0.
         #[arg(long, conflicts_with = "resume", value_name = "DIR")]
         initial: Option<PathBuf>,
+        /// (Not with --resume: a resumed run goes on with its saved scene.)
+        #[command(flatten)]
+        set: super::SetArgs,
     },
     /// The pattern of a finished run: radial spectrum of the top-surface height
     /// field and its dominant wavelength. Reads DIR/height_field.npz (the scene
@@ -212,12 +215,16 @@ pub enum BenchCase {
 }
 
 fn load(path: &Path) -> Result<EdmdScene> {
-    let file = SceneFile::read(path)?;
-    let entry = registry::entry(&file)?;
+    scene_of(&SceneFile::read(path)?)
+}
+
+/// The EDMD scene of `file`, refusing a scene of another model.
+fn scene_of(file: &SceneFile) -> Result<EdmdScene> {
+    let entry = registry::entry(file)?;
     if entry.name != "edmd" {
-        bail!("{}: model is `{}`, not `edmd`", path.display(), entry.name);
+        bail!("{}: model is `{}`, not `edmd`", file.file(), entry.name);
     }
-    Ok(EdmdScene::from_file(&file)?)
+    Ok(EdmdScene::from_file(file)?)
 }
 
 /// Runs an EDMD subcommand.
@@ -231,13 +238,20 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             checkpoint,
             force,
             initial,
+            set,
         } => {
+            if resume.is_some() && !set.set.is_empty() {
+                bail!(
+                    "--set cannot change a resumed run: it goes on with the scene saved in its \
+                     directory (start a new run with --initial DIR to continue under another scene)"
+                );
+            }
             let scene_path = match (&scene, &resume) {
                 (Some(s), _) => s.clone(),
                 (None, Some(dir)) => dir.join(SCENE_FILE),
                 (None, None) => bail!("give a scene file, or --resume DIR"),
             };
-            let sc = load(&scene_path)?;
+            let sc = scene_of(&set.read(&scene_path)?)?;
             let out = out.or_else(|| resume.clone()).unwrap_or_else(|| {
                 let stem = scene_path
                     .file_stem()

@@ -10,7 +10,7 @@ use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::melt::MeltJob;
 use shaken::output::{Csv, Provenance, check_output_files};
 use shaken::registry;
-use shaken::scene::{RunContext, SceneFile};
+use shaken::scene::RunContext;
 use std::path::PathBuf;
 
 /// Lattice subcommands.
@@ -23,6 +23,8 @@ pub enum Cmd {
         /// Directory that relative output paths are resolved against.
         #[arg(long, default_value = ".")]
         out: PathBuf,
+        #[command(flatten)]
+        set: super::SetArgs,
     },
     /// Analytic branches along [10] and [11] (f = ω/2π; m = a = 1 unless given).
     Dispersion {
@@ -72,8 +74,8 @@ pub enum Cmd {
 /// Runs a lattice subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
-        Cmd::Run { scene, out } => {
-            let file = SceneFile::read(&scene)?;
+        Cmd::Run { scene, out, set } => {
+            let file = set.read(&scene)?;
             if registry::entry(&file)?.name != "lattice" {
                 bail!(
                     "{}: `model` = \"{}\": `shaken lattice run` takes lattice scenes (use `shaken run` for others)",
@@ -81,7 +83,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     registry::entry(&file)?.name
                 );
             }
-            super::run_scene(&file, out, g.quiet)
+            super::print_report(&super::run_scene(&file, out, g.quiet)?);
+            Ok(())
         }
         Cmd::Dispersion {
             lattice: p,

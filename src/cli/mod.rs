@@ -11,8 +11,8 @@ mod validate;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use shaken::registry::{self, MODELS};
-use shaken::scene::{RunContext, RunReport, SceneFile};
-use std::path::PathBuf;
+use shaken::scene::{Override, RunContext, RunReport, SceneError, SceneFile};
+use std::path::{Path, PathBuf};
 
 /// Reduced models of vertically vibrated granular layers.
 #[derive(Debug, Parser)]
@@ -37,6 +37,12 @@ pub enum Command {
         /// Directory that relative output paths in the scene are resolved against.
         #[arg(long, default_value = ".")]
         out: PathBuf,
+        #[command(flatten)]
+        set: SetArgs,
+        /// Print each run's summary numbers as one JSON object per scene
+        /// (`{"scene": …, "numbers": {…}}`) instead of the report lines.
+        #[arg(long)]
+        json: bool,
     },
     /// Check scene files and list the models and their effects.
     #[command(subcommand)]
@@ -90,6 +96,8 @@ pub enum SceneCmd {
     Check {
         /// The scene file (TOML).
         file: PathBuf,
+        #[command(flatten)]
+        set: SetArgs,
     },
     /// List the models a scene can name, with the effects each has.
     Models,
@@ -98,6 +106,29 @@ pub enum SceneCmd {
         /// The model, as a scene's `model` key names it.
         model: String,
     },
+}
+
+/// `--set KEY=VALUE`, for every command that reads a scene.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SetArgs {
+    /// Change a value of the scene before it is checked, as if the file said
+    /// so: a dotted key and a TOML value, e.g. `--set drive.gamma=3.2`,
+    /// `--set effects.friction.mu=0`, `--set 'layer.box=[100.0, 100.0]'`,
+    /// `--set layer.sides=walls` (a bare word is a string). Missing tables
+    /// are created; repeatable, later ones win. Errors name the --set.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
+    pub set: Vec<Override>,
+}
+
+fn parse_set(s: &str) -> Result<Override, String> {
+    s.parse()
+}
+
+impl SetArgs {
+    /// Reads the scene at `path` with the overrides applied.
+    pub fn read(&self, path: &Path) -> Result<SceneFile, SceneError> {
+        SceneFile::read(path)?.with_overrides(&self.set)
+    }
 }
 
 /// Global flags every command sees.
@@ -111,12 +142,17 @@ pub struct Global {
 pub fn run(cli: Cli) -> Result<()> {
     let g = Global { quiet: cli.quiet };
     match cli.command {
-        Command::Run { scenes, out } => {
+        Command::Run {
+            scenes,
+            out,
+            set,
+            json,
+        } => {
             // Check every scene before running any, so a typo in the last one does
             // not surface after minutes of work.
             let files = scenes
                 .iter()
-                .map(|s| SceneFile::read(s))
+                .map(|s| set.read(s))
                 .collect::<Result<Vec<_>, _>>()?;
             let ctx = RunContext {
                 out_dir: out.clone(),
@@ -128,12 +164,27 @@ pub fn run(cli: Cli) -> Result<()> {
                     .with_context(|| format!("cannot write the outputs of {}", f.path.display()))?;
             }
             for f in &files {
-                run_scene(f, out.clone(), g.quiet)?;
+                let report = run_scene(f, out.clone(), g.quiet)?;
+                if json {
+                    let numbers: serde_json::Map<String, serde_json::Value> = report
+                        .numbers
+                        .iter()
+                        .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+                        .collect();
+                    let record = serde_json::json!({ "scene": f.file(), "numbers": numbers });
+                    println!("{record}");
+                    report
+                        .files
+                        .iter()
+                        .for_each(|p| eprintln!("wrote {}", p.display()));
+                } else {
+                    print_report(&report);
+                }
             }
             Ok(())
         }
-        Command::Scene(SceneCmd::Check { file }) => {
-            let job = registry::build(&SceneFile::read(&file)?)?;
+        Command::Scene(SceneCmd::Check { file, set }) => {
+            let job = registry::build(&set.read(&file)?)?;
             println!("{}: ok: {}", file.display(), job.summary());
             Ok(())
         }
@@ -205,9 +256,9 @@ pub fn print_report(report: &RunReport) {
     }
 }
 
-/// Builds and runs a scene read from disk: the job's summary on stderr, its
-/// report on stdout; relative output paths resolve against `out_dir`.
-pub fn run_scene(file: &SceneFile, out_dir: PathBuf, quiet: bool) -> Result<()> {
+/// Builds and runs a scene read from disk, its summary on stderr, and returns
+/// its report; relative output paths resolve against `out_dir`.
+pub fn run_scene(file: &SceneFile, out_dir: PathBuf, quiet: bool) -> Result<RunReport> {
     let job = registry::build(file)?;
     let ctx = RunContext { out_dir, quiet };
     ctx.check_outputs(job.as_ref())
@@ -217,6 +268,5 @@ pub fn run_scene(file: &SceneFile, out_dir: PathBuf, quiet: bool) -> Result<()> 
         .run(&ctx)
         .map_err(|e| anyhow::anyhow!(e))
         .with_context(|| format!("running {}", file.path.display()))?;
-    print_report(&report);
-    Ok(())
+    Ok(report)
 }

@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::output::check_output_file;
 use shaken::registry;
-use shaken::scene::{RunContext, SceneFile};
+use shaken::scene::RunContext;
 use shaken::swift_hohenberg::figures::fit_figure;
 use shaken::swift_hohenberg::fit::{Estimate, FitForm, FitReport, MeasuredSpectrum, fit_report};
 use shaken::swift_hohenberg::run::{Outputs, RunSpec, ShJob, summary_line};
@@ -23,6 +23,8 @@ pub enum Cmd {
         /// Directory that relative output paths are resolved against.
         #[arg(long, default_value = ".")]
         out: PathBuf,
+        #[command(flatten)]
+        set: super::SetArgs,
     },
     /// Time-averaged, radially averaged structure factor of a noisy run
     /// started from ψ = 0; the first fifth of the run (or --transient) is discarded.
@@ -120,8 +122,8 @@ pub enum Cmd {
 /// Runs a `swift-hohenberg` subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
-        Cmd::Run { scene, out } => {
-            let file = SceneFile::read(&scene)?;
+        Cmd::Run { scene, out, set } => {
+            let file = set.read(&scene)?;
             let entry = registry::entry(&file)?;
             if entry.name != "swift-hohenberg" {
                 bail!(
@@ -130,7 +132,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     entry.name
                 );
             }
-            super::run_scene(&file, out, g.quiet)
+            super::print_report(&super::run_scene(&file, out, g.quiet)?);
+            Ok(())
         }
         Cmd::Spectrum {
             params,

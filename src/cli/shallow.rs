@@ -5,7 +5,6 @@ use anyhow::{Result, bail};
 use clap::Subcommand;
 use shaken::output::{Provenance, check_output_files};
 use shaken::registry;
-use shaken::scene::SceneFile;
 use shaken::shallow::figures::{dispersion_figure, neutral_figure};
 use shaken::shallow::run::{
     DispersionJob, Keys, NeutralJob, PATTERN_RMS, dispersion_table, gamma_sweep, neutral_csv,
@@ -25,6 +24,8 @@ pub enum Cmd {
         /// Directory that relative output paths are resolved against.
         #[arg(long, default_value = ".")]
         out: PathBuf,
+        #[command(flatten)]
+        set: super::SetArgs,
     },
     /// Selected wavelength (fastest Floquet mode at Γ) and onset Γc at one f*.
     Wavelength {
@@ -122,15 +123,20 @@ pub enum Cmd {
 /// Runs a shallow subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
-        Cmd::Run { scene: path, out } => {
-            let file = SceneFile::read(&path)?;
+        Cmd::Run {
+            scene: path,
+            out,
+            set,
+        } => {
+            let file = set.read(&path)?;
             if registry::entry(&file)?.name != "shallow" {
                 bail!(
                     "{}: not a scene of model \"shallow\" (use `shaken run`)",
                     path.display()
                 );
             }
-            super::run_scene(&file, out, g.quiet)
+            super::print_report(&super::run_scene(&file, out, g.quiet)?);
+            Ok(())
         }
         Cmd::Wavelength {
             f_star,

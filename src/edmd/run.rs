@@ -281,7 +281,17 @@ impl EdmdScene {
             ),
         ];
         lines.extend(obs.report());
-        Ok(RunReport { lines, files })
+        let mut report = RunReport {
+            lines,
+            files,
+            ..RunReport::default()
+        };
+        report.number("particles", self.particles as f64);
+        report.number("cycles", cycles as f64);
+        report.number("collisions", coll as f64);
+        report.number("wall_seconds", wall);
+        report.number("collisions_per_second", coll as f64 / wall);
+        Ok(report)
     }
 
     /// Runs cycle `cycle`, stopping at each moment an observer asked for and

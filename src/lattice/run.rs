@@ -299,7 +299,14 @@ impl Job for RunJob {
             provenance: &provenance,
         };
         let files = observers.write(&sink)?;
-        let lines = self.summarise(&observers.into_result());
-        Ok(RunReport { lines, files })
+        let result = observers.into_result();
+        let mut report = RunReport {
+            lines: self.summarise(&result),
+            files,
+            ..RunReport::default()
+        };
+        report.number("kinetic_temperature", result.kinetic_temperature);
+        report.number("lindemann", result.lindemann);
+        Ok(report)
     }
 }

@@ -12,6 +12,15 @@
 //! the model deserialises the whole file with unknown keys denied and validates
 //! every value. Every error names the file, the key, the value and what is
 //! allowed — there are no silent defaults for misspelt keys.
+//!
+//! `--set key=value` on the command line ([`Override`], in [`overrides`])
+//! changes the parsed document before any of this, so an overridden value
+//! goes through the same checks; its errors name the `--set` instead of a
+//! line of the file.
+
+pub mod overrides;
+
+pub use overrides::Override;
 
 use crate::error::ParamError;
 use crate::output::plot::Figure;
@@ -97,6 +106,43 @@ pub struct RunReport {
     pub lines: Vec<String>,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// The run's result as named scalars (`shaken run --json` prints them,
+    /// as an object ordered by name; `shaken sweep` tabulates them, one row
+    /// per run).
+    pub numbers: Vec<(String, f64)>,
+}
+
+impl RunReport {
+    /// Appends the scalar `name` = `value` to [`RunReport::numbers`].
+    pub fn number(&mut self, name: &str, value: impl Into<f64>) {
+        self.numbers.push((name.to_string(), value.into()));
+    }
+}
+
+/// The scalars of a JSON summary as [`RunReport::numbers`]: every number
+/// (and boolean, as 0 or 1) found in nested objects, named by its dotted
+/// path; strings, arrays and nulls are left out.
+pub fn scalars(value: &serde_json::Value) -> Vec<(String, f64)> {
+    fn walk(v: &serde_json::Value, name: String, out: &mut Vec<(String, f64)>) {
+        match v {
+            serde_json::Value::Number(n) => out.extend(n.as_f64().map(|x| (name, x))),
+            serde_json::Value::Bool(b) => out.push((name, f64::from(u8::from(*b)))),
+            serde_json::Value::Object(m) => {
+                for (k, v) in m {
+                    let key = if name.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{name}.{k}")
+                    };
+                    walk(v, key, out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(value, String::new(), &mut out);
+    out
 }
 
 /// The error of a failed run: any error, sendable between threads.
@@ -126,6 +172,9 @@ pub struct SceneFile {
     pub text: String,
     /// The parsed document.
     pub table: toml::Table,
+    /// The `--set` overrides applied to the document, in order
+    /// ([`SceneFile::with_overrides`]).
+    pub overrides: Vec<Override>,
 }
 
 /// Why a scene could not be loaded or validated.
@@ -262,29 +311,46 @@ impl SceneFile {
             path: path.to_path_buf(),
             text,
             table,
+            overrides: Vec::new(),
         })
     }
 
-    /// The file name for messages.
+    /// The file name for messages and provenance, followed by the overrides
+    /// if there are any: `s.toml with --set drive.gamma=3.2`.
     pub fn file(&self) -> String {
-        self.path.display().to_string()
+        let mut name = self.path.display().to_string();
+        for o in &self.overrides {
+            name.push_str(&format!(" --set {o}"));
+        }
+        if !self.overrides.is_empty() {
+            name = name.replacen(" --set", " with --set", 1);
+        }
+        name
     }
 
     /// Deserialises the whole document into a model's scene type. Use
     /// `#[serde(deny_unknown_fields)]` on it so a misspelt key is an error.
     pub fn parse<T: DeserializeOwned>(&self) -> Result<T, SceneError> {
-        toml::from_str(&self.text).map_err(|e| SceneError::Parse {
-            file: self.file(),
-            message: plain_types(&e.to_string()),
+        toml::from_str(&self.text).map_err(|e| {
+            if self.overrides.is_empty() {
+                SceneError::Parse {
+                    file: self.file(),
+                    message: plain_types(&e.to_string()),
+                }
+            } else {
+                self.override_parse_error(&e)
+            }
         })
     }
 
-    /// Wraps a parameter error with this file's name.
+    /// Wraps a parameter error with this file's name, or with the `--set`
+    /// that gave the key it names.
     pub fn param_error(&self, source: ParamError) -> SceneError {
-        SceneError::Param {
-            file: self.file(),
-            source,
-        }
+        let file = match &source {
+            ParamError::OutOfRange { key, .. } => self.origin(&key.split('.').collect::<Vec<_>>()),
+            _ => self.file(),
+        };
+        SceneError::Param { file, source }
     }
 }
 

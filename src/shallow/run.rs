@@ -183,6 +183,13 @@ impl Job for SimulateJob {
                 layer.cycles_done
             ));
         }
+        report.number("floquet_lambda_over_h", lam_lin);
+        report.number("floquet_multiplier", mu.re);
+        report.number("rms", rms);
+        if rms > 0.0 {
+            report.number("lambda_over_h", sim::dominant_wavelength(f));
+        }
+        report.number("mass_error", (f.mass() - m0) / m0);
         report.lines.push(format!(
             "mass relative error {:.3e}, smallest depth seen {:.3e}, {} time steps",
             (f.mass() - m0) / m0,
@@ -310,6 +317,8 @@ impl Job for NeutralJob {
             .filter_map(|p| p.gamma_c.map(|g| (p, g)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
         {
+            report.number("gamma_c", best.1);
+            report.number("lambda_c_over_h", TAU / best.0.k);
             report.lines.push(format!(
                 "minimum on the grid: gamma_c = {:.4} at lambda/h = {:.4} (subharmonic: {})",
                 best.1,
@@ -446,6 +455,7 @@ impl Job for DispersionJob {
             lines,
             ..RunReport::default()
         };
+        report.number("rms_log_error", analysis::rms_log_error(&rows));
         let prov = provenance(
             "shallow dispersion relation: lambda in units of h",
             &self.source,
