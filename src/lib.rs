@@ -31,7 +31,9 @@
 //! A scene file (TOML) names a model, its parameters, the effects that are on, the
 //! run and the outputs; [`scene`] parses and validates it strictly and
 //! [`registry`] names the models it can pick. `--set key=value` changes a
-//! scene's document before it is checked ([`scene::overrides`]).
+//! scene's document before it is checked ([`scene::overrides`]), and
+//! [`sweep`] runs a scene over a grid of such changes, here or as a Slurm job
+//! array.
 //!
 //! # Randomness
 //! Every stochastic run takes a `u64` seed; [`seed`] turns it into the
@@ -53,5 +55,6 @@ pub mod registry;
 pub mod scene;
 pub mod seed;
 pub mod shallow;
+pub mod sweep;
 pub mod swift_hohenberg;
 pub mod validate;

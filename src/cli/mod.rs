@@ -6,6 +6,7 @@ mod edmd;
 mod lattice;
 mod sh;
 mod shallow;
+mod sweep;
 mod validate;
 
 use anyhow::{Context, Result};
@@ -44,6 +45,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a scene over a grid of parameter values, one run per point, here or
+    /// as a Slurm job array.
+    Sweep(sweep::Args),
     /// Check scene files and list the models and their effects.
     #[command(subcommand)]
     Scene(SceneCmd),
@@ -183,6 +187,7 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Sweep(args) => sweep::run(args, g),
         Command::Scene(SceneCmd::Check { file, set }) => {
             let job = registry::build(&set.read(&file)?)?;
             println!("{}: ok: {}", file.display(), job.summary());

@@ -1,0 +1,196 @@
+//! `shaken sweep …`: a scene over a grid of parameter values ([`shaken::sweep`]).
+
+use super::{Global, SetArgs};
+use anyhow::{Context, Result, anyhow, bail};
+use shaken::sweep::manifest::{LOG_FILE, State, SweepSpec, collect, statuses, write_manifest};
+use shaken::sweep::{Axis, local, point, slurm};
+use std::path::{Path, PathBuf};
+
+/// Run a scene over a grid of parameter values.
+///
+/// Each --over KEY=VALUES gives an axis, a range a:b:step (b included when it
+/// falls on the grid; integers if a, b and step are) or a list v1,v2,... of
+/// TOML values; the grid is their Cartesian product, the first axis slowest.
+/// Every point is the scene with the --set overrides and then its own values,
+/// run as `shaken run` in its own directory under --out, named from its values
+/// (gamma=2.05_mu=0). The sweep writes DIR/manifest.csv (each point's values,
+/// status pending/running/done/failed, exit code, wall time) and
+/// DIR/summary.csv (the values, then each run's summary numbers, one row per
+/// point). Every point is checked before any runs.
+///
+/// Run again with the same arguments, a sweep skips the points that are done
+/// and runs the others afresh: one stopped by Ctrl-C, kill -9 or a cancelled
+/// job goes on where it stopped. Other arguments for the same --out are
+/// refused.
+///
+/// Examples:
+///   shaken sweep models/ball-orbit.toml --over drive.gamma=2.0:3.0:0.05
+///   shaken sweep models/edmd-ball-check.toml --over drive.gamma=2.5,3.0 \
+///       --over effects.friction.mu=0,0.5 --set run.cycles=20 --out runs/mu
+///   shaken sweep models/edmd-bizon-b.toml --over drive.gamma=2.0:3.0:0.1 \
+///       --out runs/b --slurm --slurm-opt=--time=04:00:00 --submit
+///   shaken sweep --collect runs/b
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    /// The scene file (TOML), of any model.
+    #[arg(required_unless_present_any = ["collect", "point"])]
+    scene: Option<PathBuf>,
+    /// An axis of the grid: KEY=a:b:step or KEY=v1,v2,... (repeatable).
+    #[arg(long, value_name = "KEY=VALUES", value_parser = parse_axis)]
+    over: Vec<Axis>,
+    #[command(flatten)]
+    set: SetArgs,
+    /// The sweep directory (default: out/sweep-<scene name>).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Points run at a time (default: the number of cores).
+    #[arg(long, value_name = "N")]
+    jobs: Option<usize>,
+    /// Write a Slurm job array DIR/sweep.sbatch (one task per point) and the
+    /// manifest instead of running; merge with --collect DIR once it has run.
+    #[arg(long)]
+    slurm: bool,
+    /// Also submit the job array with sbatch and print its job id.
+    #[arg(long, requires = "slurm")]
+    submit: bool,
+    /// An #SBATCH option for the script, e.g. --slurm-opt=--time=01:00:00 or
+    /// --slurm-opt=--partition=short (repeatable).
+    #[arg(
+        long,
+        value_name = "OPTION",
+        requires = "slurm",
+        allow_hyphen_values = true
+    )]
+    slurm_opt: Vec<String>,
+    /// Merge the finished points of the sweep in DIR into DIR/summary.csv and
+    /// update DIR/manifest.csv (after a Slurm job array, or at any time).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "slurm", "point"])]
+    collect: Option<PathBuf>,
+    /// Run point K of the sweep in DIR (what a Slurm array task runs).
+    #[arg(long, num_args = 2, value_names = ["DIR", "K"], hide = true, conflicts_with_all = ["scene", "slurm"])]
+    point: Option<Vec<String>>,
+}
+
+fn parse_axis(s: &str) -> Result<Axis, String> {
+    s.parse()
+}
+
+/// Runs `shaken sweep`.
+pub fn run(args: Args, g: Global) -> Result<()> {
+    if let Some(dir) = &args.collect {
+        let (counts, files) = collect(dir).map_err(|e| anyhow!(e))?;
+        println!("{}: {counts}", dir.display());
+        files
+            .iter()
+            .for_each(|f| eprintln!("wrote {}", f.display()));
+        return Ok(());
+    }
+    if let Some(p) = &args.point {
+        return run_one(Path::new(&p[0]), &p[1]);
+    }
+    let Some(scene) = &args.scene else {
+        bail!("give a scene file, --collect DIR or --point DIR K");
+    };
+    if args.over.is_empty() {
+        bail!("give at least one --over KEY=VALUES, e.g. --over drive.gamma=2.0:3.0:0.05");
+    }
+    let spec = SweepSpec::new(scene, &args.set.set, &args.over);
+    let dir = args.out.clone().unwrap_or_else(|| {
+        let stem = scene
+            .file_stem()
+            .map_or("scene".into(), |s| s.to_string_lossy());
+        PathBuf::from("out").join(format!("sweep-{stem}"))
+    });
+    spec.prepare(&dir).map_err(|e| anyhow!(e))?;
+    spec.check(&dir).map_err(|e| anyhow!(e))?;
+    let exe = std::env::current_exe().context("finding the shaken binary")?;
+    let grid = spec.grid().map_err(|e| anyhow!(e))?;
+    if args.slurm {
+        let st = statuses(&dir, &grid.points());
+        let manifest = write_manifest(&dir, &spec, &grid, &st)
+            .with_context(|| format!("writing the manifest in {}", dir.display()))?;
+        let script =
+            slurm::write_script(&exe, &dir, &spec, &args.slurm_opt).map_err(|e| anyhow!(e))?;
+        eprintln!("wrote {}", manifest.display());
+        eprintln!("wrote {}", script.display());
+        if args.submit {
+            let id = slurm::submit(&script).map_err(|e| anyhow!(e))?;
+            println!("submitted job array {id}: {} tasks", grid.len());
+            eprintln!("when it has run: shaken sweep --collect {}", dir.display());
+        }
+        return Ok(());
+    }
+    let jobs = match args.jobs {
+        Some(0) => bail!("--jobs must be at least 1"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let out = local::run_local(&exe, &dir, &spec, jobs, g.quiet).map_err(|e| anyhow!(e))?;
+    println!(
+        "{}: {} points, {} done before and skipped; now {}",
+        dir.display(),
+        grid.len(),
+        out.skipped,
+        out.counts
+    );
+    out.files
+        .iter()
+        .for_each(|f| eprintln!("wrote {}", f.display()));
+    if out.interrupted {
+        bail!(
+            "interrupted: the points not finished are left pending; run the same command \
+             again to go on"
+        );
+    }
+    if !out.failed.is_empty() {
+        for d in out.failed.iter().take(5) {
+            eprintln!("failed: {}: {}", d.display(), last_error(&d.join(LOG_FILE)));
+        }
+        bail!(
+            "{} of {} points failed (their logs are DIR/NAME/{LOG_FILE}); run the same command \
+             again to retry them",
+            out.failed.len(),
+            grid.len()
+        );
+    }
+    Ok(())
+}
+
+/// `--point DIR K`: runs one point, exits non-zero unless it is done.
+fn run_one(dir: &Path, k: &str) -> Result<()> {
+    let spec = SweepSpec::read(dir).map_err(|e| anyhow!(e))?;
+    let points = spec.grid().map_err(|e| anyhow!(e))?.points();
+    let p = k
+        .parse::<usize>()
+        .ok()
+        .and_then(|k| points.get(k))
+        .ok_or_else(|| anyhow!("--point {k}: allowed a point 0 to {}", points.len() - 1))?;
+    shaken::output::interrupt::install().context("installing the signal handlers")?;
+    let exe = std::env::current_exe().context("finding the shaken binary")?;
+    let st = point::run_point(&exe, dir, &spec, p, &shaken::output::interrupt::requested)
+        .map_err(|e| anyhow!(e))?;
+    println!("{}: {}", dir.join(&p.name).display(), st.status.name());
+    if st.status != State::Done {
+        bail!(
+            "point {} ({}) is {}: {}",
+            p.index,
+            p.name,
+            st.status.name(),
+            last_error(&dir.join(&p.name).join(LOG_FILE))
+        );
+    }
+    Ok(())
+}
+
+/// The last line of a point's log that says `error`, or its last line.
+fn last_error(log: &Path) -> String {
+    let text = std::fs::read_to_string(log).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    lines
+        .iter()
+        .rev()
+        .find(|l| l.contains("error"))
+        .or(lines.last())
+        .map_or("(empty log)".to_string(), |l| l.trim().to_string())
+}
