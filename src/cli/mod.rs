@@ -47,6 +47,30 @@ pub enum Command {
     },
     /// Run a scene over a grid of parameter values, one run per point, here or
     /// as a Slurm job array.
+    ///
+    /// Each --over KEY=VALUES gives an axis, a range a:b:step (b included when it
+    /// falls on the grid; integers if a, b and step are) or a list v1,v2,... of
+    /// TOML values; the grid is their Cartesian product, the first axis slowest.
+    /// Every point is the scene with the --set overrides and then its own values,
+    /// run as `shaken run` in its own directory under --out, named from its values
+    /// (gamma=2.05_mu=0). The sweep writes DIR/manifest.csv (each point's values,
+    /// status pending/running/done/failed, exit code, wall time) and
+    /// DIR/summary.csv (the values, then each run's summary numbers, one row per
+    /// point). Every point is checked before any runs.
+    ///
+    /// Run again with the same arguments, a sweep skips the points that are done
+    /// and runs the others afresh: one stopped by Ctrl-C, kill -9 or a cancelled
+    /// job goes on where it stopped. Other arguments for the same --out are
+    /// refused.
+    ///
+    /// Examples:
+    ///   shaken sweep models/ball-orbit.toml --over drive.gamma=2.0:3.0:0.05
+    ///   shaken sweep models/edmd-ball-check.toml --over drive.gamma=2.5,3.0 \
+    ///       --over effects.friction.mu=0,0.5 --set run.cycles=20 --out runs/mu
+    ///   shaken sweep models/edmd-bizon-b.toml --over drive.gamma=2.0:3.0:0.1 \
+    ///       --out runs/b --slurm --slurm-opt=--time=04:00:00 --submit
+    ///   shaken sweep --collect runs/b
+    #[command(verbatim_doc_comment)]
     Sweep(sweep::Args),
     /// Check scene files and list the models and their effects.
     #[command(subcommand)]

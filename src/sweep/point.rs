@@ -94,13 +94,14 @@ pub fn run_point(
 }
 
 /// Waits for `child`: `Some(exit code)` when it finished (the code `None`
-/// when a signal ended it), `None` when it failed after `stop` asked it to
-/// end.
+/// when a signal ended it), `None` when it failed once `stop` said to stop.
 fn wait(mut child: Child, stop: &dyn Fn() -> bool) -> std::io::Result<Option<Option<i32>>> {
     let mut asked = false;
     loop {
         if let Some(s) = child.try_wait()? {
-            return Ok((!asked || s.success()).then_some(s.code()));
+            // Ctrl-C reaches the run too, which may end before `stop` is polled.
+            let stopped = (asked || stop()) && !s.success();
+            return Ok((!stopped).then_some(s.code()));
         }
         if !asked && stop() {
             asked = true;
