@@ -22,7 +22,8 @@
 //! computes, its effects, a scene to start from (`example`, usually
 //! `include_str!` of a file in the folder) and the function that turns a
 //! parsed [`SceneFile`] into a validated [`Job`]. Nothing else names the
-//! model: `shaken run` and `shaken scene check` build its scenes,
+//! model: `shaken run` and `shaken scene check` build its scenes (with any
+//! `--set` overrides), `shaken sweep` runs them over grids,
 //! `shaken scene models` lists it, `shaken scene example <model>` prints its
 //! scene, and `tests/registry.rs` checks it with every other model (its
 //! example builds, it refuses every other model's effects naming their

@@ -318,14 +318,16 @@ impl SceneFile {
     /// The file name for messages and provenance, followed by the overrides
     /// if there are any: `s.toml with --set drive.gamma=3.2`.
     pub fn file(&self) -> String {
-        let mut name = self.path.display().to_string();
-        for o in &self.overrides {
-            name.push_str(&format!(" --set {o}"));
+        let path = self.path.display().to_string();
+        if self.overrides.is_empty() {
+            return path;
         }
-        if !self.overrides.is_empty() {
-            name = name.replacen(" --set", " with --set", 1);
-        }
-        name
+        let sets: Vec<String> = self
+            .overrides
+            .iter()
+            .map(|o| format!("--set {o}"))
+            .collect();
+        format!("{path} with {}", sets.join(" "))
     }
 
     /// Deserialises the whole document into a model's scene type. Use

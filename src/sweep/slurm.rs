@@ -68,8 +68,8 @@ pub fn script(exe: &Path, dir: &Path, points: usize, opts: &[String]) -> String 
     s
 }
 
-/// Writes the script for the sweep in `dir` and returns its path; `dir` and
-/// `exe` are made absolute, as the tasks start elsewhere.
+/// Writes the script for the sweep in `dir` and returns its path; inside it
+/// `dir` and `exe` are absolute, as the tasks start elsewhere.
 pub fn write_script(
     exe: &Path,
     dir: &Path,
@@ -78,11 +78,13 @@ pub fn write_script(
 ) -> Result<PathBuf, SweepError> {
     opts.iter().try_for_each(|o| check_option(o))?;
     let abs = |p: &Path| std::path::absolute(p).map_err(|e| format!("{}: {e}", p.display()));
-    let dir = abs(dir)?;
     let points = spec.grid()?.len();
     let path = dir.join(SCRIPT_FILE);
-    write_atomic(&path, script(&abs(exe)?, &dir, points, opts).as_bytes())
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    write_atomic(
+        &path,
+        script(&abs(exe)?, &abs(dir)?, points, opts).as_bytes(),
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
 }
 
