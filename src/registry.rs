@@ -22,7 +22,8 @@
 //! computes, its effects, a scene to start from (`example`, usually
 //! `include_str!` of a file in the folder) and the function that turns a
 //! parsed [`SceneFile`] into a validated [`Job`]. Nothing else names the
-//! model: `shaken run` and `shaken scene check` build its scenes,
+//! model: `shaken run` and `shaken scene check` build its scenes (with any
+//! `--set` overrides), `shaken sweep` runs them over grids,
 //! `shaken scene models` lists it, `shaken scene example <model>` prints its
 //! scene, and `tests/registry.rs` checks it with every other model (its
 //! example builds, it refuses every other model's effects naming their
@@ -47,7 +48,7 @@ pub static MODELS: &[ModelEntry] = &[
 pub fn entry(file: &SceneFile) -> Result<&'static ModelEntry, SceneError> {
     let names: Vec<&str> = MODELS.iter().map(|m| m.name).collect();
     let unknown = |value: String| SceneError::UnknownModel {
-        file: file.file(),
+        file: file.origin(&["model"]),
         value,
         allowed: list(&names),
     };
@@ -63,7 +64,7 @@ pub fn entry(file: &SceneFile) -> Result<&'static ModelEntry, SceneError> {
     if let Some(effects) = file.table.get("effects") {
         let Some(effects) = effects.as_table() else {
             return Err(SceneError::Parse {
-                file: file.file(),
+                file: file.origin(&["effects"]),
                 message: "`effects` must be a table of effect names".to_string(),
             });
         };
@@ -78,14 +79,14 @@ pub fn entry(file: &SceneFile) -> Result<&'static ModelEntry, SceneError> {
                 .collect();
             return Err(if owners.is_empty() {
                 SceneError::UnknownEffect {
-                    file: file.file(),
+                    file: file.origin(&["effects", key]),
                     effect: key.clone(),
                     model: entry.name.to_string(),
                     allowed: list(entry.effects),
                 }
             } else {
                 SceneError::EffectNotInModel {
-                    file: file.file(),
+                    file: file.origin(&["effects", key]),
                     effect: key.clone(),
                     model: entry.name.to_string(),
                     owners: list(&owners),
