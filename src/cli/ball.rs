@@ -105,6 +105,9 @@ pub enum Cmd {
         /// PNG figure.
         #[arg(long, default_value = "ball-orbit.png")]
         png: PathBuf,
+        /// SVG figure (optional).
+        #[arg(long)]
+        svg: Option<PathBuf>,
         /// Also list every attractor reached from rest and from launches at 4 phases
         /// × 3 speeds, with its basin fraction and multipliers.
         #[arg(long)]
@@ -325,13 +328,14 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             restitution,
             csv,
             png,
+            svg,
             basins,
         } => {
             let params = BallParams { gamma, restitution };
             let files = Files {
                 csv,
                 png: Some(png),
-                svg: None,
+                svg,
                 json: None,
             };
             let setup = Setup {

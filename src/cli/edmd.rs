@@ -120,9 +120,11 @@ pub enum Cmd {
         /// The tracks file (default: DIR/peaks.csv).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// The figure of the tracks (default: DIR/peaks.png; .svg for SVG).
+        /// The figure of the tracks (default: DIR/peaks.png).
         #[arg(long)]
         png: Option<PathBuf>,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
@@ -333,6 +335,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             max_gap,
             out,
             png,
+            svg,
             json,
         } => {
             let opts = PeakOptions {
@@ -344,7 +347,14 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 max_step,
                 max_gap,
             };
-            peaks(&dir, &opts, out, png, json, g)
+            peaks(
+                &dir,
+                &opts,
+                out,
+                svg.with(Some(png.unwrap_or_else(|| dir.join("peaks.png")))),
+                json,
+                g,
+            )
         }
         Cmd::Fluctuations {
             dir,
@@ -572,25 +582,30 @@ fn peaks(
     dir: &Path,
     opts: &PeakOptions,
     out: Option<PathBuf>,
-    png: Option<PathBuf>,
+    figures: Vec<PathBuf>,
     json: bool,
     g: Global,
 ) -> Result<()> {
     let csv = out.unwrap_or_else(|| dir.join("peaks.csv"));
-    let png = png.unwrap_or_else(|| dir.join("peaks.png"));
-    shaken::output::check_output_files([Some(csv.as_path()), Some(png.as_path())])?;
+    shaken::output::check_output_files(
+        std::iter::once(&csv)
+            .chain(&figures)
+            .map(|p| Some(p.as_path())),
+    )?;
     let sc = load(&dir.join(SCENE_FILE))?;
     let fields = HeightFields::read_run(dir).map_err(|e| anyhow::anyhow!(e))?;
     let t = PeakTracks::of_fields(&fields, opts).map_err(|e| anyhow::anyhow!(e))?;
     let prov = Provenance::new("EDMD peak tracks", dir.display().to_string()).seed(sc.seed());
     t.write(&csv, prov)
         .with_context(|| format!("writing {}", csv.display()))?;
-    t.figure(format!(
+    let fig = t.figure(format!(
         "tracks of the peaks seen in half the frames or more ({} frames)",
         t.frames
-    ))
-    .save(&png)
-    .with_context(|| format!("writing {}", png.display()))?;
+    ));
+    for path in &figures {
+        fig.save(path)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     if json {
         let v = serde_json::json!({
             "frames": t.frames,
@@ -627,7 +642,7 @@ fn peaks(
         );
     }
     if !g.quiet {
-        for f in [&csv, &png] {
+        for f in std::iter::once(&csv).chain(&figures) {
             eprintln!("wrote {}", f.display());
         }
     }

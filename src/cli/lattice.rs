@@ -38,6 +38,8 @@ pub enum Cmd {
         /// Figure of the branches.
         #[arg(long)]
         png: Option<PathBuf>,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV: direction,k,f_transverse,f_longitudinal.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -68,6 +70,8 @@ pub enum Cmd {
         /// Figure of the measured branch points and the fitted [11] branch.
         #[arg(long)]
         png: Option<PathBuf>,
+        #[command(flatten)]
+        svg: super::SvgArg,
     },
 }
 
@@ -90,6 +94,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             lattice: p,
             points,
             png,
+            svg,
             csv,
             zone,
         } => {
@@ -97,7 +102,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             if !(2..=100_000).contains(&points) {
                 bail!("`--points` = {points}: allowed 2 <= points <= 100000");
             }
-            check_output_files([png.as_deref(), csv.as_deref()])?;
+            let figures = svg.with(png);
+            check_output_files(
+                figures
+                    .iter()
+                    .map(|p| Some(p.as_path()))
+                    .chain([csv.as_deref()]),
+            )?;
             println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());
             let (k1, k2, m, a) = (p.k1, p.k2, p.m, p.a);
             if zone {
@@ -128,8 +139,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     )?;
                     eprintln!("wrote {}", path.display());
                 }
-                if let Some(path) = png {
-                    zone_figure(&zone_path(&p, points.max(50)), a).save(&path)?;
+                for path in &figures {
+                    zone_figure(&zone_path(&p, points.max(50)), a).save(path)?;
                     eprintln!("wrote {}", path.display());
                 }
                 return Ok(());
@@ -161,9 +172,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 )?;
                 eprintln!("wrote {}", path.display());
             }
-            if let Some(path) = png {
+            for path in &figures {
                 dispersion_figure(&p, &[], &format!("dispersion, K1 = {k1}, K2 = {k2}"))
-                    .save(&path)?;
+                    .save(path)?;
                 eprintln!("wrote {}", path.display());
             }
             Ok(())
@@ -183,8 +194,14 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Fit { peaks, json, png } => {
-            check_output_files([png.as_deref()])?;
+        Cmd::Fit {
+            peaks,
+            json,
+            png,
+            svg,
+        } => {
+            let figures = svg.with(png);
+            check_output_files(figures.iter().map(|p| Some(p.as_path())))?;
             let text = std::fs::read_to_string(&peaks)
                 .with_context(|| format!("reading {}", peaks.display()))?;
             let rows = parse_tracks(&text).with_context(|| peaks.display().to_string())?;
@@ -212,8 +229,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 }
                 println!("Lindemann ratio {:.5}", r.lindemann);
             }
-            if let Some(path) = png {
-                fit_figure(&r).save(&path)?;
+            for path in &figures {
+                fit_figure(&r).save(path)?;
                 if !json {
                     eprintln!("wrote {}", path.display());
                 }

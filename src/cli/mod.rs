@@ -159,6 +159,22 @@ impl SetArgs {
     }
 }
 
+/// `--svg PATH`, for every command that draws a figure: the same figure as
+/// SVG, beside its PNG or instead of it.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SvgArg {
+    /// The figure as SVG (vector graphics), with or without --png.
+    #[arg(long, value_name = "PATH")]
+    pub svg: Option<PathBuf>,
+}
+
+impl SvgArg {
+    /// The figure's paths: the PNG if given, then the SVG if given.
+    pub fn with(&self, png: Option<PathBuf>) -> Vec<PathBuf> {
+        png.into_iter().chain(self.svg.clone()).collect()
+    }
+}
+
 /// Global flags every command sees.
 #[derive(Debug, Clone, Copy)]
 pub struct Global {

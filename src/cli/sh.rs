@@ -53,9 +53,11 @@ pub enum Cmd {
         /// CSV of the spectrum: k,S,S_err[,S_linear],mode_density.
         #[arg(long)]
         csv: Option<PathBuf>,
-        /// Figure of S(k) (PNG or SVG by extension).
+        /// Figure of S(k) (PNG).
         #[arg(long)]
         png: Option<PathBuf>,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// Print a JSON summary (peak_k, peak_s, width, wall_seconds, steps, …).
         #[arg(long)]
         json: bool,
@@ -110,9 +112,11 @@ pub enum Cmd {
         /// bare ε = ε_R + 3 g3 <ψ²> beside the fitted, renormalised ε_R.
         #[arg(long, allow_negative_numbers = true)]
         g3: Option<f64>,
-        /// Figure of data against fit (PNG or SVG).
+        /// Figure of data against fit (PNG).
         #[arg(long, default_value = "sh-fit.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// Print the fit as JSON.
         #[arg(long)]
         json: bool,
@@ -145,6 +149,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             seed,
             csv,
             png,
+            svg,
             json,
         } => {
             let spec = RunSpec {
@@ -164,6 +169,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 Outputs {
                     csv,
                     png,
+                    svg: svg.svg,
                     ..Outputs::default()
                 },
             )?;
@@ -190,9 +196,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             epsilon,
             g3,
             png,
+            svg,
             json,
         } => {
-            check_output_file(&png)?;
+            let figures = svg.with(Some(png));
+            for path in &figures {
+                check_output_file(path)?;
+            }
             let data = MeasuredSpectrum::read(&spectrum)
                 .with_context(|| format!("reading {}", spectrum.display()))?;
             let form = match (form, epsilon) {
@@ -209,12 +219,16 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 .with_context(|| format!("fitting {}", spectrum.display()))?;
             let fit = &report.fit;
             let fig = fit_figure(&spectrum.display().to_string(), &data, fit);
-            fig.save(&png)?;
+            for path in &figures {
+                fig.save(path)?;
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
                 print_report(&report);
-                eprintln!("wrote {}", png.display());
+                for path in &figures {
+                    eprintln!("wrote {}", path.display());
+                }
             }
             Ok(())
         }

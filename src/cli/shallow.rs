@@ -56,9 +56,11 @@ pub enum Cmd {
         /// Largest wavenumber k h.
         #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
         k_max: f64,
-        /// PNG (or .svg) figure.
+        /// PNG figure.
         #[arg(long)]
         png: Option<PathBuf>,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV: k, lambda_over_h, gamma_c, subharmonic.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -74,9 +76,11 @@ pub enum Cmd {
         /// Layer depth h/σ.
         #[arg(long, default_value_t = 5.42, allow_negative_numbers = true)]
         depth: f64,
-        /// PNG (or .svg) figure.
+        /// PNG figure.
         #[arg(long)]
         png: Option<PathBuf>,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV of the table.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -173,6 +177,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             points,
             k_max,
             png,
+            svg,
             csv,
             mu,
         } => {
@@ -184,7 +189,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 ..ShallowParams::default()
             };
             let job = NeutralJob::new(p, points, k_max, source.clone(), Keys::Plain)?;
-            check_output_files([png.as_deref(), csv.as_deref()])?;
+            let figures = svg.with(png);
+            check_output_files(
+                figures
+                    .iter()
+                    .map(|p| Some(p.as_path()))
+                    .chain([csv.as_deref()]),
+            )?;
             let curve = job.curve()?;
             println!(
                 "{:>10} {:>12} {:>10} {:>12}",
@@ -207,8 +218,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 )?;
                 eprintln!("wrote {}", path.display());
             }
-            if let Some(path) = png {
-                neutral_figure(&curve, f_star, mu).save(&path)?;
+            for path in &figures {
+                neutral_figure(&curve, f_star, mu).save(path)?;
                 eprintln!("wrote {}", path.display());
             }
             Ok(())
@@ -217,6 +228,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             gamma,
             depth,
             png,
+            svg,
             csv,
             json,
             mu,
@@ -232,7 +244,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 format!("shaken shallow dispersion --gamma {gamma} --mu {mu}"),
                 Keys::Plain,
             )?;
-            check_output_files([png.as_deref(), csv.as_deref()])?;
+            let figures = svg.with(png);
+            check_output_files(
+                figures
+                    .iter()
+                    .map(|p| Some(p.as_path()))
+                    .chain([csv.as_deref()]),
+            )?;
             let rows = job.rows()?;
             let (table, lines) = dispersion_table(&rows);
             if json {
@@ -250,8 +268,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 )?;
                 eprintln!("wrote {}", path.display());
             }
-            if let Some(path) = png {
-                dispersion_figure(&rows, gamma, mu).save(&path)?;
+            for path in &figures {
+                dispersion_figure(&rows, gamma, mu).save(path)?;
                 eprintln!("wrote {}", path.display());
             }
             Ok(())
