@@ -190,8 +190,11 @@ fn rhs(f: &Field, c2: f64, dh: &mut [f64], dmx: &mut [f64], dmy: &mut [f64]) {
                 for v in 0..3 {
                     sl[v] = limited(qb[v] - qa[v], qc[v] - qb[v], tol);
                 }
-                // The depth slope is capped at 2h so both faces stay ≥ 0.
-                sl[0] = sl[0].clamp(-2.0 * qb[0], 2.0 * qb[0]);
+                // The depth slope is capped at 2h so both faces stay ≥ 0 (a
+                // Runge–Kutta stage can leave a dry cell at −1e-19 by round-off:
+                // its faces are then dry too).
+                let cap = 2.0 * qb[0].max(0.0);
+                sl[0] = sl[0].clamp(-cap, cap);
                 slope[s] = sl;
             }
             for s in 0..n_cells {
