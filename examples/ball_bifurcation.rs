@@ -4,7 +4,7 @@
 //! `cargo run --release --example ball_bifurcation`
 
 use shaken::ball::Tolerances;
-use shaken::ball::figures::bifurcation_figure;
+use shaken::ball::figures::{bifurcation_density, bifurcation_figure, count_samples};
 use shaken::ball::locate::locate;
 use shaken::ball::sweep::{SweepOptions, bifurcation};
 use shaken::ball::transitions::TransitionOptions;
@@ -39,7 +39,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
 
     let path = std::env::temp_dir().join("ball_bifurcation.png");
-    bifurcation_figure(&samples, &transitions, &sweep).save(&path)?;
+    let mut density = bifurcation_density(&sweep);
+    count_samples(&mut density, &samples);
+    bifurcation_figure(density, &transitions, &sweep).save(&path)?;
     println!(
         "{} flights sampled; figure written to {}",
         samples.len(),

@@ -6,11 +6,45 @@ use super::map::{Cell, MapOptions, category};
 use super::params::BallParams;
 use super::sweep::{Sample, SweepOptions};
 use super::transitions::Transition;
-use crate::output::plot::{Figure, Marker, PALETTE, Series};
+use crate::output::plot::{Density, Figure, Marker, PALETTE, Series};
 
-/// Flight time against Γ with the transitions as labelled vertical lines.
+/// The empty density of a diagram's flights over its Γ range: a column per Γ
+/// value (at most 1200), 512 rows (at least 256 after [`Density::crop`], so
+/// that every row keeps a pixel of the figure), one layer per attractor rank
+/// when basins are scanned.
+pub fn bifurcation_density(sweep: &SweepOptions) -> Density {
+    let layers = match &sweep.basins {
+        Some(_) => (0..4)
+            .map(|rank| {
+                let label = match rank {
+                    0 => "largest basin".to_string(),
+                    3 => "attractors 4 and on by basin size".to_string(),
+                    r => format!("attractor {} by basin size", r + 1),
+                };
+                ([0, 5, 6, 7][rank], Some(label))
+            })
+            .collect(),
+        None => vec![(0, None)],
+    };
+    Density::new(
+        (sweep.gamma_min, sweep.gamma_max),
+        (0.0, 1.0),
+        (sweep.steps.min(1200), 512),
+        layers,
+    )
+}
+
+/// Counts a diagram's samples into its density ([`bifurcation_density`]).
+pub fn count_samples(density: &mut Density, samples: &[Sample]) {
+    for s in samples {
+        density.add(s.attractor.min(3), s.gamma, s.flight_periods);
+    }
+}
+
+/// Flight time against Γ as a density of the recorded flights (log-scaled
+/// counts per cell), with the transitions as labelled vertical lines.
 pub fn bifurcation_figure(
-    samples: &[Sample],
+    mut density: Density,
     transitions: &[Transition],
     sweep: &SweepOptions,
 ) -> Figure {
@@ -22,33 +56,13 @@ pub fn bifurcation_figure(
         "plate acceleration Γ = Aω²/g",
         "flight time / drive period",
     );
-    fig.x_range = Some((sweep.gamma_min, sweep.gamma_max));
+    density.crop();
+    fig.x_range = Some(density.x);
+    fig.y_range = Some(density.y);
     fig.size = (1400, 800);
-    // Coexisting attractors (a basin scan) are coloured apart by basin rank.
-    let ranks = samples
-        .iter()
-        .map(|s| s.attractor)
-        .max()
-        .map_or(1, |m| m + 1);
-    for rank in 0..ranks {
-        let pts = samples
-            .iter()
-            .filter(|s| s.attractor == rank)
-            .map(|s| (s.gamma, s.flight_periods))
-            .collect();
-        let series = if sweep.basins.is_some() {
-            let label = match rank {
-                0 => "largest basin".to_string(),
-                r => format!("attractor {} by basin size", r + 1),
-            };
-            Series::dots(label, pts, [0, 5, 6, 7][rank.min(3)], 1)
-        } else {
-            Series::dots("flights", pts, 0, 1).unlabelled()
-        };
-        fig.push(series);
-    }
+    fig.density = Some(density);
     // The main sequence gets labelled lines; the many window edges inside the
-    // chaotic bands get ticks along the bottom.
+    // chaotic bands get ticks along the bottom, named in the legend.
     let main = |t: &Transition| {
         matches!(
             t.kind,
@@ -57,34 +71,44 @@ pub fn bifurcation_figure(
             .iter()
             .any(|u| u.gamma < t.gamma && u.gamma > t.gamma - 0.05 && u.kind == "soft_landing")
     };
+    let mut ticked: Vec<String> = transitions
+        .iter()
+        .filter(|t| !main(t))
+        .map(|t| short(t.kind))
+        .collect();
+    ticked.sort_unstable();
+    ticked.dedup();
+    let ticks_legend = format!("ticks: other transitions ({})", ticked.join(", "));
     for t in transitions {
-        let (color, height, label) = if main(t) {
+        let (color, height, label, legend) = if main(t) {
             let color = match t.kind {
                 "period_doubling" => 1,
                 "soft_landing" => 2,
                 _ => 3,
             };
-            (color, 1.0, format!("{} {:.4}", short(t.kind), t.gamma))
+            (color, 1.0, format!("{} {:.4}", short(t.kind), t.gamma), None)
         } else {
-            (4, 0.025, String::new())
+            (4, 0.025, String::new(), Some(ticks_legend.clone()))
         };
         fig.markers.push(Marker {
             x: t.gamma,
             label,
             color,
             height,
+            legend,
         });
     }
     fig
 }
 
-fn short(kind: &str) -> &str {
+fn short(kind: &str) -> String {
     match kind {
         "period_doubling" => "period doubling",
         "soft_landing" => "soft landing",
         "whole_period_flight" => "flight = n periods",
-        other => other,
+        other => return other.replace('_', " "),
     }
+    .to_string()
 }
 
 /// The seed's trajectory figure: plate sine, ball flights, and the height where
@@ -95,7 +119,7 @@ pub fn orbit_figure(params: BallParams, rows: &[[f64; 3]]) -> Figure {
             "Ball on a plate at Γ = {} (e = {})",
             params.gamma, params.restitution
         ),
-        "time / drive period",
+        "t (drive periods)",
         "height / A",
     );
     fig.push(Series::line(

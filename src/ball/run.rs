@@ -12,18 +12,18 @@
 
 use super::basins::{BasinOptions, Coexistence, coexistence, coexistence_table, scan};
 use super::bouncing;
-use super::figures::{bifurcation_figure, map_figure};
+use super::figures::{bifurcation_density, bifurcation_figure, count_samples, map_figure};
 use super::locate::locate;
 use super::map::{MAP_COLUMNS, MapOptions, category, map};
 use super::observe::{FlightEvent, TrajectoryObserver};
 use super::orbit::{Attractor, SearchOptions, describe, find_attractor};
 use super::params::{BallError, BallParams, check_orbit_cycles, check_restitution, check_root_tol};
 use super::sim::{Ball, Tolerances};
-use super::sweep::{CSV_COLUMNS, CSV_COLUMNS_BASINS, SweepOptions, diagram};
+use super::sweep::{CSV_COLUMNS, CSV_COLUMNS_BASINS, Sample, SweepOptions, stream};
 use super::transitions::{Transition, TransitionOptions, refine};
 use crate::error::ParamError;
 use crate::observe::{Observers, Sink};
-use crate::output::{Csv, Progress, Provenance};
+use crate::output::{Csv, CsvFile, Progress, Provenance};
 use crate::scene::{BoxError, Job, RunContext, RunReport};
 use std::f64::consts::TAU;
 use std::path::PathBuf;
@@ -155,41 +155,74 @@ impl Job for BifurcationJob {
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
         let progress = Progress::new(self.sweep.steps as u64, "bifurcation", ctx.quiet);
-        let d = diagram(&self.sweep, self.setup.tol, &progress)?;
+        let basins = self.sweep.basins.is_some();
+        let mut report = RunReport::default();
+        // The samples go to the CSV and the figure's density Γ by Γ; their
+        // rows are rendered in parallel with the simulation.
+        let mut csv = match &self.setup.files.csv {
+            Some(p) => {
+                let path = ctx.path(p);
+                let prov = Provenance::new(
+                    "ball bifurcation diagram: phases in cycles, velocities in units of A*omega",
+                    &self.setup.source,
+                )
+                .with("restitution", self.sweep.restitution)
+                .with("transient_flights", self.sweep.transient)
+                .with("root_tol", self.setup.tol.root);
+                let columns: &[&str] = if basins {
+                    &CSV_COLUMNS_BASINS
+                } else {
+                    &CSV_COLUMNS
+                };
+                let file = CsvFile::create(&path, columns, &prov)?;
+                report.files.push(path);
+                Some(file)
+            }
+            None => None,
+        };
+        let writing = csv.is_some();
+        let rows = |samples: &[Sample]| {
+            let mut out = Vec::new();
+            if writing {
+                for s in samples {
+                    if basins {
+                        Csv::format_row(&mut out, &s.row_basins());
+                    } else {
+                        Csv::format_row(&mut out, &s.row());
+                    }
+                }
+            }
+            out
+        };
+        let mut density = bifurcation_density(&self.sweep);
+        let mut count = 0;
+        let (gammas, attractors) = stream(
+            &self.sweep,
+            self.setup.tol,
+            &progress,
+            rows,
+            |samples, text: Vec<u8>| {
+                if let Some(f) = &mut csv {
+                    f.append(&text)?;
+                }
+                count_samples(&mut density, &samples);
+                count += samples.len();
+                Ok::<(), BoxError>(())
+            },
+        )?;
         progress.finish();
+        if let Some(f) = csv {
+            f.finish()?;
+        }
         // For e = 0 the same runs classify the attractors, and the transitions
         // between them are refined from there.
         let precision = TransitionOptions::default().precision;
-        let transitions = refine(&d.gammas, &d.attractors, precision, self.setup.tol);
-        let samples = d.samples;
-        let mut report = RunReport::default();
+        let transitions = refine(&gammas, &attractors, precision, self.setup.tol);
         report.lines.push(format!(
-            "{} samples at {} values of gamma",
-            samples.len(),
+            "{count} samples at {} values of gamma",
             self.sweep.steps
         ));
-        if let Some(p) = &self.setup.files.csv {
-            let path = ctx.path(p);
-            let csv = if self.sweep.basins.is_some() {
-                let mut csv = Csv::new(&CSV_COLUMNS_BASINS);
-                samples.iter().for_each(|s| csv.push(&s.row_basins()));
-                csv
-            } else {
-                let mut csv = Csv::new(&CSV_COLUMNS);
-                samples.iter().for_each(|s| csv.push(&s.row()));
-                csv
-            };
-            let prov = Provenance::new(
-                "ball bifurcation diagram: phases in cycles, velocities in units of A*omega",
-                &self.setup.source,
-            )
-            .with("restitution", self.sweep.restitution)
-            .with("transient_flights", self.sweep.transient)
-            .with("root_tol", self.setup.tol.root);
-            csv.write(&path, &prov)?;
-            report.files.push(path);
-        }
-        let fig = bifurcation_figure(&samples, &transitions, &self.sweep);
+        let fig = bifurcation_figure(density, &transitions, &self.sweep);
         ctx.save_figure(
             &fig,
             [&self.setup.files.png, &self.setup.files.svg],

@@ -2,7 +2,9 @@
 //!
 //! For each Γ on an evenly spaced grid the ball starts at rest, a transient of
 //! flights is discarded, and the next flights are recorded. The Γ values run in
-//! parallel (rayon); the result is in grid order whatever the thread count.
+//! parallel (rayon) a chunk at a time, and [`stream`] hands each Γ's samples
+//! on in grid order whatever the thread count, so that a diagram of millions
+//! of flights is written and histogrammed without ever being held whole.
 //!
 //! With `basins` set, each Γ instead scans a grid of initial conditions
 //! ([`super::basins`]) and records the flights of every attractor found, each
@@ -54,9 +56,12 @@ impl Default for SweepOptions {
     }
 }
 
-/// Bytes a bifurcation diagram holds per recorded flight: the sample, its CSV
-/// row (built, then rendered into the file's text) and its point in the figure.
-const BYTES_PER_SAMPLE: f64 = 48.0 + 2.0 * 110.0 + 16.0;
+/// Bytes [`diagram`] holds per recorded flight (the streamed job holds only
+/// a chunk of Γ values): the sample and its CSV row.
+const BYTES_PER_SAMPLE: f64 = 64.0 + 110.0;
+
+/// Γ values computed in parallel per thread before their samples are handed on.
+const CHUNK_PER_THREAD: usize = 4;
 
 impl SweepOptions {
     /// Checks the range and counts.
@@ -275,35 +280,58 @@ pub struct Diagram {
     pub attractors: Vec<Attractor>,
 }
 
-/// The whole diagram.
+/// The diagram Γ by Γ: `prepare` turns one Γ's samples into what the caller
+/// keeps (run in parallel, beside the simulation), `each` receives the samples
+/// and that, in grid order. Returns the Γ values > 1 with, for `e = 0`, their
+/// attractors ([`Diagram::gammas`], [`Diagram::attractors`]).
+pub fn stream<T: Send, E: From<BallError>>(
+    opts: &SweepOptions,
+    tol: Tolerances,
+    progress: &Progress,
+    prepare: impl Fn(&[Sample]) -> T + Sync,
+    mut each: impl FnMut(Vec<Sample>, T) -> Result<(), E>,
+) -> Result<(Vec<f64>, Vec<Attractor>), E> {
+    opts.validate().map_err(BallError::from)?;
+    let grid = opts.gammas();
+    let chunk = CHUNK_PER_THREAD * rayon::current_num_threads().max(1);
+    let (mut gammas, mut attractors) = (Vec::new(), Vec::new());
+    for part in grid.chunks(chunk) {
+        let done: Vec<(Vec<Sample>, Option<Attractor>, T)> = part
+            .par_iter()
+            .map(|&g| {
+                let (samples, attractor) = sample_gamma(g, opts, tol)?;
+                let kept = prepare(&samples);
+                progress.inc(1);
+                Ok((samples, attractor, kept))
+            })
+            .collect::<Result<_, BallError>>()?;
+        for (&g, (samples, attractor, kept)) in part.iter().zip(done) {
+            if let Some(a) = attractor {
+                gammas.push(g);
+                attractors.push(a);
+            }
+            each(samples, kept)?;
+        }
+    }
+    Ok((gammas, attractors))
+}
+
+/// The whole diagram, held in memory.
 pub fn diagram(
     opts: &SweepOptions,
     tol: Tolerances,
     progress: &Progress,
 ) -> Result<Diagram, BallError> {
-    opts.validate()?;
-    let grid = opts.gammas();
-    let per_gamma: Vec<(Vec<Sample>, Option<Attractor>)> = grid
-        .par_iter()
-        .map(|&g| {
-            let s = sample_gamma(g, opts, tol);
-            progress.inc(1);
-            s
-        })
-        .collect::<Result<_, _>>()?;
-    let mut d = Diagram {
-        samples: Vec::new(),
-        gammas: Vec::new(),
-        attractors: Vec::new(),
-    };
-    for (g, (samples, attractor)) in grid.into_iter().zip(per_gamma) {
-        d.samples.extend(samples);
-        if let Some(a) = attractor {
-            d.gammas.push(g);
-            d.attractors.push(a);
-        }
-    }
-    Ok(d)
+    let mut samples = Vec::new();
+    let (gammas, attractors) = stream(opts, tol, progress, |_| (), |s, ()| {
+        samples.extend(s);
+        Ok::<(), BallError>(())
+    })?;
+    Ok(Diagram {
+        samples,
+        gammas,
+        attractors,
+    })
 }
 
 /// The diagram's samples alone.

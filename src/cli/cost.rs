@@ -4,7 +4,6 @@ use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::cost::{self, Point};
-use shaken::output::plot::{Figure, Series};
 use shaken::output::{Csv, Progress, Provenance, check_output_files};
 use std::path::{Path, PathBuf};
 
@@ -108,20 +107,7 @@ pub fn report(
             );
         }
     }
-    let mut fig = Figure::new(title, "wall time / s", "error").log_log();
-    let mut curves: Vec<&str> = points.iter().map(|p| p.curve.as_str()).collect();
-    curves.dedup();
-    curves.sort_unstable();
-    curves.dedup();
-    for (i, c) in curves.iter().enumerate() {
-        let pts = points
-            .iter()
-            .filter(|p| p.curve == *c)
-            .map(|p| (p.seconds, p.error))
-            .collect();
-        fig.push(Series::line(*c, pts, i).with_dots(4));
-    }
-    fig.save(png)?;
+    cost::figure(points, title).save(png)?;
     if let Some(path) = csv {
         let mut table = Csv::new(&["curve", "setting", "error", "seconds"]);
         for p in points {

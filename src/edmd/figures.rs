@@ -16,14 +16,14 @@ pub fn last_field_maps(r: &HeightFields, band: [f64; 2]) -> [Heatmap; 2] {
     [
         height_map(
             field,
-            nx,
-            ny,
+            (nx, ny),
+            r.l,
             format!("top surface - its mean, cycle {last}, phase {at:.2}"),
         ),
         height_map(
             &part,
-            nx,
-            ny,
+            (nx, ny),
+            r.l,
             format!(
                 "pattern component ({:.3} <= |k| < {:.3}), cycle {last}, phase {at:.2}",
                 band[0], band[1]
@@ -32,17 +32,20 @@ pub fn last_field_maps(r: &HeightFields, band: [f64; 2]) -> [Heatmap; 2] {
     ]
 }
 
-/// A map of a height field relative to its mean, for a PNG.
-pub fn height_map(field: &[f64], nx: usize, ny: usize, title: String) -> Heatmap {
+/// A map of a height field of `nx × ny` cells over a box of sides `l` (σ),
+/// relative to its mean.
+pub fn height_map(field: &[f64], (nx, ny): (usize, usize), l: [f64; 2], title: String) -> Heatmap {
     let mean = finite_mean(field);
-    Heatmap {
+    let mut map = Heatmap::new(
         title,
-        values: field.iter().map(|h| h - mean).collect(),
-        nx,
-        ny,
-        colormap: ColorMap::Diverging,
-        scale: (600 / nx.max(ny)).clamp(1, 16) as u32,
-    }
+        field.iter().map(|h| h - mean).collect(),
+        (nx, ny),
+        ColorMap::Diverging,
+    )
+    .with_axes((0.0, l[0]), (0.0, l[1]), "x (σ)", "y (σ)");
+    map.scale = (600 / nx.max(ny)).clamp(1, 16) as u32;
+    map.value_label = "height - mean (σ)".into();
+    map
 }
 
 /// `S(k)` with the dominant wavenumber marked, up to five times it.
@@ -57,6 +60,7 @@ pub fn spectrum_figure(sp: &HeightSpectrum, d: &Dominant, title: String) -> Figu
         label: format!("λ = {:.1} σ", d.lambda),
         color: 1,
         height: 1.0,
+        legend: None,
     });
     fig
 }
@@ -66,7 +70,7 @@ pub fn spectrum_figure(sp: &HeightSpectrum, d: &Dominant, title: String) -> Figu
 pub fn metrics_figure(all: &[FieldMetrics], s: &Summary) -> Figure {
     let mut fig = Figure::new(
         format!("pattern metrics at phase {:.2}", s.phase),
-        "cycle",
+        "t (drive cycles)",
         "rms (σ), Q2, Q4, Q6",
     );
     let at: Vec<&FieldMetrics> = all.iter().filter(|m| m.phase == s.phase).collect();

@@ -468,7 +468,8 @@ impl FieldObs {
             "top surface - its mean, cycle {}, phase {phase:.2}",
             self.cycles[last]
         );
-        height_map(field, self.nx, self.ny, title).save(&path)?;
+        let l = [self.cell[0] * self.nx as f64, self.cell[1] * self.ny as f64];
+        height_map(field, (self.nx, self.ny), l, title).save(&path)?;
         Ok(Some(path))
     }
 }

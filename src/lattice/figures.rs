@@ -14,7 +14,7 @@ use crate::output::plot::{Figure, Marker, Series};
 /// Analytic branches along \[10\] and \[11\] (lines) with measured points (dots);
 /// `|k|` in units of `π/a` on the x axis.
 pub fn dispersion_figure(p: &LatticeParams, measured: &[MeasuredPoint], title: &str) -> Figure {
-    let mut fig = Figure::new(title, "|k| a / π", "frequency");
+    let mut fig = Figure::new(title, "|k| a / π", "f (cycles per time unit)");
     let scale = p.a / PI;
     let mut color = 0;
     for dir in [Direction::D11, Direction::D10] {
@@ -48,7 +48,11 @@ pub fn dispersion_figure(p: &LatticeParams, measured: &[MeasuredPoint], title: &
 /// average `mean` and, for a harmonic lattice in a bath, the exact mode sum
 /// `harmonic`.
 pub fn lindemann_figure(series: Vec<(f64, f64)>, mean: f64, harmonic: Option<f64>) -> Figure {
-    let mut fig = Figure::new("Lindemann ratio", "time", "<|u_m - u_n|²>/a²");
+    let mut fig = Figure::new(
+        "Lindemann ratio",
+        "t (the scene's time unit)",
+        "<|u_m - u_n|²>/a²",
+    );
     let span = series.first().zip(series.last()).map(|(a, b)| (a.0, b.0));
     fig.push(Series::line("nearest-neighbour pairs", series, 0));
     if let Some((first, last)) = span {
@@ -69,7 +73,8 @@ pub fn lindemann_figure(series: Vec<(f64, f64)>, mean: f64, harmonic: Option<f64
 }
 
 /// The Lindemann ratio of a friction sweep against μ, with the harmonic mode
-/// sum, the defect fraction, the melting line γ = 0.1 and the crossing.
+/// sum, the melting line γ = 0.1 and the crossing; the defect fraction on its
+/// own axis on the right.
 pub fn melt_figure(r: &MeltResult) -> Figure {
     let mut fig = Figure::new(
         "melting of the oscillon lattice",
@@ -92,11 +97,15 @@ pub fn melt_figure(r: &MeltResult) -> Figure {
             .collect(),
         1,
     ));
-    fig.push(Series::line(
-        "defect fraction",
-        r.points.iter().map(|p| (p.mu, p.defect_fraction)).collect(),
-        2,
-    ));
+    fig.y2_label = "defect fraction".into();
+    fig.push(
+        Series::line(
+            "defect fraction",
+            r.points.iter().map(|p| (p.mu, p.defect_fraction)).collect(),
+            2,
+        )
+        .on_right(),
+    );
     let (lo, hi) = (r.points[0].mu, r.points[r.points.len() - 1].mu);
     fig.push(Series::line(
         "γ = 0.1",
@@ -109,6 +118,7 @@ pub fn melt_figure(r: &MeltResult) -> Figure {
             label: format!("melts at μ = {mu:.3}"),
             color: 3,
             height: 1.0,
+            legend: None,
         });
     }
     fig
@@ -121,7 +131,7 @@ pub fn zone_figure(path: &[BranchPoint], a: f64) -> Figure {
     let mut fig = Figure::new(
         "dispersion on Γ → X → M → Γ",
         "path length × a/π",
-        "frequency",
+        "f (cycles per time unit)",
     );
     fig.push(Series::line(
         "lower",
@@ -139,7 +149,7 @@ pub fn zone_figure(path: &[BranchPoint], a: f64) -> Figure {
 /// The branch points measured from peak tracks and the fitted \[11\] branch
 /// `f_BZ |sin(k a/(2√2))|`.
 pub fn fit_figure(r: &FitReport) -> Figure {
-    let mut fig = Figure::new("peak-track dispersion", "|k| a / π", "frequency");
+    let mut fig = Figure::new("peak-track dispersion", "|k| a / π", "f (cycles per time unit)");
     let scale = r.lattice_constant / PI;
     for (i, (dir, transverse, name)) in [
         (Direction::D11, true, "[11] T"),

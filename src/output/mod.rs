@@ -26,16 +26,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 
 fn write_atomic_unnamed(path: &Path, bytes: &[u8]) -> io::Result<()> {
     use std::io::Write as _;
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)?;
-    }
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".{}.tmp", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
+    let tmp = temporary_sibling(path)?;
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
         file.write_all(bytes)?;
@@ -46,6 +37,21 @@ fn write_atomic_unnamed(path: &Path, bytes: &[u8]) -> io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// The temporary file beside `path` that is renamed onto it; its directory
+/// is created.
+fn temporary_sibling(path: &Path) -> io::Result<std::path::PathBuf> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)?;
+    }
+    let name = path
+        .file_name()
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    Ok(path.with_file_name(tmp_name))
 }
 
 /// Checks, before any work is done, that a file can be written at `path`: it is
@@ -256,6 +262,83 @@ impl Csv {
     /// Writes the table atomically to `path`.
     pub fn write(&self, path: &Path, provenance: &Provenance) -> io::Result<()> {
         write_atomic(path, self.render(provenance).as_bytes())
+    }
+
+    /// Appends the CSV text of a row of numbers to `out`, exactly as
+    /// [`Csv::push`] renders it: for rows formatted in parallel and written by
+    /// a [`CsvFile`].
+    pub fn format_row(out: &mut Vec<u8>, row: &[f64]) {
+        write_record(out, row.iter().map(f64::to_string));
+    }
+}
+
+/// A CSV file written as its rows come, for tables too large to hold: the
+/// same text as [`Csv::write`], written to a temporary sibling that
+/// [`CsvFile::finish`] renames into place (dropped unfinished, it is removed).
+#[derive(Debug)]
+pub struct CsvFile {
+    path: std::path::PathBuf,
+    tmp: std::path::PathBuf,
+    file: Option<io::BufWriter<std::fs::File>>,
+}
+
+impl CsvFile {
+    /// Starts the file at `path` with the provenance and the column row.
+    pub fn create<S: AsRef<str>>(
+        path: &Path,
+        columns: &[S],
+        provenance: &Provenance,
+    ) -> io::Result<Self> {
+        let named =
+            |e: io::Error| io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()));
+        let tmp = temporary_sibling(path).map_err(named)?;
+        let file = std::fs::File::create(&tmp).map_err(named)?;
+        let mut out = Self {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(io::BufWriter::with_capacity(1 << 20, file)),
+        };
+        let mut head = provenance.header().into_bytes();
+        write_record(&mut head, columns.iter().map(|c| c.as_ref().as_bytes()));
+        out.append(&head)?;
+        Ok(out)
+    }
+
+    /// Appends rows already rendered (see [`Csv::format_row`]).
+    pub fn append(&mut self, rows: &[u8]) -> io::Result<()> {
+        use std::io::Write as _;
+        match &mut self.file {
+            Some(f) => f.write_all(rows).map_err(|e| self.named(e)),
+            None => Ok(()),
+        }
+    }
+
+    fn named(&self, e: io::Error) -> io::Error {
+        io::Error::new(e.kind(), format!("cannot write {}: {e}", self.path.display()))
+    }
+
+    /// Flushes the file to disk and moves it into place.
+    pub fn finish(mut self) -> io::Result<()> {
+        let Some(file) = self.file.take() else {
+            return Ok(());
+        };
+        let result = file
+            .into_inner()
+            .map_err(io::IntoInnerError::into_error)
+            .and_then(|f| f.sync_all())
+            .and_then(|()| std::fs::rename(&self.tmp, &self.path));
+        result.map_err(|e| {
+            let _ = std::fs::remove_file(&self.tmp);
+            self.named(e)
+        })
+    }
+}
+
+impl Drop for CsvFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
     }
 }
 

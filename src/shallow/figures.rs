@@ -4,34 +4,34 @@
 use super::analysis::{self, Wavelength};
 use super::linear::NeutralPoint;
 use super::scheme::Field;
-use crate::output::plot::{ColorMap, Figure, Heatmap, Series};
+use crate::output::plot::{ColorMap, Figure, Heatmap, Plot, Series};
 use std::f64::consts::TAU;
-use std::path::Path;
 
-/// Saves the layer after `cycles` drive cycles to `path` (PNG or SVG): a
-/// heat map of the thickness in 2D; in 1D the thickness now and one orbit
-/// period (`period` cycles) earlier.
+/// The layer after `cycles` drive cycles: a heat map of the thickness in 2D;
+/// in 1D the thickness now and one orbit period (`period` cycles) earlier.
 pub fn layer_figure(
     f: &Field,
     previous: &Field,
     cycles: u64,
     period: u64,
-    gamma: f64,
-    f_star: f64,
-    path: &Path,
-) -> std::io::Result<()> {
+    (gamma, f_star): (f64, f64),
+) -> Plot {
     if f.ny > 1 {
-        Heatmap {
-            title: format!(
-                "Layer thickness h/h0 after {cycles} cycles (Γ = {gamma}, f* = {f_star})"
-            ),
-            values: f.h.clone(),
-            nx: f.nx,
-            ny: f.ny,
-            colormap: ColorMap::Sequential,
-            scale: (768 / f.nx.max(f.ny)).max(1) as u32,
-        }
-        .save(path)
+        let mut map = Heatmap::new(
+            format!("Layer thickness h/h0 after {cycles} cycles (Γ = {gamma}, f* = {f_star})"),
+            f.h.clone(),
+            (f.nx, f.ny),
+            ColorMap::Sequential,
+        )
+        .with_axes(
+            (0.0, f.nx as f64 * f.dx),
+            (0.0, f.ny as f64 * f.dy),
+            "x / h0",
+            "y / h0",
+        );
+        map.scale = (768 / f.nx.max(f.ny)).max(1) as u32;
+        map.value_label = "h / h0".into();
+        Plot::Map(map)
     } else {
         let xs = |fl: &Field| {
             fl.h.iter()
@@ -50,7 +50,7 @@ pub fn layer_figure(
             0,
         ));
         fig.push(Series::line(format!("cycle {cycles}"), xs(f), 1));
-        fig.save(path)
+        Plot::Chart(fig)
     }
 }
 

@@ -169,8 +169,7 @@ impl Observer<Period<'_>> for FieldsObserver {
         }
         for p in self.figures.iter().flatten() {
             let path = sink.dir.join(p);
-            let (gamma, f_star) = self.title;
-            layer_figure(f, previous, *cycles, *period, gamma, f_star, &path)?;
+            layer_figure(f, previous, *cycles, *period, self.title).save(&path)?;
             files.push(path);
         }
         Ok(files)

@@ -37,14 +37,16 @@ pub fn spectrum_figure(k: &[f64], s: &[f64], s_linear: Option<&[f64]>, p: &ShPar
 
 /// The field `psi` at time `t` on `grid` as a diverging heat map.
 pub fn field_heatmap(t: f64, psi: &[f64], grid: &Grid) -> Heatmap {
-    Heatmap {
-        title: format!("psi at t = {t}"),
-        values: psi.to_vec(),
-        nx: grid.nx,
-        ny: grid.ny,
-        colormap: ColorMap::Diverging,
-        scale: (512 / grid.nx as u32).max(1),
-    }
+    let mut map = Heatmap::new(
+        format!("psi at t = {t}"),
+        psi.to_vec(),
+        (grid.nx, grid.ny),
+        ColorMap::Diverging,
+    )
+    .with_axes((0.0, grid.lx), (0.0, grid.ly), "x", "y");
+    map.scale = (512 / grid.nx as u32).max(1);
+    map.value_label = "psi".into();
+    map
 }
 
 /// A measured spectrum (dots) against its fitted curve, on a log axis;

@@ -318,6 +318,7 @@ pub fn figure(cases: &[LatticeCase]) -> Figure {
         label: "MD melting μ ≈ 0.1".into(),
         color: 2,
         height: 0.9,
+        legend: None,
     });
     fig
 }
