@@ -107,9 +107,10 @@ fn command(c: &mut Criterion) {
         out_dir: dir.clone(),
         quiet: true,
     };
-    group.bench_function("2 < gamma < 10, 2001 values x 2000 flights: csv + png", |b| {
-        b.iter(|| job.run(&ctx).unwrap().files.len())
-    });
+    group.bench_function(
+        "2 < gamma < 10, 2001 values x 2000 flights: csv + png",
+        |b| b.iter(|| job.run(&ctx).unwrap().files.len()),
+    );
     group.finish();
     let _ = std::fs::remove_dir_all(dir);
 }

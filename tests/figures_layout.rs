@@ -52,14 +52,16 @@ fn check(name: &str, layout: Layout) {
 
 fn chart(name: &str, fig: &Figure) {
     if let Ok(dir) = std::env::var("SHAKEN_FIGURES_DIR") {
-        fig.save(&std::path::Path::new(&dir).join(format!("{name}.png"))).unwrap();
+        fig.save(&std::path::Path::new(&dir).join(format!("{name}.png")))
+            .unwrap();
     }
     check(name, fig.layout().unwrap());
 }
 
 fn plot(name: &str, p: &Plot) {
     if let Ok(dir) = std::env::var("SHAKEN_FIGURES_DIR") {
-        p.save(&std::path::Path::new(&dir).join(format!("{name}.png"))).unwrap();
+        p.save(&std::path::Path::new(&dir).join(format!("{name}.png")))
+            .unwrap();
     }
     check(name, p.layout().unwrap());
 }
@@ -106,7 +108,12 @@ fn ball_figures_keep_their_layout() {
         chart(&format!("bifurcation {lo}..{hi}"), &fig);
         let layout = fig.layout().unwrap();
         assert!(
-            layout.labels.iter().filter(|l| l.kind == LabelKind::Marker).count() >= 3,
+            layout
+                .labels
+                .iter()
+                .filter(|l| l.kind == LabelKind::Marker)
+                .count()
+                >= 3,
             "the main transitions are labelled"
         );
         assert_eq!(layout.rasters.len(), 1, "the density is one raster");
@@ -126,7 +133,10 @@ fn ball_figures_keep_their_layout() {
         e_max: 0.5,
         e_steps: 4,
     };
-    chart("map", &map_figure(&map(&opts, tol, &quiet()).unwrap(), &opts));
+    chart(
+        "map",
+        &map_figure(&map(&opts, tol, &quiet()).unwrap(), &opts),
+    );
 }
 
 #[test]
@@ -140,13 +150,19 @@ fn lattice_figures_keep_their_layout() {
             f: 0.05 * i as f64,
         })
         .collect();
-    chart("dispersion", &dispersion_figure(&p, &measured, "dispersion"));
+    chart(
+        "dispersion",
+        &dispersion_figure(&p, &measured, "dispersion"),
+    );
     chart("zone", &zone_figure(&zone_path(&p, 60), p.a));
     // A trace that jumps, as the seed's does.
     let series = (0..400)
         .map(|i| {
             let t = i as f64 * 0.2;
-            (t, 0.02 + 0.01 * (t * 0.7).sin() + if i == 3 { 0.3 } else { 0.0 })
+            (
+                t,
+                0.02 + 0.01 * (t * 0.7).sin() + if i == 3 { 0.3 } else { 0.0 },
+            )
         })
         .collect();
     chart("lindemann", &lindemann_figure(series, 0.021, Some(0.019)));
@@ -167,7 +183,10 @@ fn lattice_figures_keep_their_layout() {
         mu_melt: Some(0.13),
     };
     let fig = melt_figure(&r);
-    assert!(fig.series.iter().any(|s| s.right), "defect fraction on its own axis");
+    assert!(
+        fig.series.iter().any(|s| s.right),
+        "defect fraction on its own axis"
+    );
     chart("melt", &fig);
 }
 
@@ -192,7 +211,9 @@ fn field_maps_have_axes_a_colour_bar_and_a_whole_title() {
     let psi: Vec<f64> = (0..32 * 32).map(|i| (i as f64 * 0.37).sin()).collect();
     plot("sh field", &Plot::Map(field_heatmap(12.5, &psi, &grid)));
     let mut f2 = Field::flat(24, 16, 0.5, 0.5);
-    f2.h.iter_mut().enumerate().for_each(|(i, h)| *h = 1.0 + 0.1 * (i as f64).sin());
+    f2.h.iter_mut()
+        .enumerate()
+        .for_each(|(i, h)| *h = 1.0 + 0.1 * (i as f64).sin());
     plot("shallow 2d", &layer_figure(&f2, &f2, 40, 2, (3.0, 0.4)));
     let f1 = Field::flat(64, 1, 0.5, 0.5);
     plot("shallow 1d", &layer_figure(&f1, &f1, 40, 2, (3.0, 0.4)));
@@ -201,7 +222,10 @@ fn field_maps_have_axes_a_colour_bar_and_a_whole_title() {
 #[test]
 fn spectra_and_curves_keep_their_layout() {
     let k: Vec<f64> = (1..60).map(|i| i as f64 * 0.05).collect();
-    let s: Vec<f64> = k.iter().map(|k| 1.0 / (0.1 + (k - 1.0f64).powi(2))).collect();
+    let s: Vec<f64> = k
+        .iter()
+        .map(|k| 1.0 / (0.1 + (k - 1.0f64).powi(2)))
+        .collect();
     let sp = HeightSpectrum {
         k: k.clone(),
         s: s.clone(),
@@ -219,7 +243,10 @@ fn spectra_and_curves_keep_their_layout() {
         contrast: 3.0,
         band: [0.8, 1.2],
     };
-    chart("edmd spectrum", &spectrum_figure(&sp, &d, "S(k) at phase 0.25".into()));
+    chart(
+        "edmd spectrum",
+        &spectrum_figure(&sp, &d, "S(k) at phase 0.25".into()),
+    );
     let p = ShParams::standard(-0.1);
     chart("sh spectrum", &sh_spectrum(&k, &s, Some(&s), &p));
     let curve: Vec<NeutralPoint> = (1..30)
@@ -271,7 +298,10 @@ fn a_point_outside_and_overlapping_labels_are_caught() {
     let plot = outside.plots[0];
     outside.points.push((plot.x1 + 3, plot.y0));
     let p = outside.problems();
-    assert!(p.iter().any(|m| m.contains("outside the plot area")), "{p:?}");
+    assert!(
+        p.iter().any(|m| m.contains("outside the plot area")),
+        "{p:?}"
+    );
 
     let mut stacked = good.clone();
     let first = stacked.labels[0].clone();
@@ -282,7 +312,12 @@ fn a_point_outside_and_overlapping_labels_are_caught() {
     let mut on_data = good.clone();
     let inside = Rect::at(plot.x0 + 10, plot.y0 + 10, 30, 12);
     on_data.label("on the data", inside, LabelKind::Legend);
-    assert!(on_data.problems().iter().any(|m| m.contains("on the plot area")));
+    assert!(
+        on_data
+            .problems()
+            .iter()
+            .any(|m| m.contains("on the plot area"))
+    );
 
     let mut cut = good;
     let w = cut.size.0 as i32;

@@ -86,7 +86,12 @@ pub fn bifurcation_figure(
                 "soft_landing" => 2,
                 _ => 3,
             };
-            (color, 1.0, format!("{} {:.4}", short(t.kind), t.gamma), None)
+            (
+                color,
+                1.0,
+                format!("{} {:.4}", short(t.kind), t.gamma),
+                None,
+            )
         } else {
             (4, 0.025, String::new(), Some(ticks_legend.clone()))
         };

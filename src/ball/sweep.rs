@@ -323,10 +323,16 @@ pub fn diagram(
     progress: &Progress,
 ) -> Result<Diagram, BallError> {
     let mut samples = Vec::new();
-    let (gammas, attractors) = stream(opts, tol, progress, |_| (), |s, ()| {
-        samples.extend(s);
-        Ok::<(), BallError>(())
-    })?;
+    let (gammas, attractors) = stream(
+        opts,
+        tol,
+        progress,
+        |_| (),
+        |s, ()| {
+            samples.extend(s);
+            Ok::<(), BallError>(())
+        },
+    )?;
     Ok(Diagram {
         samples,
         gammas,

@@ -149,7 +149,11 @@ pub fn zone_figure(path: &[BranchPoint], a: f64) -> Figure {
 /// The branch points measured from peak tracks and the fitted \[11\] branch
 /// `f_BZ |sin(k a/(2√2))|`.
 pub fn fit_figure(r: &FitReport) -> Figure {
-    let mut fig = Figure::new("peak-track dispersion", "|k| a / π", "f (cycles per time unit)");
+    let mut fig = Figure::new(
+        "peak-track dispersion",
+        "|k| a / π",
+        "f (cycles per time unit)",
+    );
     let scale = r.lattice_constant / PI;
     for (i, (dir, transverse, name)) in [
         (Direction::D11, true, "[11] T"),

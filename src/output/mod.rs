@@ -289,8 +289,9 @@ impl CsvFile {
         columns: &[S],
         provenance: &Provenance,
     ) -> io::Result<Self> {
-        let named =
-            |e: io::Error| io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()));
+        let named = |e: io::Error| {
+            io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()))
+        };
         let tmp = temporary_sibling(path).map_err(named)?;
         let file = std::fs::File::create(&tmp).map_err(named)?;
         let mut out = Self {
@@ -314,7 +315,10 @@ impl CsvFile {
     }
 
     fn named(&self, e: io::Error) -> io::Error {
-        io::Error::new(e.kind(), format!("cannot write {}: {e}", self.path.display()))
+        io::Error::new(
+            e.kind(),
+            format!("cannot write {}: {e}", self.path.display()),
+        )
     }
 
     /// Flushes the file to disk and moves it into place.

@@ -51,7 +51,11 @@ enum Swatch {
 
 /// `v` on an axis: `log10` on a log axis (`None` for `v ≤ 0`), `None` if not finite.
 fn coord(v: f64, log: bool) -> Option<f64> {
-    let t = if log { (v > 0.0).then(|| v.log10())? } else { v };
+    let t = if log {
+        (v > 0.0).then(|| v.log10())?
+    } else {
+        v
+    };
     t.is_finite().then_some(t)
 }
 
@@ -95,12 +99,10 @@ fn clip(p: (f64, f64), q: (f64, f64), r: [f64; 4]) -> Option<((f64, f64), (f64, 
             }
         }
     }
-    (t0 <= t1).then(|| {
-        (
-            (p.0 + t0 * dx, p.1 + t0 * dy),
-            (p.0 + t1 * dx, p.1 + t1 * dy),
-        )
-    })
+    (t0 <= t1).then_some((
+        (p.0 + t0 * dx, p.1 + t0 * dy),
+        (p.0 + t1 * dx, p.1 + t1 * dy),
+    ))
 }
 
 impl Figure {
@@ -126,8 +128,16 @@ impl Figure {
             .map(|p| p.1)
             .chain(self.density.iter().flat_map(|d| [d.y.0, d.y.1]));
         [
-            fit(xs.filter_map(|v| coord(v, self.x_log)), self.x_log, self.x_range),
-            fit(ys.filter_map(|v| coord(v, self.y_log)), self.y_log, self.y_range),
+            fit(
+                xs.filter_map(|v| coord(v, self.x_log)),
+                self.x_log,
+                self.x_range,
+            ),
+            fit(
+                ys.filter_map(|v| coord(v, self.y_log)),
+                self.y_log,
+                self.y_range,
+            ),
             fit(pts(true).filter_map(|p| coord(p.1, false)), false, None),
         ]
     }
@@ -141,7 +151,11 @@ impl Figure {
                     Style::LineDots(r) => Swatch::Line(s.color, r),
                     Style::Dots(r) => Swatch::Dot(s.color, r.max(3)),
                 };
-                let side = if s.right && self.has_right() { " (right axis)" } else { "" };
+                let side = if s.right && self.has_right() {
+                    " (right axis)"
+                } else {
+                    ""
+                };
                 out.push((format!("{l}{side}"), sw));
             }
         }
@@ -362,7 +376,14 @@ impl Draw for Figure {
             tw,
             th,
         );
-        c.text(&self.x_label, x_title, AXIS, BLACK, LabelKind::AxisTitle, false)?;
+        c.text(
+            &self.x_label,
+            x_title,
+            AXIS,
+            BLACK,
+            LabelKind::AxisTitle,
+            false,
+        )?;
         let mut side_titles = vec![(&self.y_label, MARGIN)];
         if right {
             side_titles.push((&self.y2_label, w - MARGIN - axis_h));
@@ -393,10 +414,7 @@ impl Draw for Figure {
             let yscale = if s.right { &y2s } else { &ys };
             let ylog = self.y_log && !s.right;
             let px = |p: &(f64, f64)| {
-                Some((
-                    xs.px(coord(p.0, self.x_log)?),
-                    yscale.px(coord(p.1, ylog)?),
-                ))
+                Some((xs.px(coord(p.0, self.x_log)?), yscale.px(coord(p.1, ylog)?)))
             };
             let (line, radius) = match s.style {
                 Style::Line => (true, 0),
@@ -431,8 +449,16 @@ impl Draw for Figure {
                 let floor_x = self.x_log && p.0 <= 0.0;
                 let floor_y = ylog && p.1 <= 0.0;
                 if floor_x || floor_y {
-                    let x = if floor_x { Some(bounds[0] + 5.0) } else { coord(p.0, self.x_log).map(|v| xs.px(v)) };
-                    let y = if floor_y { Some(bounds[3] - 5.0) } else { coord(p.1, ylog).map(|v| yscale.px(v)) };
+                    let x = if floor_x {
+                        Some(bounds[0] + 5.0)
+                    } else {
+                        coord(p.0, self.x_log).map(|v| xs.px(v))
+                    };
+                    let y = if floor_y {
+                        Some(bounds[3] - 5.0)
+                    } else {
+                        coord(p.1, ylog).map(|v| yscale.px(v))
+                    };
                     if let (Some(x), Some(y)) = (x, y) {
                         let q = round((x, y));
                         if plot.holds(q) {
@@ -464,17 +490,25 @@ impl Draw for Figure {
             match sw {
                 Swatch::Line(k, r) => {
                     let color = PALETTE[k % PALETTE.len()];
-                    c.draw(&PathElement::new([(x, cy), (x + 22, cy)], color.stroke_width(2)))?;
+                    c.draw(&PathElement::new(
+                        [(x, cy), (x + 22, cy)],
+                        color.stroke_width(2),
+                    ))?;
                     if r > 0 {
                         c.draw(&Circle::new((cx, cy), r.min(5), color.filled()))?;
                     }
                 }
-                Swatch::Dot(k, r) => {
-                    c.draw(&Circle::new((cx, cy), r.min(6), PALETTE[k % PALETTE.len()].filled()))?
-                }
+                Swatch::Dot(k, r) => c.draw(&Circle::new(
+                    (cx, cy),
+                    r.min(6),
+                    PALETTE[k % PALETTE.len()].filled(),
+                ))?,
                 Swatch::Tick(k) => {
                     let color = PALETTE[k % PALETTE.len()];
-                    c.draw(&PathElement::new([(cx, y), (cx, y + line_h)], color.stroke_width(2)))?
+                    c.draw(&PathElement::new(
+                        [(cx, y), (cx, y + line_h)],
+                        color.stroke_width(2),
+                    ))?
                 }
                 Swatch::Square(k) => c.draw(&Rectangle::new(
                     [(x + 4, y + 2), (x + 18, y + line_h - 2)],

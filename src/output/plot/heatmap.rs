@@ -289,7 +289,12 @@ impl Draw for Heatmap {
         }
         let line_h = c.measure("Ag", TICK).1;
         let (tw, th) = c.measure(&self.x_label, AXIS);
-        let r = Rect::at((map.x0 + map.x1 - tw) / 2, map.y1 + BELOW + line_h + 4, tw, th);
+        let r = Rect::at(
+            (map.x0 + map.x1 - tw) / 2,
+            map.y1 + BELOW + line_h + 4,
+            tw,
+            th,
+        );
         c.text(&self.x_label, r, AXIS, BLACK, LabelKind::AxisTitle, false)?;
         let (tw, th) = c.measure(&self.y_label, AXIS);
         let r = Rect::at(MARGIN, (map.y0 + map.y1 - tw) / 2, th, tw);
@@ -297,7 +302,14 @@ impl Draw for Heatmap {
         if !self.value_label.is_empty() {
             let (tw, th) = c.measure(&self.value_label, AXIS);
             let r = Rect::at(g.value_x, (bar.y0 + bar.y1 - tw) / 2, th, tw);
-            c.text(&self.value_label, r, AXIS, BLACK, LabelKind::AxisTitle, true)?;
+            c.text(
+                &self.value_label,
+                r,
+                AXIS,
+                BLACK,
+                LabelKind::AxisTitle,
+                true,
+            )?;
         }
         Ok(())
     }

@@ -127,10 +127,16 @@ impl Layout {
         }
         for (i, l) in self.labels.iter().enumerate() {
             if !image.contains(&l.rect) {
-                out.push(format!("label {:?} at {:?} cut off by the image edge", l.text, l.rect));
+                out.push(format!(
+                    "label {:?} at {:?} cut off by the image edge",
+                    l.text, l.rect
+                ));
             }
             if let Some(p) = self.plots.iter().find(|p| p.overlaps(&l.rect)) {
-                out.push(format!("label {:?} at {:?} on the plot area {p:?}", l.text, l.rect));
+                out.push(format!(
+                    "label {:?} at {:?} on the plot area {p:?}",
+                    l.text, l.rect
+                ));
             }
             for m in &self.labels[i + 1..] {
                 if l.rect.overlaps(&m.rect) {

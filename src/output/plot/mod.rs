@@ -197,7 +197,9 @@ impl Density {
         }
         let cell = |v: f64, (lo, hi): (f64, f64), n: usize| {
             let t = (v - lo) / (hi - lo);
-            (t >= 0.0 && t <= 1.0).then(|| ((t * n as f64) as usize).min(n - 1))
+            (0.0..=1.0)
+                .contains(&t)
+                .then(|| ((t * n as f64) as usize).min(n - 1))
         };
         if let (Some(i), Some(j), Some(l)) = (
             cell(x, self.x, self.nx),
@@ -544,7 +546,14 @@ fn title<DB: DrawingBackend>(
     for line in wrap_measured(text, size, width) {
         let (w, h) = c.measure(&line, size);
         let x = (left + (width - w) / 2).max(0);
-        c.text(&line, Rect::at(x, y, w, h), size, BLACK, LabelKind::Title, false)?;
+        c.text(
+            &line,
+            Rect::at(x, y, w, h),
+            size,
+            BLACK,
+            LabelKind::Title,
+            false,
+        )?;
         y += h + 4;
     }
     Ok(y)
@@ -638,7 +647,11 @@ fn base64(bytes: &[u8]) -> String {
     const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
         for k in 0..4 {
             if k <= chunk.len() {
@@ -690,7 +703,12 @@ mod tests {
         assert_eq!(&png[1..4], b"PNG");
         let svg = std::fs::read_to_string(dir.join("f.svg")).unwrap();
         assert!(svg.contains("<svg") && svg.contains("<text") && svg.contains("test"));
-        let map = Heatmap::new("field", vec![-1.0, 0.0, 0.5, 1.0], (2, 2), ColorMap::Diverging);
+        let map = Heatmap::new(
+            "field",
+            vec![-1.0, 0.0, 0.5, 1.0],
+            (2, 2),
+            ColorMap::Diverging,
+        );
         map.save(&dir.join("m.png")).unwrap();
         map.save(&dir.join("m.svg")).unwrap();
         let svg = std::fs::read_to_string(dir.join("m.svg")).unwrap();

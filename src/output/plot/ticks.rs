@@ -45,7 +45,10 @@ pub fn ticks(lo: f64, hi: f64, log: bool, max: usize) -> Vec<(f64, String)> {
         return out;
     }
     if out.len() > max {
-        return out.into_iter().filter(|(_, l)| !l.starts_with(['2', '5'])).collect();
+        return out
+            .into_iter()
+            .filter(|(v, _)| (v - v.round()).abs() < 1e-9)
+            .collect();
     }
     // Less than about a decade: round values of the data, placed on the log axis.
     let (a, b) = (10f64.powf(lo), 10f64.powf(hi));
@@ -58,7 +61,10 @@ pub fn ticks(lo: f64, hi: f64, log: bool, max: usize) -> Vec<(f64, String)> {
 
 /// Multiples of a 1-2-5 step in `[lo, hi]`, at most `max`, each with the step.
 fn linear(lo: f64, hi: f64, max: usize) -> Vec<(f64, f64)> {
-    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater)
+        || !lo.is_finite()
+        || !hi.is_finite()
+    {
         return vec![(lo, 1.0)];
     }
     let raw = (hi - lo) / max as f64;
@@ -132,19 +138,31 @@ mod tests {
     fn log_axes_tick_at_round_values() {
         // The axis of the issue: 3.98e-3 and 6.31e-3 are no longer ticks.
         let t = ticks((2.5e-3f64).log10(), (1.2e-2f64).log10(), true, 8);
-        assert_eq!(labels(&t), ["0.005", "0.01"]);
+        assert_eq!(labels(&t), ["0.004", "0.006", "0.008", "0.010", "0.012"]);
         let t = ticks(-7.2, 0.3, true, 8);
-        assert_eq!(labels(&t), ["10⁻⁶", "10⁻⁵", "0.0001", "0.001", "0.01", "0.1", "1"]);
+        assert_eq!(
+            labels(&t),
+            ["10⁻⁷", "10⁻⁶", "10⁻⁵", "10⁻⁴", "0.001", "0.01", "0.1", "1"]
+        );
         let t = ticks(-1.1, 0.4, true, 8);
         assert_eq!(labels(&t), ["0.1", "0.2", "0.5", "1", "2"]);
+        let t = ticks(-1.1, 0.4, true, 3);
+        assert_eq!(labels(&t), ["0.1", "1"]);
         let t = ticks(-12.0, 0.0, true, 5);
-        assert_eq!(labels(&t), ["10⁻¹²", "10⁻⁹", "10⁻⁶", "0.001", "1"].map(|_| "").len(), 5);
+        assert_eq!(labels(&t), ["10⁻¹⁰", "10⁻⁵", "1"]);
+        assert_eq!(power(-5, 2), "2×10⁻⁵");
     }
 
     #[test]
     fn linear_axes_tick_at_one_two_five() {
-        assert_eq!(labels(&ticks(0.0, 1.0, false, 6)), ["0.0", "0.2", "0.4", "0.6", "0.8", "1.0"]);
-        assert_eq!(labels(&ticks(1.0, 11.0, false, 8)), ["2", "4", "6", "8", "10"]);
+        assert_eq!(
+            labels(&ticks(0.0, 1.0, false, 6)),
+            ["0.0", "0.2", "0.4", "0.6", "0.8", "1.0"]
+        );
+        assert_eq!(
+            labels(&ticks(1.0, 11.0, false, 8)),
+            ["2", "4", "6", "8", "10"]
+        );
         assert_eq!(decimal(0.25, 0.05), "0.25");
     }
 }
