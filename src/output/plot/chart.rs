@@ -160,8 +160,8 @@ impl Figure {
             }
         }
         if let Some(d) = &self.density {
-            for (c, l, _) in &d.layers {
-                if let Some(l) = l {
+            for (c, l, counts) in &d.layers {
+                if let (Some(l), true) = (l, counts.iter().any(|&n| n > 0)) {
                     out.push((l.clone(), Swatch::Square(*c)));
                 }
             }

@@ -675,6 +675,8 @@ fn png_bytes(rgb: &[u8], w: u32, h: u32) -> io::Result<Vec<u8>> {
         let mut encoder = png::Encoder::new(&mut out, w, h);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Best);
+        encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let mut writer = encoder.write_header().map_err(plot_err)?;
         writer.write_image_data(rgb).map_err(plot_err)?;
     }
