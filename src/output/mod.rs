@@ -474,6 +474,40 @@ mod tests {
     use super::*;
 
     #[test]
+    fn streamed_csv_is_the_same_file() {
+        let dir = std::env::temp_dir().join(format!("shaken-csvfile-{}", std::process::id()));
+        let prov = Provenance::new("rows", "test").with("k", 1);
+        let rows = [[0.1, 2.0, -3.5e-12], [f64::NAN, 1e300, 0.0]];
+        let mut held = Csv::new(&["a", "b,c", "d"]);
+        rows.iter().for_each(|r| held.push(r));
+        held.write(&dir.join("held.csv"), &prov).unwrap();
+        let mut streamed =
+            CsvFile::create(&dir.join("streamed.csv"), &["a", "b,c", "d"], &prov).unwrap();
+        for r in &rows {
+            let mut text = Vec::new();
+            Csv::format_row(&mut text, r);
+            streamed.append(&text).unwrap();
+        }
+        assert!(
+            !dir.join("streamed.csv").exists(),
+            "in place only when finished"
+        );
+        streamed.finish().unwrap();
+        assert_eq!(
+            std::fs::read(dir.join("held.csv")).unwrap(),
+            std::fs::read(dir.join("streamed.csv")).unwrap()
+        );
+        let dropped = CsvFile::create(&dir.join("dropped.csv"), &["a"], &prov).unwrap();
+        drop(dropped);
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            2,
+            "no file left behind"
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
     fn csv_round_trips_exactly() {
         let mut csv = Csv::new(&["a", "b"]);
         csv.push(&[0.1, 1.0 / 3.0]);
