@@ -22,7 +22,9 @@ use super::impact::Multiplier;
 use super::orbit::{Attractor, Orbit, SearchOptions, find_attractor_from};
 use super::params::{BallError, BallParams};
 use super::sim::Tolerances;
-use super::transitions::{Axis, classify, continue_orbit, describe, end_of_orbit, probe};
+use super::transitions::{
+    Axis, check_precision, classify, continue_orbit, describe, end_of_orbit, probe,
+};
 use crate::error::{ParamError, require, require_count};
 use crate::output::Csv;
 
@@ -69,12 +71,7 @@ impl ContinuationOptions {
             )));
         }
         require_count("steps", self.steps as u64, 1, 1_000_000, "")?;
-        require(
-            "precision",
-            self.precision,
-            "0 < precision < 1e-3",
-            self.precision > 0.0 && self.precision < 1e-3,
-        )?;
+        check_precision(self.precision)?;
         self.basins.validate()?;
         BallParams {
             gamma: self.gamma,

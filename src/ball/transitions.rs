@@ -83,6 +83,16 @@ pub const KINDS: [&str; 12] = [
     "attractor_change",
 ];
 
+/// Checks a target precision of a located transition (in Γ or in e).
+pub(super) fn check_precision(precision: f64) -> Result<(), ParamError> {
+    require(
+        "precision",
+        precision,
+        "0 < precision < 1e-3",
+        precision > 0.0 && precision < 1e-3,
+    )
+}
+
 /// Options of the search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransitionOptions {
@@ -128,12 +138,7 @@ impl TransitionOptions {
     pub fn validate(&self) -> Result<(), ParamError> {
         check_gamma_range(self.gamma_min, self.gamma_max, "")?;
         require_count("grid", self.grid as u64, 2, 1_000_000, " points")?;
-        require(
-            "precision",
-            self.precision,
-            "0 < precision < 1e-3",
-            self.precision > 0.0 && self.precision < 1e-3,
-        )?;
+        check_precision(self.precision)?;
         self.basins.validate()?;
         BallParams {
             gamma: self.gamma_max,

@@ -8,7 +8,7 @@ use shaken::lattice::dispersion::{Direction, branch, zone_path};
 use shaken::lattice::figures::{dispersion_figure, fit_figure, zone_figure};
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::melt::MeltJob;
-use shaken::output::{Csv, Provenance, check_output_files};
+use shaken::output::{Csv, Provenance};
 use shaken::registry;
 use shaken::scene::RunContext;
 use std::path::PathBuf;
@@ -102,13 +102,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             if !(2..=100_000).contains(&points) {
                 bail!("`--points` = {points}: allowed 2 <= points <= 100000");
             }
-            let figures = svg.with(png);
-            check_output_files(
-                figures
-                    .iter()
-                    .map(|p| Some(p.as_path()))
-                    .chain([csv.as_deref()]),
-            )?;
+            let figures = svg.checked(png, &[csv.as_deref()])?;
             println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());
             let (k1, k2, m, a) = (p.k1, p.k2, p.m, p.a);
             if zone {
@@ -200,8 +194,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             png,
             svg,
         } => {
-            let figures = svg.with(png);
-            check_output_files(figures.iter().map(|p| Some(p.as_path())))?;
+            let figures = svg.checked(png, &[])?;
             let text = std::fs::read_to_string(&peaks)
                 .with_context(|| format!("reading {}", peaks.display()))?;
             let rows = parse_tracks(&text).with_context(|| peaks.display().to_string())?;

@@ -173,6 +173,23 @@ impl SvgArg {
     pub fn with(&self, png: Option<PathBuf>) -> Vec<PathBuf> {
         png.into_iter().chain(self.svg.clone()).collect()
     }
+
+    /// The figure's paths, checked with the command's `other` outputs before
+    /// any work.
+    pub fn checked(
+        &self,
+        png: Option<PathBuf>,
+        other: &[Option<&Path>],
+    ) -> std::io::Result<Vec<PathBuf>> {
+        let figures = self.with(png);
+        shaken::output::check_output_files(
+            figures
+                .iter()
+                .map(|p| Some(p.as_path()))
+                .chain(other.iter().copied()),
+        )?;
+        Ok(figures)
+    }
 }
 
 /// Global flags every command sees.

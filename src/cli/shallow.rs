@@ -3,7 +3,7 @@
 use super::Global;
 use anyhow::{Result, bail};
 use clap::Subcommand;
-use shaken::output::{Provenance, check_output_files};
+use shaken::output::Provenance;
 use shaken::registry;
 use shaken::shallow::figures::{dispersion_figure, neutral_figure};
 use shaken::shallow::run::{
@@ -189,13 +189,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 ..ShallowParams::default()
             };
             let job = NeutralJob::new(p, points, k_max, source.clone(), Keys::Plain)?;
-            let figures = svg.with(png);
-            check_output_files(
-                figures
-                    .iter()
-                    .map(|p| Some(p.as_path()))
-                    .chain([csv.as_deref()]),
-            )?;
+            let figures = svg.checked(png, &[csv.as_deref()])?;
             let curve = job.curve()?;
             println!(
                 "{:>10} {:>12} {:>10} {:>12}",
@@ -244,13 +238,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 format!("shaken shallow dispersion --gamma {gamma} --mu {mu}"),
                 Keys::Plain,
             )?;
-            let figures = svg.with(png);
-            check_output_files(
-                figures
-                    .iter()
-                    .map(|p| Some(p.as_path()))
-                    .chain([csv.as_deref()]),
-            )?;
+            let figures = svg.checked(png, &[csv.as_deref()])?;
             let rows = job.rows()?;
             let (table, lines) = dispersion_table(&rows);
             if json {
