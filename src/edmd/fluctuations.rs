@@ -121,6 +121,30 @@ pub struct Power {
 }
 
 impl Power {
+    /// The power of `modes` modes at `k` with the standard errors of `S` over
+    /// `frames` fields and of `S_{f/2}` over `pairs` pairs of consecutive ones:
+    /// `S sqrt(2 τ_int / (N M))` with `M` the independent modes (a mode and
+    /// its mirror are one).
+    fn with_errors(
+        k: f64,
+        s: f64,
+        s_half: f64,
+        modes: usize,
+        tau_int: f64,
+        frames: f64,
+        pairs: f64,
+    ) -> Self {
+        let m_ind = (modes as f64 / 2.0).max(1.0);
+        Power {
+            k,
+            s,
+            s_err: s * (2.0 * tau_int / (frames * m_ind)).sqrt(),
+            s_half,
+            s_half_err: s_half * (2.0 * tau_int / (pairs * m_ind)).sqrt(),
+            modes,
+        }
+    }
+
     /// `k,S,S_err,S_half,S_half_err,modes`.
     fn row(&self) -> [f64; 6] {
         [
@@ -473,16 +497,16 @@ impl Fluctuations {
                 };
                 let decay = fit_decay(&c, &c_err).ok().flatten();
                 let tau_int = tau_int(&c, decay);
-                let m_ind = (modes as f64 / 2.0).max(1.0);
                 Shell {
-                    power: Power {
-                        k: groups.shell_k[b],
-                        s: shell_s[b],
-                        s_err: shell_s[b] * (2.0 * tau_int / (n_frames * m_ind)).sqrt(),
-                        s_half: shell_half[b],
-                        s_half_err: shell_half[b] * (2.0 * tau_int / (pairs * m_ind)).sqrt(),
+                    power: Power::with_errors(
+                        groups.shell_k[b],
+                        shell_s[b],
+                        shell_half[b],
                         modes,
-                    },
+                        tau_int,
+                        n_frames,
+                        pairs,
+                    ),
                     tau_int,
                     c,
                     c_err,
@@ -493,17 +517,16 @@ impl Fluctuations {
         let rings = (0..groups.ring_k.len())
             .map(|r| {
                 let shell = groups.ring_shell[r];
-                let m_ind = (groups.ring_modes[r] as f64 / 2.0).max(1.0);
-                let tau = shells[shell].tau_int;
                 Ring {
-                    power: Power {
-                        k: groups.ring_k[r],
-                        s: ring_s[r],
-                        s_err: ring_s[r] * (2.0 * tau / (n_frames * m_ind)).sqrt(),
-                        s_half: ring_half[r],
-                        s_half_err: ring_half[r] * (2.0 * tau / (pairs * m_ind)).sqrt(),
-                        modes: groups.ring_modes[r],
-                    },
+                    power: Power::with_errors(
+                        groups.ring_k[r],
+                        ring_s[r],
+                        ring_half[r],
+                        groups.ring_modes[r],
+                        shells[shell].tau_int,
+                        n_frames,
+                        pairs,
+                    ),
                     shell,
                 }
             })
