@@ -169,6 +169,58 @@ pub enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Fresh starts under stress: each scene cut to a small box, run from its
+    /// fresh layer for a few cycles at many seeds (and without friction), with
+    /// the deepest overlap measured after every collision.
+    ///
+    /// Each scene keeps its drive, effects and depth; the box becomes
+    /// --box × --box σ (the particle count scaled by the area) and its
+    /// observers are dropped. After every collision each particle in it is
+    /// measured against its neighbours, the plate, walls and lid; at the end
+    /// of every cycle every particle is. A run aborts when the engine panics or
+    /// a position stops being finite, and stalls when a cycle takes more than
+    /// --max-rate collisions per particle. Prints one row per scene and grains
+    /// with PASS/FAIL and exits non-zero unless every run passes (no abort, no
+    /// stall, deepest overlap below --overlap-limit). Writes OUT/fresh-starts.csv
+    /// (one row per run) and the figures OUT/fresh-starts.png (deepest overlap
+    /// per run) and OUT/fresh-starts-rate.png (busiest cycle per run); --svg
+    /// PATH writes them as PATH and PATH-rate. Runs go on every core; the table
+    /// does not depend on how many.
+    #[command(verbatim_doc_comment)]
+    FreshStarts {
+        /// EDMD scene files (e.g. models/edmd-bizon-*.toml).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Seeds per scene and grains.
+        #[arg(long, default_value_t = 50)]
+        seeds: u64,
+        /// The first seed (seeds FIRST .. FIRST + SEEDS).
+        #[arg(long, default_value_t = 1, value_name = "FIRST")]
+        first_seed: u64,
+        /// Side of the square box, σ.
+        #[arg(long = "box", default_value_t = 20.0, value_name = "SIGMA")]
+        side: f64,
+        /// Cycles per run.
+        #[arg(long, default_value_t = 4)]
+        cycles: u64,
+        /// Run the scenes as given only, not also without friction.
+        #[arg(long)]
+        no_smooth: bool,
+        /// Collisions per particle in one cycle above which a run stalls.
+        #[arg(long, default_value_t = shaken::edmd::fresh::DEFAULT_MAX_RATE)]
+        max_rate: f64,
+        /// Deepest overlap allowed at any collision or cycle end, σ.
+        #[arg(long, default_value_t = shaken::edmd::fresh::DEFAULT_OVERLAP_LIMIT, allow_negative_numbers = true)]
+        overlap_limit: f64,
+        /// Output directory for fresh-starts.csv and fresh-starts.png.
+        #[arg(long, default_value = "out/fresh-starts")]
+        out: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
+        /// Print the result as JSON (every run, the criteria, the verdict).
+        #[arg(long)]
+        json: bool,
+    },
     /// A compact reference bundle of a run: scene, provenance, pattern metrics
     /// over time, the time-averaged spectrum, figures and the final snapshot
     /// (float32 NPZ), a few MB, for `shaken validate`. Prints the summary.
@@ -375,6 +427,30 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             };
             fluctuations(&dir, &opts, out, json, g)
         }
+        Cmd::FreshStarts {
+            scenes,
+            seeds,
+            first_seed,
+            side,
+            cycles,
+            no_smooth,
+            max_rate,
+            overlap_limit,
+            out,
+            svg,
+            json,
+        } => {
+            let opts = shaken::edmd::fresh::FreshOptions {
+                seeds,
+                first_seed,
+                side,
+                cycles,
+                smooth: !no_smooth,
+                max_rate,
+                overlap_limit,
+            };
+            fresh_starts(&scenes, &opts, &out, &svg, json, g)
+        }
         Cmd::Bundle {
             dir,
             to,
@@ -574,6 +650,67 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
         for f in [&csv, &png, &raw_png, &part_png] {
             eprintln!("wrote {}", f.display());
         }
+    }
+    Ok(())
+}
+
+fn fresh_starts(
+    scenes: &[PathBuf],
+    opts: &shaken::edmd::fresh::FreshOptions,
+    out: &Path,
+    svg: &super::SvgArg,
+    json: bool,
+    g: Global,
+) -> Result<()> {
+    shaken::output::check_output_dir(out)?;
+    let csv = out.join("fresh-starts.csv");
+    let figures = svg.checked(Some(out.join("fresh-starts.png")), &[Some(csv.as_path())])?;
+    let files = scenes
+        .iter()
+        .map(|p| SceneFile::read(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let r = shaken::edmd::fresh::run(&files, opts, g.quiet).map_err(|e| anyhow::anyhow!(e))?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let names: Vec<String> = scenes.iter().map(|p| p.display().to_string()).collect();
+    let prov = Provenance::new("EDMD fresh starts", names.join(" "))
+        .with("box", format!("{} σ", opts.side))
+        .with("cycles", opts.cycles)
+        .with(
+            "seeds",
+            format!("{}..{}", opts.first_seed, opts.first_seed + opts.seeds),
+        );
+    r.csv()
+        .write(&csv, &prov)
+        .with_context(|| format!("writing {}", csv.display()))?;
+    eprintln!("wrote {}", csv.display());
+    for path in &figures {
+        let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+        let ext = path.extension().unwrap_or_default().to_string_lossy();
+        let rate = path.with_file_name(format!("{stem}-rate.{ext}"));
+        for (fig, p) in [(r.figure(), path), (r.rate_figure(), &rate)] {
+            fig.save(p)
+                .with_context(|| format!("writing {}", p.display()))?;
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    if json {
+        let v = serde_json::json!({
+            "runs": r.runs,
+            "groups": r.groups(),
+            "max_rate": r.max_rate,
+            "overlap_limit": r.overlap_limit,
+            "box": r.side,
+            "cycles": r.cycles,
+            "pass": r.pass(),
+        });
+        println!("{v}");
+    } else {
+        for line in r.report() {
+            println!("{line}");
+        }
+    }
+    if !r.pass() {
+        bail!("fresh starts: a run FAILs");
     }
     Ok(())
 }

@@ -48,6 +48,7 @@ pub mod checkpoint;
 pub mod engine;
 pub mod figures;
 pub mod fluctuations;
+pub mod fresh;
 pub mod init;
 pub mod metrics;
 pub mod observe;
@@ -63,7 +64,7 @@ mod scan;
 pub mod scene;
 pub mod state;
 
-pub use engine::{Engine, Stats};
+pub use engine::{Contact, Engine, Stats};
 pub use params::{EdmdConfig, Sides, Vertical};
 pub use particle::{Event, EventKind, ParticleInit};
 pub use rules::{Friction, Omega, Restitution, Spin};

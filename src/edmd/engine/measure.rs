@@ -1,7 +1,7 @@
 //! Measurement: read-only views of the state (positions at any time,
 //! energies, momentum, separations) and the counters.
 
-use super::{Engine, Stats, advance};
+use super::{Contact, Engine, Stats, advance};
 use crate::edmd::EdmdConfig;
 use crate::edmd::plate::Plate;
 use crate::edmd::rules::{Friction, K_SPHERE, Restitution, Spin, dot};
@@ -152,6 +152,39 @@ impl<S: Spin> Engine<S> {
                 let s = self.p[i].rad() + self.p[j].rad();
                 worst = worst.min(dot(dr, dr).sqrt() / s - 1.0);
             });
+        }
+        worst
+    }
+
+    /// How deep particle `i` reaches into its neighbours and the boundaries at
+    /// the present, in σ: the largest of `R_i + R_j − |r_ij|` over the
+    /// particles `j` in its 27 cells, `R_i − (z_i − z_plate)`, the same against
+    /// the side walls and the lid. Negative when it touches nothing (then its
+    /// least clearance); at a contact rounding leaves about `1e-15` either
+    /// way. Returns the depth and what it is measured against.
+    pub fn deepest_overlap(&self, i: usize) -> (f64, Contact) {
+        let (r, _, _) = self.state_at(i, self.now);
+        let rad = self.p[i].rad();
+        let mut worst = (f64::NEG_INFINITY, Contact::Pair);
+        let mut consider = |depth: f64, what: Contact| {
+            if depth > worst.0 {
+                worst = (depth, what);
+            }
+        };
+        self.for_neighbours(i, |j, dr, _| {
+            consider(rad + self.p[j].rad() - dot(dr, dr).sqrt(), Contact::Pair);
+        });
+        if let Some(pl) = self.plate {
+            consider(rad - (r[2] - pl.z(self.now)), Contact::Plate);
+        }
+        if self.walls {
+            for (axis, &l) in self.cfg.size.iter().enumerate() {
+                consider(rad - r[axis], Contact::Wall);
+                consider(rad - (l - r[axis]), Contact::Wall);
+            }
+        }
+        if let Some(h) = self.lid {
+            consider(rad - (h - r[2]), Contact::Lid);
         }
         worst
     }

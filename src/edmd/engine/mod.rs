@@ -78,6 +78,31 @@ impl Stats {
     }
 }
 
+/// What a particle touches: another particle, the plate, a side wall or the lid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contact {
+    /// Another particle.
+    Pair,
+    /// The vibrating plate.
+    Plate,
+    /// A side wall.
+    Wall,
+    /// The lid.
+    Lid,
+}
+
+impl Contact {
+    /// Lower-case name, for tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Contact::Pair => "pair",
+            Contact::Plate => "plate",
+            Contact::Wall => "wall",
+            Contact::Lid => "lid",
+        }
+    }
+}
+
 /// The event-driven engine, generic over the rotational state `S`
 /// (`()` for smooth spheres, [`super::rules::Omega`] for rough ones).
 #[derive(Clone, Debug)]
@@ -186,5 +211,55 @@ mod tests {
         }
         // Cells and plate layers are sized from the largest rounded radius.
         assert_eq!(e.max_radius(), 0.5 * e.diameter(2));
+    }
+
+    #[test]
+    fn deepest_overlap_measures_pairs_and_the_plate() {
+        use crate::edmd::{Restitution, Sides, Vertical};
+        let cfg = EdmdConfig {
+            size: [6.0, 6.0],
+            sides: Sides::Periodic,
+            vertical: Vertical::Plate {
+                amplitude: 0.1,
+                omega: 1.0,
+                lid: None,
+                cell_top: 10.0,
+            },
+            gravity: 1.0,
+            pair_restitution: Restitution::Constant(1.0),
+            wall_restitution: Restitution::Constant(1.0),
+            friction: None,
+            plate_tol: 1e-12,
+            contact_time: 0.0,
+        };
+        let at = |x: f64| ParticleInit {
+            r: [x, 3.0, 3.0],
+            v: [0.0; 3],
+            w: [0.0; 3],
+            diameter: 1.0,
+        };
+        let mut e = Engine::<()>::new(cfg, &[at(2.0), at(3.25)], 0.0).unwrap();
+        // Apart by 1.25: a clearance of 0.25 to the other, 2.5 above the plate.
+        let (d, what) = e.deepest_overlap(0);
+        assert!(
+            (d + 0.25).abs() < 1e-12 && what == Contact::Pair,
+            "{d} {what:?}"
+        );
+        // Moved (within its cell) to overlap the other by 0.01.
+        let slot = e.slot_of(0).unwrap();
+        e.p[slot].r[0] += 0.26;
+        let (d, what) = e.deepest_overlap(slot);
+        assert!(
+            (d - 0.01).abs() < 1e-12 && what == Contact::Pair,
+            "{d} {what:?}"
+        );
+        // Sunk 0.02 into the plate (at z = 0 at t = 0).
+        let other = e.slot_of(1).unwrap();
+        e.p[other].r[2] = 0.48;
+        let (d, what) = e.deepest_overlap(other);
+        assert!(
+            (d - 0.02).abs() < 1e-12 && what == Contact::Plate,
+            "{d} {what:?}"
+        );
     }
 }
