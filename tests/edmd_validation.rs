@@ -19,6 +19,7 @@ fn gas_config(l: f64, e: f64) -> EdmdConfig {
         friction: None,
         plate_tol: 1e-14,
         contact_time: 0.0,
+        elastic_below: 0.0,
     }
 }
 
@@ -278,6 +279,7 @@ fn plate_config(amplitude: f64, omega: f64, wall: Restitution, pair: Restitution
         friction: None,
         plate_tol: 1e-15,
         contact_time: 0.0,
+        elastic_below: 0.0,
     }
 }
 
@@ -479,6 +481,7 @@ fn layer_engine(
     depth: f64,
     seed: u64,
     contact_time: f64,
+    elastic_below: f64,
 ) -> Engine<Omega> {
     let omega = 2.0 * PI * f_star / depth.sqrt();
     let a = gamma / (omega * omega);
@@ -501,6 +504,7 @@ fn layer_engine(
         }),
         plate_tol: 1e-13,
         contact_time,
+        elastic_below,
     };
     let init = layer(n, [l, l], a, 1.1, 0.0, 1.0, seed);
     Engine::<Omega>::new(cfg, &init, 0.0).expect("engine")
@@ -554,6 +558,11 @@ fn tc_window(e: &mut Engine<Omega>, last: &mut [f64], t_end: f64, cap: u64) -> O
             &[ev.i]
         };
         let within = o.e == 1.0 && o.beta == -1.0;
+        assert!(
+            within || o.vn.abs() >= e.config().elastic_below,
+            "a collision at {} slower than the elastic floor dissipated",
+            ev.t
+        );
         for &k in who {
             let id = e.id(k);
             assert!(
@@ -638,7 +647,7 @@ fn settling_layer_on_a_still_plate_has_no_inelastic_collapse() {
     // 3/4 power as two square roots) gave K/K0 = 2.2e-3 at t = 60 and ran out
     // of the event budget by t = 90.
     let (n, l, tc) = (200, 6.0, 1e-2);
-    let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, 5, tc);
+    let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, 5, tc, 0.0);
     let k0 = e.kinetic_energy();
     let mut last = vec![f64::NEG_INFINITY; n];
     let cap = 10 * 5000 * n as u64;
@@ -681,7 +690,7 @@ fn layer_below_gamma_one_has_a_bounded_event_rate() {
     // 5.5/t_c in cycle 20 against a bound of 36/t_c; in longer runs 14/t_c after
     // 65 cycles, and 24/t_c after 69 cycles with t_c = 10⁻³).
     let (n, l, depth, tc) = (200, 6.0, 3.0, 1e-2);
-    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, tc);
+    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, tc, 0.0);
     let period = depth.sqrt() / 0.4;
     let mut last = vec![f64::NEG_INFINITY; n];
     let cap = (5000.0 * period) as u64 * n as u64;
@@ -711,11 +720,45 @@ fn layer_below_gamma_one_has_a_bounded_event_rate() {
 }
 
 #[test]
+fn layer_below_gamma_one_with_an_elastic_floor_settles_to_a_stationary_rate() {
+    // The layer of `layer_below_gamma_one_has_a_bounded_event_rate` (Γ = 0.8,
+    // t_c = 10⁻²) with impacts slower than v = 0.05 √(gσ) elastic (the scene
+    // effect `rest`). Without the floor its rate keeps creeping up (5.5/t_c in
+    // cycle 20, 14/t_c after 65 cycles): grains idle for t_c still lose energy
+    // at their next impact however slow, so the micro-motion cools for ever.
+    // With it, energy leaves the micro-motion only through impacts faster than
+    // v, while the oscillating plate keeps feeding it, and the two balance.
+    // Asserted: every impact slower than v is elastic (`tc_window`); the
+    // plate's impulse carries the weight within 1% in every cycle after
+    // settling; and the mean rate of cycles 46–60 is within 10% of that of
+    // cycles 31–45 (measured over cycles 30–120: 888–939 collisions per
+    // particle per cycle, 2.1/t_c; with v = 0.1, 500–530).
+    let (n, l, depth, tc, floor) = (200, 6.0, 3.0, 1e-2, 0.05);
+    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, tc, floor);
+    let period = depth.sqrt() / 0.4;
+    let mut last = vec![f64::NEG_INFINITY; n];
+    let cap = (5000.0 * period) as u64 * n as u64;
+    let cycles: Vec<Window> = (1..=60)
+        .map(|c| tc_window(&mut e, &mut last, c as f64 * period, cap).expect("over budget"))
+        .collect();
+    let mean = |w: &[Window]| w.iter().map(|w| w.rate * period).sum::<f64>() / w.len() as f64;
+    let (early, late) = (mean(&cycles[30..45]), mean(&cycles[45..60]));
+    println!(
+        "Γ = 0.8 with the floor v = {floor}: collisions per particle per cycle {early:.1} (cycles 31–45), {late:.1} (46–60)"
+    );
+    for (c, w) in cycles.iter().enumerate().skip(30) {
+        assert!((w.load - 1.0).abs() < 0.01, "cycle {}: {w:?}", c + 1);
+    }
+    assert!((late / early - 1.0).abs() < 0.1, "{early} then {late}");
+    assert!(e.min_separation() > -1e-9);
+}
+
+#[test]
 fn two_hundred_cycles_at_gamma_three_complete() {
     // Criterion: 200 drive cycles in a small periodic box finish within an event
     // budget, the layer keeps flying (plate collisions every cycle), no overlap.
     let (n, l, depth) = (120, 5.0, 4.0);
-    let mut e = layer_engine(n, l, 3.0, 0.4, depth, 7, 1e-3);
+    let mut e = layer_engine(n, l, 3.0, 0.4, depth, 7, 1e-3, 0.0);
     let period = depth.sqrt() / 0.4;
     let mut cycles_with_plate = 0;
     for c in 0..200 {

@@ -99,6 +99,7 @@ pub fn elastic_gas_engine(n: usize, phi: f64, seed: u64) -> Result<Engine<()>, E
         friction: None,
         plate_tol: 1e-12,
         contact_time: 0.0,
+        elastic_below: 0.0,
     };
     Engine::<()>::new(cfg, &cubic_gas(n, l, 1.0, seed), 0.0)
 }

@@ -89,7 +89,12 @@ fn kind_of(c: u64) -> Result<EventKind, EdmdError> {
 fn config_hash(cfg: &EdmdConfig) -> u64 {
     // The text is hashed under the name the configuration had when the
     // format was set (`Config`), so that the files written since then load.
-    let text = format!("{cfg:?}");
+    // `elastic_below`, added later, is hashed only when on, so the files of
+    // runs without it written before then load too.
+    let mut text = format!("{cfg:?}");
+    if cfg.elastic_below == 0.0 {
+        text = text.replace(", elastic_below: 0.0", "");
+    }
     let fields = text.strip_prefix("EdmdConfig").unwrap_or(&text);
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in "Config".bytes().chain(fields.bytes()) {

@@ -76,6 +76,23 @@ pub struct EdmdConfig {
     /// compacting after 150 time units, 10–17% of its collisions dissipative and
     /// about 0.5/t_c of them per particle per unit time. 0 switches it off.
     pub contact_time: f64,
+    /// Normal impact speed (√(gσ)) below which a collision is elastic and
+    /// smooth, whatever the time since the last; 0 switches it off. With the
+    /// contact time alone a resting layer cools for ever, and its collision
+    /// rate creeps up with it: a grain idle for `t_c` dissipates at its next
+    /// impact however slow. With this floor an impact slower than `v` loses
+    /// nothing (Bizon's law already tends to `e = 1` as the speed falls; the
+    /// floor makes it exactly 1 below `v`, `e(0.05) = 0.968` for `e0 = 0.7`),
+    /// so energy leaves a resting layer's micro-motion only through its rare
+    /// faster impacts, and on a moving plate that loss balances what the plate
+    /// feeds in: the rate becomes stationary. Measured at Γ = 0.8 (332 rough
+    /// grains, depth 3σ, `t_c = 10⁻⁴`, `v = 0.05`): 1,241–1,248 collisions per
+    /// particle per cycle in each 100-cycle window from cycle 100 to 900, where
+    /// without the floor 20 cycles did not finish in two minutes. The floor
+    /// sets the rate, not `t_c`: with `t_c = 10⁻²`, 888–939 per cycle at
+    /// `v = 0.05` and 500–530 at `v = 0.1` (`tests/edmd_validation.rs`).
+    /// Scene effect `rest` ([`crate::edmd::scene`]).
+    pub elastic_below: f64,
 }
 
 fn param(key: &str, value: impl std::fmt::Display, allowed: &str) -> EdmdError {
@@ -132,6 +149,9 @@ impl EdmdConfig {
         }
         if !(self.contact_time >= 0.0 && self.contact_time.is_finite()) {
             return Err(param("contact_time", self.contact_time, "t_c ≥ 0, finite"));
+        }
+        if !(self.elastic_below >= 0.0 && self.elastic_below.is_finite()) {
+            return Err(param("elastic_below", self.elastic_below, "v ≥ 0, finite"));
         }
         if !(self.plate_tol > 0.0 && self.plate_tol < 1e-3) {
             return Err(param("plate_tol", self.plate_tol, "0 < tol < 1e-3"));

@@ -375,6 +375,10 @@ impl Job for EdmdScene {
             t if t > 0.0 => format!("contact_time t_c = {t} √(σ/g)"),
             _ => "contact_time off".to_string(),
         });
+        effects.push(match c.elastic_below {
+            v if v > 0.0 => format!("rest: impacts slower than {v} √(gσ) elastic"),
+            _ => "rest off".to_string(),
+        });
         format!(
             "edmd: {} particles in {} × {} σ, {sides}, {top} (h = {:.3} σ); Γ = {gamma}, f* = {f_star} (period {:.4} √(σ/g)); {} cycles, seed {}; {}",
             self.particles,

@@ -18,6 +18,7 @@
 //! restitution = { e0 = 0.7, law = "bizon" }      # or law = "constant"; absent: e = 1
 //! polydispersity = { width = 0.01 }              # diameters uniform in 1 ± width
 //! contact_time = { tc = 1e-4 }                   # TC model, bounds rates at rest
+//! rest = { elastic_below = 0.05 }                # impacts slower than this (√(gσ)) elastic
 //!
 //! [run]
 //! cycles = 300
@@ -58,7 +59,13 @@ use std::path::Path;
 pub const ENTRY: ModelEntry = ModelEntry {
     name: "edmd",
     about: "event-driven MD of inelastic (rough) hard spheres on a vibrating plate",
-    effects: &["friction", "restitution", "polydispersity", "contact_time"],
+    effects: &[
+        "friction",
+        "restitution",
+        "polydispersity",
+        "contact_time",
+        "rest",
+    ],
     example: include_str!("../../models/edmd-ball-check.toml"),
     build,
 };
@@ -111,6 +118,7 @@ struct EffectsSpec {
     restitution: Option<RestitutionSpec>,
     polydispersity: Option<PolySpec>,
     contact_time: Option<ContactSpec>,
+    rest: Option<RestSpec>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -145,6 +153,12 @@ struct PolySpec {
 #[serde(deny_unknown_fields)]
 struct ContactSpec {
     tc: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RestSpec {
+    elastic_below: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -404,6 +418,19 @@ impl EdmdScene {
                 c.tc
             }
         };
+        let elastic_below = match &e.rest {
+            None => 0.0,
+            Some(r) => {
+                require(
+                    "effects.rest.elastic_below",
+                    r.elastic_below,
+                    "0 < elastic_below ≤ 1 (normal impact speed, units of sqrt(gσ))",
+                    r.elastic_below > 0.0 && r.elastic_below <= 1.0,
+                )
+                .map_err(|x| p(file, x))?;
+                r.elastic_below
+            }
+        };
         let plate_tol = spec.accuracy.plate_tol.unwrap_or(DEFAULT_PLATE_TOL);
         require(
             "accuracy.plate_tol",
@@ -509,6 +536,7 @@ impl EdmdScene {
             friction,
             plate_tol,
             contact_time,
+            elastic_below,
         };
         config.validate().map_err(|x| {
             p(

@@ -27,11 +27,23 @@ impl<S: Spin> Engine<S> {
         p.tag = q.count as u32;
     }
 
-    /// Collision law and friction, elastic and smooth within the TC contact time.
+    /// Collision law and friction of a collision along `n` between `a` and
+    /// `b`: elastic and smooth within the TC contact time of `last`, or when
+    /// the normal impact speed is below the `elastic_below` floor.
     #[inline]
-    pub(super) fn law_for(&self, law: Restitution, last: f64) -> (Restitution, Option<Friction>) {
+    pub(super) fn law_for(
+        &self,
+        law: Restitution,
+        last: f64,
+        (n, a, b): ([f64; 3], &Body, &Body),
+    ) -> (Restitution, Option<Friction>) {
         let tc = self.cfg.contact_time;
-        if tc > 0.0 && self.now - last < tc {
+        let floor = self.cfg.elastic_below;
+        let slow = || {
+            let v = [b.v[0] - a.v[0], b.v[1] - a.v[1], b.v[2] - a.v[2]];
+            dot(v, n).abs() < floor
+        };
+        if (tc > 0.0 && self.now - last < tc) || (floor > 0.0 && slow()) {
             (Restitution::Constant(1.0), None)
         } else {
             (law, self.cfg.friction)
@@ -58,7 +70,7 @@ impl<S: Spin> Engine<S> {
         let n = [dr[0] / dist, dr[1] / dist, dr[2] / dist];
         let (mut a, mut b) = (self.body(i), self.body(j));
         let last = self.q[i].last.max(self.q[j].last);
-        let (law, fr) = self.law_for(self.cfg.pair_restitution, last);
+        let (law, fr) = self.law_for(self.cfg.pair_restitution, last, (n, &a, &b));
         let o = collide::<S>(n, &mut a, &mut b, &law, fr);
         self.store(i, &a);
         self.store(j, &b);
@@ -80,7 +92,7 @@ impl<S: Spin> Engine<S> {
             r: 0.0,
             m: f64::INFINITY,
         };
-        let (law, fr) = self.law_for(self.cfg.wall_restitution, self.q[i].last);
+        let (law, fr) = self.law_for(self.cfg.wall_restitution, self.q[i].last, (n, &a, &b));
         let o = collide::<S>(n, &mut a, &mut b, &law, fr);
         self.store(i, &a);
         o

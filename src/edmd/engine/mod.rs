@@ -231,6 +231,7 @@ mod tests {
             friction: None,
             plate_tol: 1e-12,
             contact_time: 0.0,
+            elastic_below: 0.0,
         };
         let at = |x: f64| ParticleInit {
             r: [x, 3.0, 3.0],
