@@ -473,6 +473,8 @@ fn a_sphere_settling_on_a_still_plate_collapses_without_tc_and_bounces_at_tc_wit
     assert!((energy(&e) - en0).abs() < 1e-12, "energy not conserved");
 }
 
+/// A layer of `n` rough grains (Bizon law) in an `l × l` periodic box on a plate
+/// at (Γ, f*), depth `depth`, under the contact time and elastic floor given.
 fn layer_engine(
     n: usize,
     l: f64,
@@ -480,8 +482,7 @@ fn layer_engine(
     f_star: f64,
     depth: f64,
     seed: u64,
-    contact_time: f64,
-    elastic_below: f64,
+    (contact_time, elastic_below): (f64, f64),
 ) -> Engine<Omega> {
     let omega = 2.0 * PI * f_star / depth.sqrt();
     let a = gamma / (omega * omega);
@@ -647,7 +648,7 @@ fn settling_layer_on_a_still_plate_has_no_inelastic_collapse() {
     // 3/4 power as two square roots) gave K/K0 = 2.2e-3 at t = 60 and ran out
     // of the event budget by t = 90.
     let (n, l, tc) = (200, 6.0, 1e-2);
-    let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, 5, tc, 0.0);
+    let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, 5, (tc, 0.0));
     let k0 = e.kinetic_energy();
     let mut last = vec![f64::NEG_INFINITY; n];
     let cap = 10 * 5000 * n as u64;
@@ -690,7 +691,7 @@ fn layer_below_gamma_one_has_a_bounded_event_rate() {
     // 5.5/t_c in cycle 20 against a bound of 36/t_c; in longer runs 14/t_c after
     // 65 cycles, and 24/t_c after 69 cycles with t_c = 10⁻³).
     let (n, l, depth, tc) = (200, 6.0, 3.0, 1e-2);
-    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, tc, 0.0);
+    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, (tc, 0.0));
     let period = depth.sqrt() / 0.4;
     let mut last = vec![f64::NEG_INFINITY; n];
     let cap = (5000.0 * period) as u64 * n as u64;
@@ -734,7 +735,7 @@ fn layer_below_gamma_one_with_an_elastic_floor_settles_to_a_stationary_rate() {
     // cycles 31–45 (measured over cycles 30–120: 888–939 collisions per
     // particle per cycle, 2.1/t_c; with v = 0.1, 500–530).
     let (n, l, depth, tc, floor) = (200, 6.0, 3.0, 1e-2, 0.05);
-    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, tc, floor);
+    let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, (tc, floor));
     let period = depth.sqrt() / 0.4;
     let mut last = vec![f64::NEG_INFINITY; n];
     let cap = (5000.0 * period) as u64 * n as u64;
@@ -758,7 +759,7 @@ fn two_hundred_cycles_at_gamma_three_complete() {
     // Criterion: 200 drive cycles in a small periodic box finish within an event
     // budget, the layer keeps flying (plate collisions every cycle), no overlap.
     let (n, l, depth) = (120, 5.0, 4.0);
-    let mut e = layer_engine(n, l, 3.0, 0.4, depth, 7, 1e-3, 0.0);
+    let mut e = layer_engine(n, l, 3.0, 0.4, depth, 7, (1e-3, 0.0));
     let period = depth.sqrt() / 0.4;
     let mut cycles_with_plate = 0;
     for c in 0..200 {
