@@ -733,7 +733,9 @@ fn layer_below_gamma_one_with_an_elastic_floor_settles_to_a_stationary_rate() {
     // plate's impulse carries the weight within 1% in every cycle after
     // settling; and the mean rate of cycles 46–60 is within 10% of that of
     // cycles 31–45 (measured over cycles 30–120: 888–939 collisions per
-    // particle per cycle, 2.1/t_c; with v = 0.1, 500–530).
+    // particle per cycle, 2.1/t_c; with v = 0.1, 500–530). The pass does not
+    // hang on this realisation: seeds 1–4 gave late/early 0.995, 1.026,
+    // 1.006 and 1.061.
     let (n, l, depth, tc, floor) = (200, 6.0, 3.0, 1e-2, 0.05);
     let mut e = layer_engine(n, l, 0.8, 0.4, depth, 6, (tc, floor));
     let period = depth.sqrt() / 0.4;
