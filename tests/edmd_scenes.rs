@@ -269,3 +269,68 @@ fn full_size_layer_makes_an_f_over_2_pattern_at_the_law_wavelength() {
     let d = shaken::validate::shallow::compare(Some(&dir)).expect("reference directory");
     assert_eq!(d.edmd_lambda_over_h, c.edmd_lambda_over_h);
 }
+
+#[test]
+fn the_rest_floor_is_an_effect_checked_like_the_others() {
+    use shaken::scene::Job;
+    let with = |v: &str| {
+        SMALL.replace(
+            "contact_time = { tc = 1e-4 }",
+            &format!("contact_time = {{ tc = 1e-4 }}\nrest = {{ elastic_below = {v} }}"),
+        )
+    };
+    let s = scene(&with("0.05")).expect("scene");
+    assert_eq!(s.config.elastic_below, 0.05);
+    assert!(
+        s.summary()
+            .contains("rest: impacts slower than 0.05 √(gσ) elastic")
+    );
+    // Absent, it is off and said to be.
+    let off = scene(SMALL).expect("scene");
+    assert_eq!(off.config.elastic_below, 0.0);
+    assert!(off.summary().contains("rest off"));
+    for bad in ["0", "-0.1", "2"] {
+        let e = scene(&with(bad)).expect_err(bad).to_string();
+        assert!(
+            e.contains("effects.rest.elastic_below") && e.contains("0 < elastic_below ≤ 1"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn the_rest_floor_changes_nothing_when_fast_and_elasticises_slow_impacts() {
+    // A flying layer at Γ = 3 with a floor far below its impact speeds makes the
+    // same collisions as without it; with a floor of 1 √(gσ) no impact slower
+    // than that dissipates, and fewer do.
+    use shaken::edmd::{EventKind, Omega};
+    let count = |text: &str| {
+        let s = scene(text).expect("scene");
+        let mut e = s.engine::<Omega>().expect("engine");
+        let (mut dissipative, mut all, mut slowest) = (0u64, 0u64, f64::INFINITY);
+        e.run_until(2.0 * s.period, |_, ev| {
+            if let (EventKind::Pair | EventKind::Plate, Some(o)) = (ev.kind, ev.outcome) {
+                all += 1;
+                if o.e < 1.0 || o.beta > -1.0 {
+                    dissipative += 1;
+                    slowest = slowest.min(o.vn.abs());
+                }
+            }
+        });
+        (all, dissipative, e.stats().collisions(), slowest)
+    };
+    let rest = |v: &str| {
+        SMALL.replace(
+            "contact_time = { tc = 1e-4 }",
+            &format!("contact_time = {{ tc = 1e-4 }}\nrest = {{ elastic_below = {v} }}"),
+        )
+    };
+    let base = count(SMALL);
+    assert!(base.1 > 0, "{base:?}");
+    let tiny = count(&rest("1e-9"));
+    assert_eq!(tiny, base, "a floor below every impact changes nothing");
+    let high = count(&rest("1"));
+    assert!(high.3 >= 1.0, "{high:?}");
+    let (frac, frac0) = (high.1 as f64 / high.0 as f64, base.1 as f64 / base.0 as f64);
+    assert!(frac < frac0, "{high:?} against {base:?}");
+}
