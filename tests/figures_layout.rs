@@ -2,7 +2,10 @@
 //! layout the plot layer records: no data point outside its plot area, no
 //! label off the image, on the plot area, on another label or on the legend's
 //! swatches or the colour bar. With `SHAKEN_FIGURES_DIR` set, each figure
-//! is also saved there as a PNG to look at. The last tests show that the check catches a
+//! is also saved there as a PNG to look at. The validation figures are drawn
+//! from the bundled references, as `shaken validate` draws them; the EDMD
+//! run figures (metrics, peak tracks, fluctuations) from height fields of a
+//! synthetic f/2 pattern. The last tests show that the check catches a
 //! point forced outside and two labels at one spot.
 
 use shaken::analysis::grid::Grid;
@@ -16,20 +19,33 @@ use shaken::ball::sweep::{SweepOptions, bifurcation};
 use shaken::ball::transitions::TransitionOptions;
 use shaken::ball::{BallParams, Tolerances};
 use shaken::cost::{self, Point};
-use shaken::edmd::figures::{height_map, spectrum_figure};
-use shaken::edmd::pattern::{Dominant, HeightSpectrum};
-use shaken::lattice::LatticeParams;
+use shaken::edmd::figures::{height_map, metrics_figure, spectrum_figure};
+use shaken::edmd::fluctuations::{FluctuationOptions, Fluctuations};
+use shaken::edmd::metrics::summarize;
+use shaken::edmd::pattern::{Dominant, HeightFields, HeightSpectrum};
+use shaken::edmd::peaks::{PeakOptions, PeakTracks};
 use shaken::lattice::dispersion::{Direction, zone_path};
-use shaken::lattice::figures::{dispersion_figure, lindemann_figure, melt_figure, zone_figure};
+use shaken::lattice::figures::{
+    dispersion_figure, fit_figure as lattice_fit_figure, lindemann_figure, melt_figure, zone_figure,
+};
+use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::spectrum::MeasuredPoint;
 use shaken::lattice::structure::{MeltPoint, MeltResult};
+use shaken::lattice::{LatticeParams, TimeUnit};
 use shaken::output::Progress;
 use shaken::output::plot::{Figure, LabelKind, Layout, Plot, Rect, Series};
-use shaken::shallow::figures::{layer_figure, neutral_figure};
+use shaken::shallow::analysis::Wavelength;
+use shaken::shallow::figures::{
+    dispersion_figure as shallow_dispersion_figure, layer_figure, neutral_figure,
+};
 use shaken::shallow::linear::NeutralPoint;
 use shaken::shallow::scheme::Field;
 use shaken::swift_hohenberg::ShParams;
-use shaken::swift_hohenberg::figures::{field_heatmap, spectrum_figure as sh_spectrum};
+use shaken::swift_hohenberg::figures::{
+    field_heatmap, fit_figure as sh_fit_figure, spectrum_figure as sh_spectrum,
+};
+use shaken::swift_hohenberg::fit::{FitForm, MeasuredSpectrum, fit_report};
+use shaken::validate::{lattice as validate_lattice, onset, sh};
 
 fn quiet() -> Progress {
     Progress::new(0, "", true)
@@ -152,8 +168,11 @@ fn lattice_figures_keep_their_layout() {
         .collect();
     chart(
         "dispersion",
-        &dispersion_figure(&p, &measured, "dispersion"),
+        &dispersion_figure(&p, &measured, "dispersion", None),
     );
+    let in_seconds = dispersion_figure(&p, &measured, "dispersion", Some(TimeUnit::Seconds));
+    assert_eq!(in_seconds.y_label, "f (Hz)");
+    chart("dispersion in s", &in_seconds);
     chart("zone", &zone_figure(&zone_path(&p, 60), p.a));
     // A trace that jumps, as the seed's does.
     let series = (0..400)
@@ -165,7 +184,9 @@ fn lattice_figures_keep_their_layout() {
             )
         })
         .collect();
-    chart("lindemann", &lindemann_figure(series, 0.021, Some(0.019)));
+    let fig = lindemann_figure(series, 0.021, Some(0.019), Some(TimeUnit::Seconds));
+    assert_eq!(fig.x_label, "t (s)");
+    chart("lindemann", &fig);
     let points: Vec<MeltPoint> = (0..8)
         .map(|i| MeltPoint {
             mu: 0.02 + 0.03 * i as f64,
@@ -257,6 +278,146 @@ fn spectra_and_curves_keep_their_layout() {
         })
         .collect();
     chart("neutral", &neutral_figure(&curve, 0.4, 0.1));
+}
+
+#[test]
+fn fit_figures_keep_their_layout() {
+    // `lattice fit` of the bundled μ = 0.5 peak tracks, as `validate lattice` fits them.
+    let tracks = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/reference/lattice/mu-0.5/peaks.csv"
+    );
+    let text = std::fs::read_to_string(tracks).unwrap();
+    let r = fit_tracks(&parse_tracks(&text).unwrap()).unwrap();
+    chart("lattice fit", &lattice_fit_figure(&r));
+    // `sh fit` of a spectrum below onset with 5% errors.
+    let k: Vec<f64> = (1..80).map(|i| i as f64 * 0.025).collect();
+    let s: Vec<f64> = k
+        .iter()
+        .map(|k| 0.2 / (0.04 + (k * k - 1.05f64 * 1.05).powi(2)))
+        .collect();
+    let data = MeasuredSpectrum {
+        s_err: Some(s.iter().map(|s| 0.05 * s).collect()),
+        k,
+        s,
+        mode_density: None,
+    };
+    let report = fit_report(&data, FitForm::Standard, None).unwrap();
+    chart(
+        "sh fit",
+        &sh_fit_figure("runs/preonset/2.27/shells.csv", &data, &report.fit),
+    );
+    // `shallow dispersion`: the model's λ/h against the law over f*.
+    let rows: Vec<Wavelength> = (0..7)
+        .map(|i| {
+            let f_star = 0.2 + 0.1 * i as f64;
+            let law = 1.0 + 1.1 * f_star.powf(-1.32);
+            Wavelength {
+                f_star,
+                gamma: 3.0,
+                depth: 5.42,
+                lambda_over_h: 0.8 * law,
+                lambda_sigma: 0.8 * law * 5.42,
+                growth_per_cycle: 0.1,
+                multiplier_re: -1.2,
+                multiplier_im: 0.0,
+                pattern_period: Some(2),
+                gamma_c: 2.3 + 0.2 * i as f64,
+                lambda_c_over_h: 0.9 * law,
+                law_lambda_over_h: law,
+            }
+        })
+        .collect();
+    chart(
+        "shallow dispersion",
+        &shallow_dispersion_figure(&rows, 3.0, 0.5),
+    );
+}
+
+/// Height fields of a growing f/2 square pattern with noise: `cycles` fields
+/// at phase 0 on a 40σ box of 64 × 64 cells, the pattern changing sign every
+/// cycle, its squares drifting slowly so that the peaks move.
+fn f2_pattern(cycles: usize) -> HeightFields {
+    let (n, l) = (64, 40.0);
+    let k = std::f64::consts::TAU * 4.0 / l;
+    let mut height = Vec::with_capacity(n * n * cycles);
+    let mut state = 12345u64;
+    let mut noise = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for c in 0..cycles {
+        let amplitude = 0.5 + 2.0 * (1.0 - (-(c as f64) / 8.0).exp());
+        let sign = if c % 2 == 0 { 1.0 } else { -1.0 };
+        let drift = 0.05 * c as f64;
+        for j in 0..n {
+            for i in 0..n {
+                let (x, y) = (
+                    (i as f64 + 0.5) * l / n as f64,
+                    (j as f64 + 0.5) * l / n as f64,
+                );
+                let wave = (k * (x + drift)).cos() + (k * y).cos();
+                height.push(5.0 + sign * amplitude * wave + 0.3 * noise());
+            }
+        }
+    }
+    let cycle = (0..cycles).map(|c| c as f64).collect();
+    HeightFields::from_parts(n, n, [l, l], height, cycle, vec![0.0; cycles])
+}
+
+#[test]
+fn edmd_run_figures_keep_their_layout() {
+    let fields = f2_pattern(40);
+    let (summary, all) = summarize(&fields, None).unwrap();
+    chart("edmd metrics", &metrics_figure(&all, &summary));
+    let tracks = PeakTracks::of_fields(
+        &fields,
+        &PeakOptions {
+            from_cycle: Some(0.0),
+            ..PeakOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(tracks.long_tracks > 0, "tracks to draw");
+    chart(
+        "edmd peaks",
+        &tracks.figure(format!(
+            "tracks of the peaks seen in half the frames or more ({} frames)",
+            tracks.frames
+        )),
+    );
+    let f = Fluctuations::of_fields(&fields, &FluctuationOptions::default()).unwrap();
+    let title = "Γ = 2.25, f* = 0.4, 32 cycles from cycle 8 at phase 0";
+    chart(
+        "edmd fluctuations",
+        &f.spectrum_figure(format!("height structure factor, {title}")),
+    );
+    chart(
+        "edmd autocorrelation",
+        &f.autocorrelation_figure(format!(
+            "modes at |k| = {:.3}/σ, {title}",
+            f.peak_shell().power.k
+        )),
+    );
+}
+
+#[test]
+fn validation_figures_keep_their_layout() {
+    chart(
+        "validate onset",
+        &onset::figure(&onset::validate(None).unwrap()),
+    );
+    let (cases, _) = validate_lattice::validate(None).unwrap();
+    chart("validate lattice", &validate_lattice::figure(&cases));
+    let (gc, k_pattern) = sh::onset_reference(None);
+    let r = sh::validate(None, gc, k_pattern).unwrap();
+    chart("validate sh spectra", &sh::spectra_figure(&r).unwrap());
+    chart(
+        "validate sh s_max",
+        &sh::s_max_figure(&r).expect("the bundles have fits to draw S_max from"),
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
-//! Lattice scenes: bad ones fail naming the key, and a run writes peak tracks
-//! that `lattice fit` reads back (the shipped scenes are loaded in
-//! `lattice_house.rs`).
+//! Lattice scenes: bad ones fail naming the key, a run writes peak tracks
+//! that `lattice fit` reads back, and a scene's time unit names the axes of
+//! its figures and the headers of its CSV files (the shipped scenes are
+//! loaded in `lattice_house.rs`).
 
 mod common;
 
@@ -76,6 +77,10 @@ fn bad_scenes_name_the_problem() {
             BASE.replace("model = \"lattice\"", "model = \"lattice\"\njob = \"melt\""),
             "job = \"melt\"",
         ),
+        (
+            BASE.replace("seed = 3", "seed = 3\ntime_unit = \"sec\""),
+            "unknown variant `sec`, expected `s` or `ms`",
+        ),
     ];
     for (text, needle) in cases {
         let err = scene(&text)
@@ -137,4 +142,70 @@ fn negative_spring_constants_are_read_as_numbers_and_refused() {
         );
     }
     std::fs::remove_dir_all(&d).expect("clean up");
+}
+
+/// Whether an SVG figure has the text `text` (its backend writes each text on
+/// a line of its own).
+fn label(svg: &str, text: &str) -> bool {
+    svg.lines().any(|l| l.trim() == text)
+}
+
+#[test]
+fn a_time_unit_names_the_axes_and_the_headers() {
+    // A short run with the Lindemann figure as SVG, whose text holds its labels.
+    let short = BASE
+        .replace("duration = 1280.0", "duration = 40.0")
+        .replace("[observe]\ntracks = true\n", "[observe]\n")
+        .replace("peaks = \"peaks.csv\"\n", "")
+        + "frames = \"frames.csv\"\nlindemann_png = \"lindemann.svg\"\npng = \"dispersion.svg\"\n";
+    let run = |text: &str, name: &str| {
+        let out = common::scratch(name);
+        scene(text)
+            .expect("scene")
+            .run(&RunContext {
+                out_dir: out.clone(),
+                quiet: true,
+            })
+            .expect("run");
+        let read = |f: &str| std::fs::read_to_string(out.join(f)).expect(f);
+        let files = [
+            read("lindemann.svg"),
+            read("dispersion.svg"),
+            read("frames.csv"),
+            read("dispersion.csv"),
+        ];
+        std::fs::remove_dir_all(&out).expect("clean up");
+        files
+    };
+    let [lindemann, dispersion, frames, branches] = run(
+        &short.replace("seed = 3", "seed = 3\ntime_unit = \"s\""),
+        "lattice-seconds",
+    );
+    assert!(label(&lindemann, "t (s)"), "the time axis in s");
+    assert!(label(&dispersion, "f (Hz)"), "the frequency axis in Hz");
+    for csv in [&frames, &branches] {
+        assert!(
+            csv.lines()
+                .any(|l| l == "# time_unit: s (t in s, frequencies in Hz)"),
+            "{csv}"
+        );
+    }
+    let [lindemann, dispersion, frames, _] = run(&short, "lattice-no-unit");
+    assert!(
+        lindemann
+            .lines()
+            .any(|l| l.trim().starts_with("t (the scene"))
+    );
+    assert!(label(&dispersion, "f (cycles per time unit)"));
+    assert!(!label(&dispersion, "f (Hz)"));
+    assert!(!frames.contains("time_unit"));
+    // A melt sweep draws no time axis: the key is refused there.
+    let melt = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/lattice-melt.toml"),
+    )
+    .unwrap();
+    let err = scene(&melt.replace("[run]", "[run]\ntime_unit = \"s\""))
+        .err()
+        .expect("melt with a time unit");
+    assert!(err.contains("`run.time_unit`"), "{err}");
 }

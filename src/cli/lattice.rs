@@ -167,7 +167,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 eprintln!("wrote {}", path.display());
             }
             for path in &figures {
-                dispersion_figure(&p, &[], &format!("dispersion, K1 = {k1}, K2 = {k2}"))
+                dispersion_figure(&p, &[], &format!("dispersion, K1 = {k1}, K2 = {k2}"), None)
                     .save(path)?;
                 eprintln!("wrote {}", path.display());
             }

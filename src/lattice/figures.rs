@@ -4,17 +4,22 @@
 
 use std::f64::consts::PI;
 
-use super::LatticeParams;
 use super::dispersion::{BranchPoint, Direction, branch};
 use super::fit::FitReport;
 use super::spectrum::MeasuredPoint;
 use super::structure::{LINDEMANN_MELT, MeltResult};
+use super::{LatticeParams, TimeUnit};
 use crate::output::plot::{Figure, Marker, Series};
 
 /// Analytic branches along \[10\] and \[11\] (lines) with measured points (dots);
-/// `|k|` in units of `π/a` on the x axis.
-pub fn dispersion_figure(p: &LatticeParams, measured: &[MeasuredPoint], title: &str) -> Figure {
-    let mut fig = Figure::new(title, "|k| a / π", "f (cycles per time unit)");
+/// `|k|` in units of `π/a` on the x axis, frequencies in cycles per `unit`.
+pub fn dispersion_figure(
+    p: &LatticeParams,
+    measured: &[MeasuredPoint],
+    title: &str,
+    unit: Option<TimeUnit>,
+) -> Figure {
+    let mut fig = Figure::new(title, "|k| a / π", TimeUnit::frequency_label(unit));
     let scale = p.a / PI;
     let mut color = 0;
     for dir in [Direction::D11, Direction::D10] {
@@ -46,11 +51,16 @@ pub fn dispersion_figure(p: &LatticeParams, measured: &[MeasuredPoint], title: &
 
 /// The instantaneous Lindemann ratio `series` (time, ratio) with its time
 /// average `mean` and, for a harmonic lattice in a bath, the exact mode sum
-/// `harmonic`.
-pub fn lindemann_figure(series: Vec<(f64, f64)>, mean: f64, harmonic: Option<f64>) -> Figure {
+/// `harmonic`; times in `unit`.
+pub fn lindemann_figure(
+    series: Vec<(f64, f64)>,
+    mean: f64,
+    harmonic: Option<f64>,
+    unit: Option<TimeUnit>,
+) -> Figure {
     let mut fig = Figure::new(
         "Lindemann ratio",
-        "t (the scene's time unit)",
+        TimeUnit::time_label(unit),
         "<|u_m - u_n|²>/a²",
     );
     let span = series.first().zip(series.last()).map(|(a, b)| (a.0, b.0));
@@ -131,7 +141,7 @@ pub fn zone_figure(path: &[BranchPoint], a: f64) -> Figure {
     let mut fig = Figure::new(
         "dispersion on Γ → X → M → Γ",
         "path length × a/π",
-        "f (cycles per time unit)",
+        TimeUnit::frequency_label(None),
     );
     fig.push(Series::line(
         "lower",
@@ -152,7 +162,7 @@ pub fn fit_figure(r: &FitReport) -> Figure {
     let mut fig = Figure::new(
         "peak-track dispersion",
         "|k| a / π",
-        "f (cycles per time unit)",
+        TimeUnit::frequency_label(None),
     );
     let scale = r.lattice_constant / PI;
     for (i, (dir, transverse, name)) in [

@@ -80,7 +80,7 @@ pub mod spectrum;
 pub mod structure;
 
 pub use model::Lattice;
-pub use params::{FrictionMap, Langevin, LatticeParams, Modulation};
+pub use params::{FrictionMap, Langevin, LatticeParams, Modulation, TimeUnit};
 
 /// Errors of the lattice model and its analysis.
 #[derive(Debug, thiserror::Error)]

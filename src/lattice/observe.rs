@@ -18,7 +18,7 @@ use super::figures::{dispersion_figure, lindemann_figure};
 use super::params::{Record, RunSpec};
 use super::spectrum::{MeasuredPoint, ModeRecorder, ProbeGroup, measure_groups, probe_groups};
 use super::structure::{bragg_and_ring, defect_count};
-use super::{Lattice, LatticeParams};
+use super::{Lattice, LatticeParams, TimeUnit};
 use crate::observe::{At, Observer, Sink};
 use crate::output::Csv;
 use crate::scene::BoxError;
@@ -84,6 +84,9 @@ pub struct RunFiles {
     pub png: Option<PathBuf>,
     /// The figure of the Lindemann ratio against time.
     pub lindemann_png: Option<PathBuf>,
+    /// The unit of the scene's times, named on the figures and in the CSV
+    /// headers (`None`: the neutral wording).
+    pub time_unit: Option<TimeUnit>,
 }
 
 fn resolve(sink: &Sink<'_>, path: &Option<PathBuf>) -> Option<PathBuf> {
@@ -99,16 +102,19 @@ pub struct FrameLog {
     csv: Option<PathBuf>,
     png: Option<PathBuf>,
     harmonic: Option<f64>,
+    unit: Option<TimeUnit>,
 }
 
 impl FrameLog {
     /// A log with the structure columns if `structure`, writing `csv` and the
-    /// Lindemann figure `png` (with the harmonic mode sum `harmonic`, if known).
+    /// Lindemann figure `png` (with the harmonic mode sum `harmonic`, if known;
+    /// times in `unit`).
     pub fn new(
         structure: bool,
         csv: Option<PathBuf>,
         png: Option<PathBuf>,
         harmonic: Option<f64>,
+        unit: Option<TimeUnit>,
     ) -> Self {
         Self {
             structure,
@@ -116,6 +122,7 @@ impl FrameLog {
             csv,
             png,
             harmonic,
+            unit,
         }
     }
 
@@ -188,7 +195,7 @@ impl Observer<State> for FrameLog {
         }
         if let Some(path) = resolve(sink, &self.png) {
             let series = self.frames.iter().map(|f| (f.t, f.lindemann)).collect();
-            lindemann_figure(series, self.means().0, self.harmonic).save(&path)?;
+            lindemann_figure(series, self.means().0, self.harmonic, self.unit).save(&path)?;
             files.push(path);
         }
         Ok(files)
@@ -205,16 +212,19 @@ pub struct DispersionLog {
     points: OnceLock<Vec<MeasuredPoint>>,
     csv: Option<PathBuf>,
     png: Option<PathBuf>,
+    unit: Option<TimeUnit>,
 }
 
 impl DispersionLog {
     /// The probes of both directions on `params`' lattice, frames `dt_frame`
-    /// apart, writing the branch points to `csv` and their figure to `png`.
+    /// apart, writing the branch points to `csv` and their figure to `png`
+    /// (frequencies in cycles per `unit`).
     pub fn new(
         params: &LatticeParams,
         dt_frame: f64,
         csv: Option<PathBuf>,
         png: Option<PathBuf>,
+        unit: Option<TimeUnit>,
     ) -> Self {
         let groups: Vec<ProbeGroup> = [Direction::D10, Direction::D11]
             .into_iter()
@@ -232,6 +242,7 @@ impl DispersionLog {
             points: OnceLock::new(),
             csv,
             png,
+            unit,
         }
     }
 
@@ -281,8 +292,13 @@ impl Observer<State> for DispersionLog {
             files.push(path);
         }
         if let Some(path) = resolve(sink, &self.png) {
-            dispersion_figure(&self.params, self.points(), "oscillon lattice dispersion")
-                .save(&path)?;
+            dispersion_figure(
+                &self.params,
+                self.points(),
+                "oscillon lattice dispersion",
+                self.unit,
+            )
+            .save(&path)?;
             files.push(path);
         }
         Ok(files)
@@ -364,6 +380,7 @@ impl LatticeObservers {
                 files.frames.clone(),
                 files.lindemann_png.clone(),
                 harmonic,
+                files.time_unit,
             ),
             dispersion: record.dispersion.then(|| {
                 DispersionLog::new(
@@ -371,6 +388,7 @@ impl LatticeObservers {
                     dt_frame,
                     files.dispersion.clone(),
                     files.png.clone(),
+                    files.time_unit,
                 )
             }),
             tracks: record.tracks.then(|| TrackLog::new(files.peaks.clone())),

@@ -189,6 +189,50 @@ pub struct RunSpec {
     pub seed: u64,
 }
 
+/// The unit a scene's times are in, when it names one (`run.time_unit`).
+///
+/// The model computes in whatever unit `dt`, the durations and the
+/// modulation frequency are given in; the unit only names that unit on the
+/// figures and in the CSV headers (`t (s)`, `f (Hz)`). Without it they say
+/// "the scene's time unit" and "cycles per time unit".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TimeUnit {
+    /// Seconds: frequencies in Hz.
+    #[serde(rename = "s")]
+    Seconds,
+    /// Milliseconds: frequencies in kHz.
+    #[serde(rename = "ms")]
+    Milliseconds,
+}
+
+impl TimeUnit {
+    /// The label of a time axis in `unit`.
+    pub fn time_label(unit: Option<Self>) -> &'static str {
+        match unit {
+            Some(Self::Seconds) => "t (s)",
+            Some(Self::Milliseconds) => "t (ms)",
+            None => "t (the scene's time unit)",
+        }
+    }
+
+    /// The label of a frequency axis in cycles per `unit`.
+    pub fn frequency_label(unit: Option<Self>) -> &'static str {
+        match unit {
+            Some(Self::Seconds) => "f (Hz)",
+            Some(Self::Milliseconds) => "f (kHz)",
+            None => "f (cycles per time unit)",
+        }
+    }
+
+    /// The unit and its frequencies, for a CSV header: `s (frequencies in Hz)`.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Seconds => "s (t in s, frequencies in Hz)",
+            Self::Milliseconds => "ms (t in ms, frequencies in kHz)",
+        }
+    }
+}
+
 /// What to record (a scene's `[observe]` table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -190,6 +190,9 @@ impl RunJob {
             .with("k1", p.k1)
             .with("k2", p.k2)
             .with("dt", self.run.spec.dt);
+        if let Some(u) = self.files.time_unit {
+            prov = prov.with("time_unit", u.describe());
+        }
         if let Some(b) = p.beta {
             prov = prov.with("beta", b);
         }

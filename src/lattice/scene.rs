@@ -24,6 +24,8 @@
 //! sample_every = 20            # steps between frames
 //! seed = 7
 //! initial_temperature = 1e-3   # Maxwell velocities of a run without langevin
+//! time_unit = "s"              # optional: the unit of dt and the durations ("s" or
+//!                              # "ms"), named on figures and CSV headers (t (s), f (Hz))
 //!
 //! [observe]
 //! dispersion = true            # space–time spectrum along \[10\], \[11\], fit of f_BZ
@@ -48,7 +50,7 @@ use super::fit::MIN_SIDE;
 use super::melt::{MeltJob, MeltSweep};
 use super::observe::RunFiles;
 use super::run::{LatticeRun, Record, RunJob, RunSpec};
-use super::{FrictionMap, Langevin, LatticeParams, Modulation};
+use super::{FrictionMap, Langevin, LatticeParams, Modulation, TimeUnit};
 use crate::error::{ParamError, require};
 use crate::scene::{Job, ModelEntry, SceneError, SceneFile};
 
@@ -145,6 +147,7 @@ struct RunSpecToml {
     #[serde(default)]
     seed: u64,
     initial_temperature: Option<f64>,
+    time_unit: Option<TimeUnit>,
 }
 
 fn one() -> usize {
@@ -344,6 +347,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 peaks: o.peaks,
                 png: o.png,
                 lindemann_png: o.lindemann_png,
+                time_unit: spec.run.time_unit,
             };
             Ok(Box::new(RunJob::new(run, files, source)))
         }
@@ -353,6 +357,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
                 &[
                     "observe",
                     "run.initial_temperature",
+                    "run.time_unit",
                     "output.frames",
                     "output.dispersion",
                     "output.peaks",
