@@ -1,6 +1,6 @@
 //! `shaken ball …`: bifurcation diagrams, orbits and transitions of the ball.
 
-use super::{Global, print_report};
+use super::{Global, print_report_as};
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::ball::basins::BasinOptions;
@@ -56,6 +56,10 @@ pub enum Cmd {
         /// colour coexisting attractors apart; adds columns attractor,basin_fraction.
         #[arg(long)]
         basins: bool,
+        /// Print the run's summary numbers as one JSON object (samples, transitions) instead of
+        /// the report lines.
+        #[arg(long)]
+        json: bool,
     },
     /// Locate every transition of the attractors in a Γ range, to |ΔΓ| ≤ 1e-9: from rest
     /// for e = 0, from a scan of initial conditions for 0 < e < 1.
@@ -112,6 +116,11 @@ pub enum Cmd {
         /// × 3 speeds, with its basin fraction and multipliers.
         #[arg(long)]
         basins: bool,
+        /// Print the run's summary numbers as one JSON object (periodic, period_cycles, flights, rests,
+        /// multiplier_modulus) instead of
+        /// the report lines.
+        #[arg(long)]
+        json: bool,
     },
     /// Follow every periodic attractor found at one (Γ, e) in the restitution e at
     /// fixed Γ, and locate where each ends (period doubling, saddle-node, grazing,
@@ -177,6 +186,10 @@ pub enum Cmd {
         /// SVG figure (optional).
         #[arg(long)]
         svg: Option<PathBuf>,
+        /// Print the run's summary numbers as one JSON object (grid_points) instead of
+        /// the report lines.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -200,7 +213,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             png,
             svg,
             basins,
+            json,
         } => {
+            super::figure_kinds("--png", Some(&png), "--svg", svg.as_deref())?;
             let sweep = SweepOptions {
                 gamma_min,
                 gamma_max,
@@ -222,7 +237,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             };
             let job = BifurcationJob::new(sweep, Setup { tol, source, files })?;
             ctx.check_outputs(&job)?;
-            print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
+            print_report_as(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?, json)?;
         }
         Cmd::Transitions {
             gamma_min,
@@ -264,7 +279,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             csv,
             png,
             svg,
+            json,
         } => {
+            super::figure_kinds("--png", Some(&png), "--svg", svg.as_deref())?;
             let opts = MapOptions {
                 gamma_min,
                 gamma_max,
@@ -286,7 +303,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             };
             let job = MapJob::new(opts, setup)?;
             ctx.check_outputs(&job)?;
-            print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
+            print_report_as(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?, json)?;
         }
         Cmd::Continue {
             gamma,
@@ -330,7 +347,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             png,
             svg,
             basins,
+            json,
         } => {
+            super::figure_kinds("--png", Some(&png), "--svg", svg.as_deref())?;
             let params = BallParams { gamma, restitution };
             let files = Files {
                 csv,
@@ -345,7 +364,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             };
             let job = OrbitJob::new(params, cycles, basins.then(BasinOptions::default), setup)?;
             ctx.check_outputs(&job)?;
-            print_report(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?);
+            print_report_as(&job.run(&ctx).map_err(|e| anyhow::anyhow!(e))?, json)?;
         }
     }
     Ok(())

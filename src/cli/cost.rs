@@ -4,8 +4,8 @@ use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
 use shaken::cost::{self, Point};
-use shaken::output::{Csv, Progress, Provenance, check_output_files};
-use std::path::{Path, PathBuf};
+use shaken::output::{Csv, Progress, Provenance};
+use std::path::PathBuf;
 
 /// Cost subcommands.
 #[derive(Debug, Subcommand)]
@@ -16,9 +16,11 @@ pub enum Cmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]
         json: bool,
-        /// Work-precision figure (error against wall time, log–log).
+        /// Work-precision figure (error against wall time, log–log; PNG).
         #[arg(long, default_value = "cost-ball.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV of the points.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -29,9 +31,11 @@ pub enum Cmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]
         json: bool,
-        /// Work-precision figure (error against wall time, log–log).
+        /// Work-precision figure (error against wall time, log–log; PNG).
         #[arg(long, default_value = "cost-shallow.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV of the points.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -43,9 +47,11 @@ pub enum Cmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]
         json: bool,
-        /// Work-precision figure (error against wall time, log–log).
+        /// Work-precision figure (error against wall time, log–log; PNG).
         #[arg(long, default_value = "cost-edmd.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV of the points.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -56,9 +62,11 @@ pub enum Cmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]
         json: bool,
-        /// Work-precision figure (error against wall time, log–log).
+        /// Work-precision figure (error against wall time, log–log; PNG).
         #[arg(long, default_value = "cost-lattice.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV of the points.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -70,23 +78,25 @@ pub enum Cmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]
         json: bool,
-        /// Work-precision figure (error against wall time, log–log).
+        /// Work-precision figure (error against wall time, log–log; PNG).
         #[arg(long, default_value = "cost-sh.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// CSV of the points.
         #[arg(long)]
         csv: Option<PathBuf>,
     },
 }
 
+/// Where a sweep's figure and table go, checked before the sweep.
+struct Outputs {
+    figures: Vec<PathBuf>,
+    csv: Option<PathBuf>,
+}
+
 /// Prints, plots and optionally saves a work-precision sweep.
-pub fn report(
-    points: &[Point],
-    title: &str,
-    json: bool,
-    png: &Path,
-    csv: Option<&Path>,
-) -> Result<()> {
+fn report(points: &[Point], title: &str, json: bool, out: &Outputs) -> Result<()> {
     if json {
         println!("{}", serde_json::to_string_pretty(points)?);
     } else {
@@ -107,8 +117,12 @@ pub fn report(
             );
         }
     }
-    cost::figure(points, title).save(png)?;
-    if let Some(path) = csv {
+    let fig = cost::figure(points, title);
+    for path in &out.figures {
+        fig.save(path)?;
+        eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &out.csv {
         let mut table = Csv::new(&["curve", "setting", "error", "seconds"]);
         for p in points {
             table.push_fields(&[
@@ -119,23 +133,24 @@ pub fn report(
             ]);
         }
         table.write(path, &Provenance::new(title, "shaken cost"))?;
-    }
-    if !json {
-        eprintln!("wrote {}", png.display());
+        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }
 
 /// Runs a cost subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
-    let (Cmd::Ball { png, csv, .. }
-    | Cmd::Shallow { png, csv, .. }
-    | Cmd::Edmd { png, csv, .. }
-    | Cmd::Lattice { png, csv, .. }
-    | Cmd::Sh { png, csv, .. }) = &cmd;
-    check_output_files([Some(png.as_path()), csv.as_deref()])?;
+    let (Cmd::Ball { png, svg, csv, .. }
+    | Cmd::Shallow { png, svg, csv, .. }
+    | Cmd::Edmd { png, svg, csv, .. }
+    | Cmd::Lattice { png, svg, csv, .. }
+    | Cmd::Sh { png, svg, csv, .. }) = &cmd;
+    let out = Outputs {
+        figures: svg.checked(Some(png.clone()), &[csv.as_deref()])?,
+        csv: csv.clone(),
+    };
     match cmd {
-        Cmd::Ball { json, png, csv } => {
+        Cmd::Ball { json, .. } => {
             let progress =
                 Progress::new(cost::ball::TOLERANCES.len() as u64, "tolerances", g.quiet);
             let points = cost::ball::sweep(&progress)?;
@@ -144,11 +159,10 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 &points,
                 "Ball: error against wall time over the root tolerance",
                 json,
-                &png,
-                csv.as_deref(),
+                &out,
             )
         }
-        Cmd::Shallow { json, png, csv } => {
+        Cmd::Shallow { json, .. } => {
             let n = (cost::shallow::CELLS.len() + cost::shallow::STEPS.len()) as u64;
             let progress = Progress::new(n, "settings", g.quiet);
             let points = cost::shallow::sweep(|| progress.inc(1))?;
@@ -157,11 +171,10 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 &points,
                 "Shallow layer: error of direct simulation against Floquet, over grid and time step",
                 json,
-                &png,
-                csv.as_deref(),
+                &out,
             )
         }
-        Cmd::Edmd { json, png, csv } => {
+        Cmd::Edmd { json, .. } => {
             let progress = Progress::new(cost::edmd::RUNS, "edmd runs", g.quiet);
             let points = cost::edmd::sweep(&progress).map_err(|e| anyhow::anyhow!(e))?;
             progress.finish();
@@ -169,18 +182,16 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 &points,
                 "EDMD: SE of the mean flight time (cycles), relative SE of the height-field S(k)",
                 json,
-                &png,
-                csv.as_deref(),
+                &out,
             )
         }
-        Cmd::Lattice { json, png, csv } => report(
+        Cmd::Lattice { json, .. } => report(
             &cost::lattice::work_precision(),
             "Lattice: error against wall time over dt (32 × 32)",
             json,
-            &png,
-            csv.as_deref(),
+            &out,
         ),
-        Cmd::Sh { json, png, csv } => {
+        Cmd::Sh { json, .. } => {
             let progress = Progress::new(cost::sh::runs(), "sh runs", g.quiet);
             let points = cost::sh::sweep(&progress)?;
             progress.finish();
@@ -188,8 +199,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 &points,
                 "Swift–Hohenberg: error against wall time over dt (per scheme) and grid N",
                 json,
-                &png,
-                csv.as_deref(),
+                &out,
             )
         }
     }

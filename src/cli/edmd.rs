@@ -62,6 +62,9 @@ pub enum Cmd {
         /// (Not with --resume: a resumed run goes on with its saved scene.)
         #[command(flatten)]
         set: super::SetArgs,
+        /// Print the run's summary numbers as JSON, as `shaken run --json`.
+        #[arg(long)]
+        json: bool,
     },
     /// The pattern of a finished run: radial spectrum of the top-surface height
     /// field and its dominant wavelength. Reads DIR/height_field.npz (the scene
@@ -241,6 +244,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             force,
             initial,
             set,
+            json,
         } => {
             if resume.is_some() && !set.set.is_empty() {
                 bail!(
@@ -253,7 +257,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 (None, Some(dir)) => dir.join(SCENE_FILE),
                 (None, None) => bail!("give a scene file, or --resume DIR"),
             };
-            let sc = scene_of(&set.read(&scene_path)?)?;
+            let file = set.read(&scene_path)?;
+            let sc = scene_of(&file)?;
             let out = out.or_else(|| resume.clone()).unwrap_or_else(|| {
                 let stem = scene_path
                     .file_stem()
@@ -316,7 +321,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                         .with_context(|| format!("running {}", scene_path.display()));
                 }
             };
-            super::print_report(&report);
+            super::print_run(&file, &report, json)?;
             Ok(())
         }
         Cmd::Pattern {
@@ -347,14 +352,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 max_step,
                 max_gap,
             };
-            peaks(
-                &dir,
-                &opts,
-                out,
-                svg.with(Some(png.unwrap_or_else(|| dir.join("peaks.png")))),
-                json,
-                g,
-            )
+            let figures = svg.checked(Some(png.unwrap_or_else(|| dir.join("peaks.png"))), &[])?;
+            peaks(&dir, &opts, out, figures, json, g)
         }
         Cmd::Fluctuations {
             dir,

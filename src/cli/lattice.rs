@@ -4,7 +4,7 @@ use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::lattice::LatticeParams;
-use shaken::lattice::dispersion::{Direction, branch, zone_path};
+use shaken::lattice::dispersion::{BranchPoint, Direction, branch, zone_path};
 use shaken::lattice::figures::{dispersion_figure, fit_figure, zone_figure};
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::melt::MeltJob;
@@ -25,6 +25,9 @@ pub enum Cmd {
         out: PathBuf,
         #[command(flatten)]
         set: super::SetArgs,
+        /// Print the run's summary numbers as JSON, as `shaken run --json`.
+        #[arg(long)]
+        json: bool,
     },
     /// Analytic branches along [10] and [11] (f = ω/2π; m = a = 1 unless given).
     Dispersion {
@@ -46,6 +49,12 @@ pub enum Cmd {
         /// Print the closed path Γ → X → M → Γ (lower and upper branch) instead.
         #[arg(long)]
         zone: bool,
+        /// Print JSON instead of the table: f_bz and the points, each with its
+        /// direction ("10", "11"; none on the zone path), s (|k| or the arc
+        /// length on the zone path), k ([kx, ky]), f_t and f_l (transverse and
+        /// longitudinal, or lower and upper on the zone path).
+        #[arg(long)]
+        json: bool,
     },
     /// Sweep friction μ through melting (24 × 24, the shipped friction map).
     Melt {
@@ -78,7 +87,12 @@ pub enum Cmd {
 /// Runs a lattice subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
-        Cmd::Run { scene, out, set } => {
+        Cmd::Run {
+            scene,
+            out,
+            set,
+            json,
+        } => {
             let file = set.read(&scene)?;
             if registry::entry(&file)?.name != "lattice" {
                 bail!(
@@ -87,7 +101,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     registry::entry(&file)?.name
                 );
             }
-            super::print_report(&super::run_scene(&file, out, g.quiet)?);
+            super::print_run(&file, &super::run_scene(&file, out, g.quiet)?, json)?;
             Ok(())
         }
         Cmd::Dispersion {
@@ -97,41 +111,50 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             svg,
             csv,
             zone,
+            json,
         } => {
             p.validate()?;
             if !(2..=100_000).contains(&points) {
                 bail!("`--points` = {points}: allowed 2 <= points <= 100000");
             }
             let figures = svg.checked(png, &[csv.as_deref()])?;
-            println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());
             let (k1, k2, m, a) = (p.k1, p.k2, p.m, p.a);
+            let scale = a / std::f64::consts::PI;
             if zone {
-                println!(
-                    "{:>10} {:>10} {:>10} {:>12} {:>12}",
-                    "s a/pi", "kx a/pi", "ky a/pi", "f_lower", "f_upper"
-                );
-                let mut table = Csv::new(&["s", "kx", "ky", "f_lower", "f_upper"]);
-                let scale = a / std::f64::consts::PI;
-                for b in zone_path(&p, points) {
+                let path = zone_path(&p, points);
+                if json {
+                    let v = serde_json::json!({ "f_bz": p.f_bz(), "points": path });
+                    println!("{v}");
+                } else {
+                    println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());
                     println!(
-                        "{:>10.4} {:>10.4} {:>10.4} {:>12.6} {:>12.6}",
-                        b.s * scale,
-                        b.k[0] * scale,
-                        b.k[1] * scale,
-                        b.f_t,
-                        b.f_l
+                        "{:>10} {:>10} {:>10} {:>12} {:>12}",
+                        "s a/pi", "kx a/pi", "ky a/pi", "f_lower", "f_upper"
                     );
-                    table.push(&[b.s, b.k[0], b.k[1], b.f_t, b.f_l]);
+                    for b in &path {
+                        println!(
+                            "{:>10.4} {:>10.4} {:>10.4} {:>12.6} {:>12.6}",
+                            b.s * scale,
+                            b.k[0] * scale,
+                            b.k[1] * scale,
+                            b.f_t,
+                            b.f_l
+                        );
+                    }
                 }
-                if let Some(path) = csv {
+                if let Some(csv) = csv {
+                    let mut table = Csv::new(&["s", "kx", "ky", "f_lower", "f_upper"]);
+                    for b in &path {
+                        table.push(&[b.s, b.k[0], b.k[1], b.f_t, b.f_l]);
+                    }
                     let source = format!(
                         "shaken lattice dispersion --zone --k1 {k1} --k2 {k2} --m {m} --a {a}"
                     );
                     table.write(
-                        &path,
+                        &csv,
                         &Provenance::new("oscillon lattice branches on Γ-X-M-Γ", &source),
                     )?;
-                    eprintln!("wrote {}", path.display());
+                    eprintln!("wrote {}", csv.display());
                 }
                 for path in &figures {
                     zone_figure(&zone_path(&p, points.max(50)), a).save(path)?;
@@ -139,17 +162,40 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 }
                 return Ok(());
             }
-            println!("{:<6} {:>10} {:>12} {:>12}", "dir", "k a/pi", "f_T", "f_L");
-            let mut table = Csv::new(&["direction", "k", "f_transverse", "f_longitudinal"]);
-            for dir in [Direction::D10, Direction::D11] {
-                for b in branch(&p, dir, points) {
+            let rows: Vec<(Direction, BranchPoint)> = [Direction::D10, Direction::D11]
+                .into_iter()
+                .flat_map(|dir| branch(&p, dir, points).into_iter().map(move |b| (dir, b)))
+                .collect();
+            if json {
+                let points: Vec<serde_json::Value> = rows
+                    .iter()
+                    .map(|(dir, b)| {
+                        serde_json::json!({
+                            "direction": dir.label(), "s": b.s, "k": b.k, "f_t": b.f_t, "f_l": b.f_l,
+                        })
+                    })
+                    .collect();
+                println!(
+                    "{}",
+                    serde_json::json!({ "f_bz": p.f_bz(), "points": points })
+                );
+            } else {
+                println!("f_BZ = sqrt(K1/m)/pi = {:.6}", p.f_bz());
+                println!("{:<6} {:>10} {:>12} {:>12}", "dir", "k a/pi", "f_T", "f_L");
+                for (dir, b) in &rows {
                     println!(
                         "[{}]   {:>10.4} {:>12.6} {:>12.6}",
                         dir.label(),
-                        b.s * a / std::f64::consts::PI,
+                        b.s * scale,
                         b.f_t,
                         b.f_l
                     );
+                }
+            }
+            let source = format!("shaken lattice dispersion --k1 {k1} --k2 {k2} --m {m} --a {a}");
+            if let Some(path) = csv {
+                let mut table = Csv::new(&["direction", "k", "f_transverse", "f_longitudinal"]);
+                for (dir, b) in &rows {
                     table.push_fields(&[
                         format!("[{}]", dir.label()),
                         b.s.to_string(),
@@ -157,9 +203,6 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                         b.f_l.to_string(),
                     ]);
                 }
-            }
-            let source = format!("shaken lattice dispersion --k1 {k1} --k2 {k2} --m {m} --a {a}");
-            if let Some(path) = csv {
                 table.write(
                     &path,
                     &Provenance::new("oscillon lattice dispersion (analytic)", &source),
@@ -224,9 +267,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             }
             for path in &figures {
                 fit_figure(&r).save(path)?;
-                if !json {
-                    eprintln!("wrote {}", path.display());
-                }
+                eprintln!("wrote {}", path.display());
             }
             Ok(())
         }

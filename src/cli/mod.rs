@@ -12,7 +12,7 @@ mod validate;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use shaken::registry::{self, MODELS};
-use shaken::scene::{Override, RunContext, RunReport, SceneError, SceneFile};
+use shaken::scene::{Numbers, Override, RunContext, RunReport, SceneError, SceneFile};
 use std::path::{Path, PathBuf};
 
 /// Reduced models of vertically vibrated granular layers.
@@ -175,12 +175,14 @@ impl SvgArg {
     }
 
     /// The figure's paths, checked with the command's `other` outputs before
-    /// any work.
+    /// any work: the PNG must not name an SVG file, the SVG must end in
+    /// `.svg` ([`figure_kinds`]), and every path must be writable.
     pub fn checked(
         &self,
         png: Option<PathBuf>,
         other: &[Option<&Path>],
     ) -> std::io::Result<Vec<PathBuf>> {
+        figure_kinds("--png", png.as_deref(), "--svg", self.svg.as_deref())?;
         let figures = self.with(png);
         shaken::output::check_output_files(
             figures
@@ -190,6 +192,33 @@ impl SvgArg {
         )?;
         Ok(figures)
     }
+}
+
+/// Checks that a figure's PNG path (given as the flag `png_flag`) does not
+/// end in `.svg` and its SVG path (`svg_flag`) does: a figure is written in
+/// the format its path names, so `--png x.svg` would write an SVG and
+/// `--svg x` a PNG.
+pub fn figure_kinds(
+    png_flag: &str,
+    png: Option<&Path>,
+    svg_flag: &str,
+    svg: Option<&Path>,
+) -> std::io::Result<()> {
+    let is_svg = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    let bad = |msg: String| Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, msg));
+    if let Some(p) = png.filter(|p| is_svg(p)) {
+        return bad(format!(
+            "`{png_flag} {}`: {png_flag} writes a PNG; give an SVG path to {svg_flag}",
+            p.display()
+        ));
+    }
+    if let Some(p) = svg.filter(|p| !is_svg(p)) {
+        return bad(format!(
+            "`{svg_flag} {}`: {svg_flag} writes an SVG, so its path must end in .svg",
+            p.display()
+        ));
+    }
+    Ok(())
 }
 
 /// Global flags every command sees.
@@ -225,22 +254,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     .with_context(|| format!("cannot write the outputs of {}", f.path.display()))?;
             }
             for f in &files {
-                let report = run_scene(f, out.clone(), g.quiet)?;
-                if json {
-                    let numbers: serde_json::Map<String, serde_json::Value> = report
-                        .numbers
-                        .iter()
-                        .map(|(k, v)| (k.clone(), serde_json::json!(v)))
-                        .collect();
-                    let record = serde_json::json!({ "scene": f.file(), "numbers": numbers });
-                    println!("{record}");
-                    report
-                        .files
-                        .iter()
-                        .for_each(|p| eprintln!("wrote {}", p.display()));
-                } else {
-                    print_report(&report);
-                }
+                print_run(f, &run_scene(f, out.clone(), g.quiet)?, json)?;
             }
             Ok(())
         }
@@ -313,9 +327,55 @@ pub fn print_report(report: &RunReport) {
     for line in &report.lines {
         println!("{line}");
     }
+    print_wrote(report);
+}
+
+/// `wrote <path>` on stderr for each file of a report.
+pub fn print_wrote(report: &RunReport) {
     for f in &report.files {
         eprintln!("wrote {}", f.display());
     }
+}
+
+/// A finished job's summary numbers as one JSON object, in the order the job
+/// reported them ([`Numbers`]).
+pub fn numbers_json(report: &RunReport) -> Numbers {
+    Numbers(report.numbers.clone())
+}
+
+/// Prints a finished job's report, as [`print_report`] or, with `json`, its
+/// numbers ([`numbers_json`]) as one line on stdout and the "wrote" lines on
+/// stderr: the `--json` of every command that runs a job.
+pub fn print_report_as(report: &RunReport, json: bool) -> Result<()> {
+    if json {
+        println!("{}", serde_json::to_string(&numbers_json(report))?);
+        print_wrote(report);
+    } else {
+        print_report(report);
+    }
+    Ok(())
+}
+
+/// Prints the report of a scene's run, as [`print_report`] or, with `json`,
+/// as one JSON object `{"scene": …, "numbers": {…}}` on stdout (what
+/// `shaken run --json` prints and `shaken sweep` reads).
+pub fn print_run(file: &SceneFile, report: &RunReport, json: bool) -> Result<()> {
+    #[derive(serde::Serialize)]
+    struct Record {
+        scene: String,
+        numbers: Numbers,
+    }
+    if json {
+        let record = Record {
+            scene: file.file(),
+            numbers: numbers_json(report),
+        };
+        println!("{}", serde_json::to_string(&record)?);
+        print_wrote(report);
+    } else {
+        print_report(report);
+    }
+    Ok(())
 }
 
 /// Builds and runs a scene read from disk, its summary on stderr, and returns

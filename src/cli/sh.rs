@@ -4,7 +4,6 @@
 use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
-use shaken::output::check_output_file;
 use shaken::registry;
 use shaken::scene::RunContext;
 use shaken::swift_hohenberg::figures::fit_figure;
@@ -25,6 +24,9 @@ pub enum Cmd {
         out: PathBuf,
         #[command(flatten)]
         set: super::SetArgs,
+        /// Print the run's summary numbers as JSON, as `shaken run --json`.
+        #[arg(long)]
+        json: bool,
     },
     /// Time-averaged, radially averaged structure factor of a noisy run
     /// started from ψ = 0; the first fifth of the run (or --transient) is discarded.
@@ -126,7 +128,12 @@ pub enum Cmd {
 /// Runs a `swift-hohenberg` subcommand.
 pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     match cmd {
-        Cmd::Run { scene, out, set } => {
+        Cmd::Run {
+            scene,
+            out,
+            set,
+            json,
+        } => {
             let file = set.read(&scene)?;
             let entry = registry::entry(&file)?;
             if entry.name != "swift-hohenberg" {
@@ -136,7 +143,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     entry.name
                 );
             }
-            super::print_report(&super::run_scene(&file, out, g.quiet)?);
+            super::print_run(&file, &super::run_scene(&file, out, g.quiet)?, json)?;
             Ok(())
         }
         Cmd::Spectrum {
@@ -152,6 +159,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             svg,
             json,
         } => {
+            super::figure_kinds("--png", png.as_deref(), "--svg", svg.svg.as_deref())?;
             let spec = RunSpec {
                 params,
                 n,
@@ -184,9 +192,9 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 println!("{}", serde_json::to_string_pretty(&out.summary)?);
             } else {
                 println!("{}", summary_line(&out));
-                for f in files {
-                    eprintln!("wrote {}", f.display());
-                }
+            }
+            for f in files {
+                eprintln!("wrote {}", f.display());
             }
             Ok(())
         }
@@ -199,10 +207,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             svg,
             json,
         } => {
-            let figures = svg.with(Some(png));
-            for path in &figures {
-                check_output_file(path)?;
-            }
+            let figures = svg.checked(Some(png), &[])?;
             let data = MeasuredSpectrum::read(&spectrum)
                 .with_context(|| format!("reading {}", spectrum.display()))?;
             let form = match (form, epsilon) {

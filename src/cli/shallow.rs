@@ -5,10 +5,10 @@ use anyhow::{Result, bail};
 use clap::Subcommand;
 use shaken::output::Provenance;
 use shaken::registry;
-use shaken::shallow::figures::{dispersion_figure, neutral_figure};
+use shaken::scene::RunContext;
+use shaken::shallow::figures::dispersion_figure;
 use shaken::shallow::run::{
-    DispersionJob, Keys, NeutralJob, PATTERN_RMS, dispersion_table, gamma_sweep, neutral_csv,
-    sweep_onsets,
+    DispersionJob, Keys, NeutralJob, PATTERN_RMS, dispersion_table, gamma_sweep, sweep_onsets,
 };
 use shaken::shallow::{ShallowParams, analysis, linear};
 use std::f64::consts::TAU;
@@ -26,6 +26,9 @@ pub enum Cmd {
         out: PathBuf,
         #[command(flatten)]
         set: super::SetArgs,
+        /// Print the run's summary numbers as JSON, as `shaken run --json`.
+        #[arg(long)]
+        json: bool,
     },
     /// Selected wavelength (fastest Floquet mode at Γ) and onset Γc at one f*.
     Wavelength {
@@ -67,6 +70,10 @@ pub enum Cmd {
         /// Grain friction μ (0.5: Bizon's Figure 1; 0: smooth grains).
         #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
         mu: f64,
+        /// Print JSON instead of the table: the minimum on the grid (gamma_c,
+        /// lambda_c_over_h) and the curve (k, lambda_over_h, gamma_c, subharmonic).
+        #[arg(long)]
+        json: bool,
     },
     /// λ(f*) for f* = 0.2 … 0.8 against λ/h = 1 + 1.1 f*^−1.32.
     Dispersion {
@@ -131,6 +138,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             scene: path,
             out,
             set,
+            json,
         } => {
             let file = set.read(&path)?;
             if registry::entry(&file)?.name != "shallow" {
@@ -139,7 +147,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     path.display()
                 );
             }
-            super::print_report(&super::run_scene(&file, out, g.quiet)?);
+            super::print_run(&file, &super::run_scene(&file, out, g.quiet)?, json)?;
             Ok(())
         }
         Cmd::Wavelength {
@@ -180,6 +188,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             svg,
             csv,
             mu,
+            json,
         } => {
             let source = format!("shaken shallow neutral --f-star {f_star} --mu {mu}");
             let p = ShallowParams {
@@ -188,33 +197,55 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 mu,
                 ..ShallowParams::default()
             };
-            let job = NeutralJob::new(p, points, k_max, source.clone(), Keys::Plain)?;
-            let figures = svg.checked(png, &[csv.as_deref()])?;
+            let job = NeutralJob {
+                csv,
+                png,
+                svg: svg.svg,
+                ..NeutralJob::new(p, points, k_max, source, Keys::Plain)?
+            };
+            let ctx = RunContext {
+                out_dir: PathBuf::from("."),
+                quiet: g.quiet,
+            };
+            ctx.check_outputs(&job)?;
             let curve = job.curve()?;
-            println!(
-                "{:>10} {:>12} {:>10} {:>12}",
-                "k h", "lambda/h", "gamma_c", "subharmonic"
-            );
-            for q in &curve {
+            let report = job.report(&curve, &ctx).map_err(|e| anyhow::anyhow!(e))?;
+            if json {
+                #[derive(serde::Serialize)]
+                struct Out {
+                    #[serde(flatten)]
+                    numbers: shaken::scene::Numbers,
+                    curve: Vec<serde_json::Value>,
+                }
+                let curve = curve
+                    .iter()
+                    .map(|q| {
+                        serde_json::json!({
+                            "k": q.k,
+                            "lambda_over_h": TAU / q.k,
+                            "gamma_c": q.gamma_c,
+                            "subharmonic": q.subharmonic,
+                        })
+                    })
+                    .collect();
+                let numbers = super::numbers_json(&report);
+                println!("{}", serde_json::to_string(&Out { numbers, curve })?);
+                super::print_wrote(&report);
+            } else {
                 println!(
-                    "{:>10.4} {:>12.4} {:>10.4} {:>12}",
-                    q.k,
-                    TAU / q.k,
-                    q.gamma_c.unwrap_or(f64::NAN),
-                    q.subharmonic
+                    "{:>10} {:>12} {:>10} {:>12}",
+                    "k h", "lambda/h", "gamma_c", "subharmonic"
                 );
-            }
-            if let Some(path) = csv {
-                neutral_csv(&curve).write(
-                    &path,
-                    &Provenance::new("shallow neutral curve: k in 1/h", &source)
-                        .with("f_star", f_star),
-                )?;
-                eprintln!("wrote {}", path.display());
-            }
-            for path in &figures {
-                neutral_figure(&curve, f_star, mu).save(path)?;
-                eprintln!("wrote {}", path.display());
+                for q in &curve {
+                    println!(
+                        "{:>10.4} {:>12.4} {:>10.4} {:>12}",
+                        q.k,
+                        TAU / q.k,
+                        q.gamma_c.unwrap_or(f64::NAN),
+                        q.subharmonic
+                    );
+                }
+                super::print_report(&report);
             }
             Ok(())
         }

@@ -3,7 +3,6 @@
 use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
-use shaken::output::check_output_files;
 use shaken::validate::{ball, figure1, lattice, onset, sh, shallow};
 use std::path::PathBuf;
 
@@ -45,9 +44,11 @@ pub enum Cmd {
         /// Directory of the sweeps (default: models/reference/onset).
         #[arg(long)]
         reference: Option<PathBuf>,
-        /// Figure of the variance against Γ with the fits (PNG or SVG).
+        /// Figure of the variance against Γ with the fits (PNG).
         #[arg(long, default_value = "onset.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
     },
     /// The oscillon lattice against the bundled EDMD square patterns (160σ
     /// box, Γ = 3, f* = 0.25, one run per grain friction): `lattice fit` of the
@@ -66,9 +67,11 @@ pub enum Cmd {
         /// Directory of the bundles (default: models/reference/lattice).
         #[arg(long)]
         reference: Option<PathBuf>,
-        /// Figure of the Lindemann ratio against friction (PNG or SVG).
+        /// Figure of the Lindemann ratio against friction (PNG).
         #[arg(long, default_value = "lattice-lindemann.png")]
         png: PathBuf,
+        #[command(flatten)]
+        svg: super::SvgArg,
     },
     /// The stochastic Swift–Hohenberg model against the noisy waves of the
     /// bundled EDMD layers below onset (100σ box, μ = 0.5, f* = 0.4, h = 5.42σ,
@@ -90,12 +93,17 @@ pub enum Cmd {
         /// Directory of the bundles (default: models/reference/preonset).
         #[arg(long)]
         reference: Option<PathBuf>,
-        /// Figure of the EDMD S(k) with the fitted curves (PNG or SVG).
+        /// Figure of the EDMD S(k) with the fitted curves (PNG).
         #[arg(long, default_value = "sh-spectra.png")]
         png: PathBuf,
-        /// Figure of S_max against δ on log axes with the fitted exponent.
+        #[command(flatten)]
+        svg: super::SvgArg,
+        /// Figure of S_max against δ on log axes with the fitted exponent (PNG).
         #[arg(long, default_value = "sh-smax.png")]
         smax_png: PathBuf,
+        /// The S_max figure as SVG, with its PNG.
+        #[arg(long, value_name = "PATH")]
+        smax_svg: Option<PathBuf>,
     },
     /// The layer's take-off phase and flight time against the inelastic ball.
     Ball {
@@ -147,13 +155,15 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             json,
             reference,
             png,
+            svg,
         } => {
-            check_output_files([Some(png.as_path())])?;
+            let figures = svg.checked(Some(png), &[])?;
             let onsets = onset::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
             print_onset(&onsets, json)?;
-            onset::figure(&onsets).save(&png)?;
-            if !g.quiet {
-                eprintln!("wrote {}", png.display());
+            let fig = onset::figure(&onsets);
+            for path in &figures {
+                fig.save(path)?;
+                wrote(path, g);
             }
             let failed: Vec<&str> = onsets
                 .iter()
@@ -169,14 +179,16 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             json,
             reference,
             png,
+            svg,
         } => {
-            check_output_files([Some(png.as_path())])?;
+            let figures = svg.checked(Some(png), &[])?;
             let (cases, refused) =
                 lattice::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
             print_lattice(&cases, &refused, json)?;
-            lattice::figure(&cases).save(&png)?;
-            if !g.quiet {
-                eprintln!("wrote {}", png.display());
+            let fig = lattice::figure(&cases);
+            for path in &figures {
+                fig.save(path)?;
+                wrote(path, g);
             }
             let failed = cases.iter().filter(|c| !c.pass).count() + refused.len();
             if failed > 0 {
@@ -191,9 +203,22 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             json,
             reference,
             png,
+            svg,
             smax_png,
+            smax_svg,
         } => {
-            check_output_files([Some(png.as_path()), Some(smax_png.as_path())])?;
+            super::figure_kinds(
+                "--smax-png",
+                Some(&smax_png),
+                "--smax-svg",
+                smax_svg.as_deref(),
+            )?;
+            let smax = [Some(smax_png), smax_svg];
+            let smax: Vec<PathBuf> = smax.into_iter().flatten().collect();
+            let figures = svg.checked(
+                Some(png),
+                &smax.iter().map(|p| Some(p.as_path())).collect::<Vec<_>>(),
+            )?;
             let (gc, k_pattern) = sh::onset_reference(None);
             let r = sh::validate(reference.as_deref(), gc, k_pattern)
                 .map_err(|e| anyhow::anyhow!(e))?;
@@ -204,17 +229,15 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     println!("{line}");
                 }
             }
-            sh::spectra_figure(&r)
-                .map_err(|e| anyhow::anyhow!(e))?
-                .save(&png)?;
-            let mut wrote = vec![png];
-            if let Some(f) = sh::s_max_figure(&r) {
-                f.save(&smax_png)?;
-                wrote.push(smax_png);
+            let fig = sh::spectra_figure(&r).map_err(|e| anyhow::anyhow!(e))?;
+            for path in &figures {
+                fig.save(path)?;
+                wrote(path, g);
             }
-            if !g.quiet {
-                for p in wrote {
-                    eprintln!("wrote {}", p.display());
+            if let Some(f) = sh::s_max_figure(&r) {
+                for path in &smax {
+                    f.save(path)?;
+                    wrote(path, g);
                 }
             }
             if !r.pass {
@@ -340,6 +363,13 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             }
             Ok(())
         }
+    }
+}
+
+/// `wrote PATH` on stderr, unless --quiet.
+fn wrote(path: &std::path::Path, g: Global) {
+    if !g.quiet {
+        eprintln!("wrote {}", path.display());
     }
 }
 

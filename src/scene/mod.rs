@@ -106,9 +106,9 @@ pub struct RunReport {
     pub lines: Vec<String>,
     /// Files written.
     pub files: Vec<PathBuf>,
-    /// The run's result as named scalars (`shaken run --json` prints them,
-    /// as an object ordered by name; `shaken sweep` tabulates them, one row
-    /// per run).
+    /// The run's result as named scalars, in the order the run reports them
+    /// (`shaken run --json` prints them as an object in that order; `shaken
+    /// sweep` tabulates them in it, one row per run).
     pub numbers: Vec<(String, f64)>,
 }
 
@@ -116,6 +116,48 @@ impl RunReport {
     /// Appends the scalar `name` = `value` to [`RunReport::numbers`].
     pub fn number(&mut self, name: &str, value: impl Into<f64>) {
         self.numbers.push((name.to_string(), value.into()));
+    }
+}
+
+/// Named numbers as one JSON object `{"name": value, …}` in their order, a
+/// value that is not finite written as `null` (and read back as NaN): how
+/// `--json` prints [`RunReport::numbers`] and how `shaken sweep` reads them
+/// back. Read into a `serde_json::Value`, an object's keys come out sorted by
+/// name; through this type they keep the order the run reported them in.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Numbers(pub Vec<(String, f64)>);
+
+impl serde::Serialize for Numbers {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            map.serialize_entry(k, &v.is_finite().then_some(*v))?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Numbers {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct InOrder;
+        impl<'de> serde::de::Visitor<'de> for InOrder {
+            type Value = Numbers;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an object of numbers (or nulls)")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> Result<Numbers, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = m.next_entry::<String, Option<f64>>()? {
+                    out.push((k, v.unwrap_or(f64::NAN)));
+                }
+                Ok(Numbers(out))
+            }
+        }
+        d.deserialize_map(InOrder)
     }
 }
 

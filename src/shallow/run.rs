@@ -323,7 +323,15 @@ impl Job for NeutralJob {
     }
 
     fn run(&self, ctx: &RunContext) -> Result<RunReport, BoxError> {
-        let curve = self.curve()?;
+        self.report(&self.curve()?, ctx)
+    }
+}
+
+impl NeutralJob {
+    /// The report of a computed `curve`: its minimum on the grid (numbers
+    /// `gamma_c`, `lambda_c_over_h`, and a line), and the CSV and figures
+    /// the job was given, written.
+    pub fn report(&self, curve: &[NeutralPoint], ctx: &RunContext) -> Result<RunReport, BoxError> {
         let mut report = RunReport::default();
         if let Some(best) = curve
             .iter()
@@ -346,10 +354,10 @@ impl Job for NeutralJob {
         );
         if let Some(p) = &self.csv {
             let path = ctx.path(p);
-            neutral_csv(&curve).write(&path, &prov)?;
+            neutral_csv(curve).write(&path, &prov)?;
             report.files.push(path);
         }
-        let fig = neutral_figure(&curve, self.params.f_star, self.params.mu);
+        let fig = neutral_figure(curve, self.params.f_star, self.params.mu);
         ctx.save_figure(&fig, [&self.png, &self.svg], &mut report.files)?;
         Ok(report)
     }
