@@ -1,12 +1,16 @@
 //! `shaken sweep`: a small local sweep of ball orbits writes its manifest and
-//! a summary that pandas reads; a stopped sweep goes on where it stopped; the
-//! Slurm script has one task per point; `--point` and `--collect` merge.
+//! a summary that pandas reads, its columns the swept values in `--over`
+//! order and then the numbers in the order the runs report them; a stopped
+//! sweep goes on where it stopped, an EDMD point killed mid-run resuming
+//! from its checkpoint to the state of an uninterrupted run; the Slurm
+//! script has one task per point; `--point` and `--collect` merge.
 
 mod common;
 
 use common::{scratch, shaken};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 fn orbit() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -90,7 +94,19 @@ fn a_local_sweep_writes_the_manifest_and_a_summary_pandas_reads() {
     assert_eq!(column(&m, "status"), ["done"; 3]);
     assert_eq!(column(&m, "exit_code"), ["0"; 3]);
     let s = rows(&d.join("summary.csv"));
-    assert_eq!(s[0][..3], ["drive.gamma", "status", "flights"]);
+    // The orbit reports periodic, period_cycles, flights, rests, multiplier_modulus.
+    assert_eq!(
+        s[0],
+        [
+            "drive.gamma",
+            "status",
+            "periodic",
+            "period_cycles",
+            "flights",
+            "rests",
+            "multiplier_modulus"
+        ]
+    );
     assert_eq!(column(&s, "drive.gamma"), ["4.2", "4.5", "4.8"]);
     assert_eq!(column(&s, "flights"), ["2", "2", "1"]);
 
@@ -149,6 +165,103 @@ fn a_stopped_sweep_skips_its_finished_points_and_completes() {
     assert_eq!(
         column(&rows(&d.join("manifest.csv")), "status"),
         ["done"; 3]
+    );
+}
+
+/// A checkpoint after every cycle (0.1 ms of wall time between checkpoints).
+const EVERY_CYCLE: &str = "0.0000017";
+
+#[test]
+fn an_edmd_point_killed_mid_run_resumes_to_the_uninterrupted_state() {
+    const CYCLES: u64 = 60;
+    let d = scratch("sweep-edmd");
+    let scene = d.join("edmd.toml");
+    let text = common::small_edmd_scene(8.0, 4.0, CYCLES, 5, "flight = { bins = 100 }");
+    std::fs::write(&scene, text).unwrap();
+    let sweep = |out: &str| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_shaken"));
+        c.args(["-q", "sweep"])
+            .arg(&scene)
+            .args(["--over", "drive.gamma=3.0", "--jobs", "1"])
+            .args(["--checkpoint", EVERY_CYCLE, "--out", out])
+            .current_dir(&d);
+        c
+    };
+    let _ = std::fs::remove_dir_all(d.join("full"));
+    let _ = std::fs::remove_dir_all(d.join("cut"));
+    ok(&sweep("full").output().unwrap());
+    let full = std::fs::read(d.join("full/gamma=3/state.bin")).unwrap();
+
+    // Kill the sweep (its run dies with it) once the point has checkpointed
+    // a few cycles and before it ends.
+    let point = d.join("cut/gamma=3");
+    let mut child = sweep("cut")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let clock = Instant::now();
+    loop {
+        let at = shaken::edmd::run_dir::next_cycle(&point).unwrap_or(0);
+        if (3..CYCLES / 2).contains(&at) {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before it could be killed mid-run (cycle {at})"
+        );
+        assert!(clock.elapsed() < Duration::from_secs(120), "no checkpoint");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    std::thread::sleep(Duration::from_millis(200));
+    let at = shaken::edmd::run_dir::next_cycle(&point).unwrap();
+    assert!(at < CYCLES, "killed at cycle {at}");
+    let status = std::fs::read_to_string(point.join("status.json")).unwrap();
+    assert!(status.contains("running"), "{status}");
+
+    // Run again: the point goes on from its checkpoint.
+    let stdout = ok(&sweep("cut").output().unwrap());
+    assert!(
+        stdout.contains("1 points, 0 done before and skipped; now 1 done"),
+        "{stdout}"
+    );
+    let resumed: Vec<String> = std::fs::read_dir(&point)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("run-from-"))
+        .collect();
+    assert!(
+        !resumed.is_empty(),
+        "the point started afresh instead of resuming from cycle {at}"
+    );
+    assert_eq!(
+        std::fs::read(point.join("state.bin")).unwrap(),
+        full,
+        "the resumed point ends in another state than the uninterrupted one"
+    );
+    let s = rows(&d.join("cut/summary.csv"));
+    assert_eq!(column(&s, "status"), ["done"]);
+
+    // Only EDMD points checkpoint.
+    let o = shaken(
+        &[
+            "sweep",
+            &orbit(),
+            "--over",
+            "drive.gamma=3.0",
+            "--checkpoint",
+            "1",
+            "--out",
+            "orbit",
+        ],
+        &d,
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("only EDMD scenes checkpoint"),
+        "{e}"
     );
 }
 

@@ -2,6 +2,7 @@
 
 use super::{Global, SetArgs};
 use anyhow::{Context, Result, anyhow, bail};
+use shaken::edmd::run::DEFAULT_CHECKPOINT;
 use shaken::sweep::manifest::{LOG_FILE, State, SweepSpec, collect, statuses, write_manifest};
 use shaken::sweep::{Axis, local, point, slurm};
 use std::path::{Path, PathBuf};
@@ -39,6 +40,12 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     slurm_opt: Vec<String>,
+    /// Minutes of wall time between the checkpoints of an EDMD point (as
+    /// `shaken edmd run --checkpoint`; default 5). A point stopped mid-run
+    /// resumes from its last checkpoint when the sweep is run again. Only
+    /// EDMD scenes checkpoint.
+    #[arg(long, value_name = "MINUTES")]
+    checkpoint: Option<f64>,
     /// Merge the finished points of the sweep in DIR into DIR/summary.csv and
     /// update DIR/manifest.csv (after a Slurm job array, or at any time).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "slurm", "point"])]
@@ -97,12 +104,14 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         }
         return Ok(());
     }
+    let edmd_checkpoint = edmd_checkpoint(&spec, &dir, args.checkpoint)?;
     let jobs = match args.jobs {
         Some(0) => bail!("--jobs must be at least 1"),
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let out = local::run_local(&exe, &dir, &spec, jobs, g.quiet).map_err(|e| anyhow!(e))?;
+    let out = local::run_local(&exe, &dir, &spec, jobs, edmd_checkpoint, g.quiet)
+        .map_err(|e| anyhow!(e))?;
     println!(
         "{}: {} points, {} done before and skipped; now {}",
         dir.display(),
@@ -144,8 +153,16 @@ fn run_one(dir: &Path, k: &str) -> Result<()> {
         .ok_or_else(|| anyhow!("--point {k}: allowed a point 0 to {}", points.len() - 1))?;
     shaken::output::interrupt::install().context("installing the signal handlers")?;
     let exe = std::env::current_exe().context("finding the shaken binary")?;
-    let st = point::run_point(&exe, dir, &spec, p, &shaken::output::interrupt::requested)
-        .map_err(|e| anyhow!(e))?;
+    let checkpoint = edmd_checkpoint(&spec, dir, None)?;
+    let st = point::run_point(
+        &exe,
+        dir,
+        &spec,
+        p,
+        checkpoint,
+        &shaken::output::interrupt::requested,
+    )
+    .map_err(|e| anyhow!(e))?;
     println!("{}: {}", dir.join(&p.name).display(), st.status.name());
     if st.status != State::Done {
         bail!(
@@ -157,6 +174,25 @@ fn run_one(dir: &Path, k: &str) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The minutes between an EDMD point's checkpoints (`given`, or the
+/// default of `edmd run`), `None` for a sweep of another model; `given` for
+/// one of those, or out of range, is an error.
+fn edmd_checkpoint(spec: &SweepSpec, dir: &Path, given: Option<f64>) -> Result<Option<f64>> {
+    if !spec.is_edmd(dir).map_err(|e| anyhow!(e))? {
+        if let Some(m) = given {
+            bail!(
+                "--checkpoint {m}: only EDMD scenes checkpoint (this sweep's scene is another model)"
+            );
+        }
+        return Ok(None);
+    }
+    let minutes = given.unwrap_or(DEFAULT_CHECKPOINT.as_secs_f64() / 60.0);
+    if !(minutes.is_finite() && minutes > 0.0 && minutes <= 1440.0) {
+        bail!("--checkpoint {minutes} is out of range: allowed 0 < minutes <= 1440");
+    }
+    Ok(Some(minutes))
 }
 
 /// The last line of a point's log that says `error`, or its last line.

@@ -4,7 +4,7 @@
 
 use super::{Axis, Grid, Point, show};
 use crate::output::{Csv, Provenance, write_atomic};
-use crate::scene::{Override, SceneFile};
+use crate::scene::{Numbers, Override, SceneFile};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -119,6 +119,14 @@ impl SweepSpec {
         let mut parts: Vec<String> = self.set.iter().map(|s| format!("--set '{s}'")).collect();
         parts.extend(self.over.iter().map(|s| format!("--over '{s}'")));
         parts.join(" ")
+    }
+
+    /// Whether the sweep in `dir` runs an EDMD scene (whose points checkpoint
+    /// and resume), from the model its copy of the scene names.
+    pub fn is_edmd(&self, dir: &Path) -> Result<bool, SweepError> {
+        let file = SceneFile::read(&dir.join(SCENE_FILE)).map_err(|e| e.to_string())?;
+        let entry = crate::registry::entry(&file).map_err(|e| e.to_string())?;
+        Ok(entry.name == crate::edmd::scene::ENTRY.name)
     }
 
     /// Checks, before anything runs, that the scene with the shared
@@ -244,15 +252,20 @@ fn provenance(what: &str, spec: &SweepSpec) -> Provenance {
 /// The numbers a finished point's run reported (`summary.json`), in order;
 /// empty if the file is missing or unreadable.
 pub fn numbers(point_dir: &Path) -> Vec<(String, Option<f64>)> {
-    let Some(json) = std::fs::read_to_string(point_dir.join(NUMBERS_FILE))
+    #[derive(Deserialize)]
+    struct Record {
+        numbers: Numbers,
+    }
+    std::fs::read_to_string(point_dir.join(NUMBERS_FILE))
         .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-    else {
-        return Vec::new();
-    };
-    json.get("numbers")
-        .and_then(serde_json::Value::as_object)
-        .map(|m| m.iter().map(|(k, v)| (k.clone(), v.as_f64())).collect())
+        .and_then(|t| serde_json::from_str::<Record>(&t).ok())
+        .map(|r| {
+            r.numbers
+                .0
+                .into_iter()
+                .map(|(k, v)| (k, v.is_finite().then_some(v)))
+                .collect()
+        })
         .unwrap_or_default()
 }
 

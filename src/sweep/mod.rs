@@ -18,8 +18,9 @@
 //! ```
 //!
 //! Each point is an independent process, the `shaken` binary itself run as
-//! `shaken -q run DIR/scene.toml --set … --out DIR/NAME --json`
-//! ([`point::run_point`]): its stdout, the run's numbers
+//! `shaken -q run DIR/scene.toml --set … --out DIR/NAME --json` (an EDMD
+//! scene as `shaken -q edmd run`, with `--checkpoint`; [`point::run_point`]):
+//! its stdout, the run's numbers
 //! ([`crate::scene::RunReport::numbers`]), goes to `summary.json`, its stderr
 //! to `log.txt`. The point's `status.json` (running, done or failed, with the
 //! exit code and wall time) is written by whoever runs the point and is the
@@ -27,9 +28,11 @@
 //! at a time and rewrites the manifest as they finish; a Slurm array task runs
 //! one point through `shaken sweep --point DIR K` ([`slurm`]), and
 //! `shaken sweep --collect DIR` ([`manifest::collect`]) merges what the tasks
-//! left. A point that is not done is run again from an empty directory, so a
-//! sweep stopped in any way (Ctrl-C, `kill -9`, a cancelled job) goes on
-//! where it stopped when run again with the same arguments.
+//! left. A point that is not done is run again from an empty directory, or,
+//! if it is an EDMD run that left a checkpoint, resumed from it (the events
+//! of the uninterrupted run, bit for bit), so a sweep stopped in any way
+//! (Ctrl-C, `kill -9`, a cancelled job) goes on where it stopped when run
+//! again with the same arguments.
 
 pub mod local;
 pub mod manifest;

@@ -1,23 +1,70 @@
 //! One point of a sweep, run as its own process.
+//!
+//! A point of an EDMD sweep runs as `shaken edmd run`, checkpointing every
+//! few minutes ([`Launch::Edmd`]); one whose directory holds a checkpoint
+//! (`state.bin`) from an earlier, stopped run goes on from it as `shaken
+//! edmd run --resume` does ([`Launch::Resume`]), making exactly the events
+//! the uninterrupted run would have made. A point of any other model runs
+//! as `shaken run` and, stopped, is run again from the start.
 
 use super::Point;
 use super::manifest::{LOG_FILE, NUMBERS_FILE, SCENE_FILE, State, Status, SweepError, SweepSpec};
+use crate::edmd::run_dir;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The command that runs point `p` of the sweep in `dir`: the `shaken`
-/// binary `exe` running the sweep's copy of the scene with the shared
-/// overrides, then the point's, into the point's directory, its numbers as
-/// JSON on stdout.
-pub fn command(exe: &Path, dir: &Path, spec: &SweepSpec, p: &Point) -> Command {
+/// How a point's run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Launch {
+    /// `shaken run` of the scene (models without checkpoints).
+    Run,
+    /// `shaken edmd run` of the scene, checkpointing every `minutes` of wall time.
+    Edmd {
+        /// Minutes between checkpoints.
+        minutes: f64,
+    },
+    /// `shaken edmd run --resume` of the point's directory, from its checkpoint.
+    Resume {
+        /// Minutes between checkpoints.
+        minutes: f64,
+    },
+}
+
+/// The command that runs point `p` of the sweep in `dir` as `launch` says:
+/// the `shaken` binary `exe` running the sweep's copy of the scene with the
+/// shared overrides, then the point's, into the point's directory (or
+/// resuming the run there), its numbers as JSON on stdout.
+pub fn command(exe: &Path, dir: &Path, spec: &SweepSpec, p: &Point, launch: Launch) -> Command {
     let mut cmd = Command::new(exe);
-    cmd.arg("-q")
-        .arg("run")
-        .arg(dir.join(SCENE_FILE))
-        .arg("--out")
-        .arg(dir.join(&p.name))
-        .arg("--json");
+    let pdir = dir.join(&p.name);
+    cmd.arg("-q");
+    match launch {
+        Launch::Run => {
+            cmd.arg("run")
+                .arg(dir.join(SCENE_FILE))
+                .arg("--out")
+                .arg(&pdir);
+        }
+        Launch::Edmd { minutes } => {
+            cmd.args(["edmd", "run"])
+                .arg(dir.join(SCENE_FILE))
+                .arg("--out")
+                .arg(&pdir)
+                .arg("--checkpoint")
+                .arg(minutes.to_string());
+        }
+        Launch::Resume { minutes } => {
+            // The saved scene already holds the overrides.
+            cmd.args(["edmd", "run", "--resume"])
+                .arg(&pdir)
+                .arg("--checkpoint")
+                .arg(minutes.to_string())
+                .arg("--json");
+            return cmd;
+        }
+    }
+    cmd.arg("--json");
     for s in spec
         .set
         .iter()
@@ -31,16 +78,20 @@ pub fn command(exe: &Path, dir: &Path, spec: &SweepSpec, p: &Point) -> Command {
 
 /// Runs point `p` of the sweep in `dir` with the binary `exe` and returns
 /// its final status, which it has also written to the point's
-/// `status.json`. A point already done is left as it is. Otherwise its
-/// directory is emptied, marked running, and the run's stdout and stderr go
-/// to `summary.json` and `log.txt` there. `stop` is polled while the run
-/// goes on: once it says so, the run is sent SIGTERM, and the point is
-/// left pending, to be run again.
+/// `status.json`. A point already done is left as it is. An EDMD point
+/// (`edmd_checkpoint`: the minutes between its checkpoints; `None` for other
+/// models) whose directory holds a checkpoint resumes from it, its log
+/// appended to; any other point's directory is emptied. The point is marked
+/// running, and the run's stdout and stderr go to `summary.json` and
+/// `log.txt` there. `stop` is polled while the run goes on: once it says
+/// so, the run is sent SIGTERM (an EDMD run checkpoints first), and the
+/// point is left pending, to be run again.
 pub fn run_point(
     exe: &Path,
     dir: &Path,
     spec: &SweepSpec,
     p: &Point,
+    edmd_checkpoint: Option<f64>,
     stop: &dyn Fn() -> bool,
 ) -> Result<Status, SweepError> {
     let before = Status::read(dir, p);
@@ -49,7 +100,12 @@ pub fn run_point(
     }
     let pdir = dir.join(&p.name);
     let io = |e: std::io::Error| format!("{}: {e}", pdir.display());
-    if pdir.exists() {
+    let launch = match edmd_checkpoint {
+        None => Launch::Run,
+        Some(minutes) if run_dir::next_cycle(&pdir).is_ok() => Launch::Resume { minutes },
+        Some(minutes) => Launch::Edmd { minutes },
+    };
+    if !matches!(launch, Launch::Resume { .. }) && pdir.exists() {
         std::fs::remove_dir_all(&pdir).map_err(io)?;
     }
     std::fs::create_dir_all(&pdir).map_err(io)?;
@@ -59,8 +115,12 @@ pub fn run_point(
     };
     running.write(&pdir).map_err(io)?;
     let stdout = std::fs::File::create(pdir.join(NUMBERS_FILE)).map_err(io)?;
-    let stderr = std::fs::File::create(pdir.join(LOG_FILE)).map_err(io)?;
-    let mut cmd = command(exe, dir, spec, p);
+    let stderr = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(pdir.join(LOG_FILE))
+        .map_err(io)?;
+    let mut cmd = command(exe, dir, spec, p, launch);
     cmd.stdin(Stdio::null()).stdout(stdout).stderr(stderr);
     die_with_parent(&mut cmd);
     let clock = Instant::now();
