@@ -25,7 +25,10 @@
 //!
 //! # Units
 //! Each model computes in its own dimensionless units; [`drive`] holds every
-//! conversion. Scenes and outputs speak Γ, f*, h/σ and phases in cycles.
+//! conversion. Scenes and outputs speak Γ, f*, h/σ and phases in cycles. The
+//! oscillon lattice computes in whatever time unit its scene's times are in,
+//! which the scene may name ([`lattice::TimeUnit`]) for its figures and CSV
+//! headers.
 //!
 //! # Scenes
 //! A scene file (TOML) names a model, its parameters, the effects that are on, the

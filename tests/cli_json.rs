@@ -38,7 +38,9 @@ fn commands_that_print_numbers_print_them_as_json() {
 
     // A job's numbers, in the order the orbit reports them.
     let (text, v) = json(
-        &["ball", "orbit", "--gamma", "3.5", "--json", "--png", "o.png"],
+        &[
+            "ball", "orbit", "--gamma", "3.5", "--json", "--png", "o.png",
+        ],
         &d,
     );
     assert_eq!(v["period_cycles"], 1.0);
@@ -77,7 +79,10 @@ fn commands_that_print_numbers_print_them_as_json() {
     assert_eq!(points.len(), 10);
     let edge = &points[9];
     assert_eq!(edge["direction"], "11");
-    assert!((edge["f_t"].as_f64().unwrap() - f_bz).abs() < 1e-12, "{edge}");
+    assert!(
+        (edge["f_t"].as_f64().unwrap() - f_bz).abs() < 1e-12,
+        "{edge}"
+    );
 
     // The neutral curve: its minimum, as the scene's run reports it, and the points.
     let (text, v) = json(&["shallow", "neutral", "--points", "8", "--json"], &d);
@@ -104,7 +109,12 @@ fn commands_that_print_numbers_print_them_as_json() {
         ],
         &d,
     );
-    assert!(v["scene"].as_str().unwrap().contains("shallow-neutral.toml"));
+    assert!(
+        v["scene"]
+            .as_str()
+            .unwrap()
+            .contains("shallow-neutral.toml")
+    );
     assert_eq!(v["numbers"]["gamma_c"].as_f64().unwrap(), gamma_c);
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -97,7 +97,10 @@ fn every_drawing_command_writes_its_figure_as_svg() {
     ] {
         let o = common::shaken(args, &d);
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success() && err.contains(needle), "{args:?}: {err}");
+        assert!(
+            !o.status.success() && err.contains(needle),
+            "{args:?}: {err}"
+        );
         assert!(!d.join("x.svg").exists() && !d.join("x.png").exists());
     }
     // `cost edmd` runs minutes of EDMD: a bad figure path fails at once.
