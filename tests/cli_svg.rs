@@ -91,6 +91,10 @@ fn every_drawing_command_writes_its_figure_as_svg() {
             "--png writes a PNG",
         ),
         (
+            &["shallow", "neutral", "--svg", "x.png"][..],
+            "--svg writes an SVG",
+        ),
+        (
             &["validate", "sh", "--smax-png", "x.svg"][..],
             "`--smax-png x.svg`: --smax-png writes a PNG; give an SVG path to --smax-svg",
         ),

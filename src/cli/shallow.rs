@@ -190,6 +190,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             mu,
             json,
         } => {
+            super::figure_kinds("--png", png.as_deref(), "--svg", svg.svg.as_deref())?;
             let source = format!("shaken shallow neutral --f-star {f_star} --mu {mu}");
             let p = ShallowParams {
                 f_star,
