@@ -43,6 +43,7 @@ fn shipped_scenes_load() {
         "bizon-f",
         "bizon-g",
         "bizon-h",
+        "rest",
     ] {
         let path = format!("{}/models/edmd-{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let f = SceneFile::read(Path::new(&path)).expect("read");
