@@ -242,6 +242,28 @@ fn p(file: &SceneFile, e: ParamError) -> SceneError {
     file.param_error(e)
 }
 
+/// An effect's value that is off (0) when the effect is absent and otherwise
+/// lies in `(0, max]`; the error names the key, its last part, the range and
+/// `unit`.
+fn positive_up_to(
+    file: &SceneFile,
+    key: &str,
+    value: Option<f64>,
+    max: f64,
+    unit: &str,
+) -> Result<f64, SceneError> {
+    let Some(v) = value else { return Ok(0.0) };
+    let name = key.rsplit('.').next().unwrap_or(key);
+    require(
+        key,
+        v,
+        &format!("0 < {name} ≤ {max} ({unit})"),
+        v > 0.0 && v <= max,
+    )
+    .map_err(|x| p(file, x))?;
+    Ok(v)
+}
+
 impl EdmdScene {
     /// Parse and validate a scene.
     ///
@@ -405,32 +427,20 @@ impl EdmdScene {
             )
             .map_err(|x| p(file, x))?;
         }
-        let contact_time = match &e.contact_time {
-            None => 0.0,
-            Some(c) => {
-                require(
-                    "effects.contact_time.tc",
-                    c.tc,
-                    "0 < tc ≤ 0.1 (units of sqrt(σ/g))",
-                    c.tc > 0.0 && c.tc <= 0.1,
-                )
-                .map_err(|x| p(file, x))?;
-                c.tc
-            }
-        };
-        let elastic_below = match &e.rest {
-            None => 0.0,
-            Some(r) => {
-                require(
-                    "effects.rest.elastic_below",
-                    r.elastic_below,
-                    "0 < elastic_below ≤ 1 (normal impact speed, units of sqrt(gσ))",
-                    r.elastic_below > 0.0 && r.elastic_below <= 1.0,
-                )
-                .map_err(|x| p(file, x))?;
-                r.elastic_below
-            }
-        };
+        let contact_time = positive_up_to(
+            file,
+            "effects.contact_time.tc",
+            e.contact_time.as_ref().map(|c| c.tc),
+            0.1,
+            "units of sqrt(σ/g)",
+        )?;
+        let elastic_below = positive_up_to(
+            file,
+            "effects.rest.elastic_below",
+            e.rest.as_ref().map(|r| r.elastic_below),
+            1.0,
+            "normal impact speed, units of sqrt(gσ)",
+        )?;
         let plate_tol = spec.accuracy.plate_tol.unwrap_or(DEFAULT_PLATE_TOL);
         require(
             "accuracy.plate_tol",
