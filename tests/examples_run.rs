@@ -187,7 +187,7 @@ fn lattice_dispersion() {
 
 /// The multiplier of the bare layer against its closed form, the take-off
 /// phase against arcsin(1/Γ)/2π, and the onset at f* = 0.4 with μ = 0.5 at
-/// the calibrated Γc = 2.368 (`src/shallow/mod.rs`), below every point of
+/// the calibrated Γc = 2.370 (`src/shallow/mod.rs`), below every point of
 /// the neutral curve.
 #[test]
 fn shallow_onset() {
@@ -202,7 +202,7 @@ fn shallow_onset() {
         1e-6,
     );
     let gamma_c = after(line(&out, "onset Γc"), "Γc =");
-    close("onset", gamma_c, 2.368, 0.002);
+    close("onset", gamma_c, 2.370, 0.002);
     let curve: Vec<f64> = out
         .lines()
         .skip_while(|l| !l.contains("Γc(k)"))

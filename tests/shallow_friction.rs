@@ -104,8 +104,9 @@ fn earth_pressure_is_savage_hutter_at_equal_angles() {
         let k = 2.0 / phi.cos().powi(2) - 1.0;
         assert!((earth_pressure(mu) - k).abs() < 1e-12);
     }
+    // The kick is K̂ K_SH(μ), K̂ = 0.61 calibrated on case b's wavelength.
     let c = Cycle::new(&params(2.5, 0.4, 0.5)).unwrap();
-    assert!((c.lateral - 1.5).abs() < 1e-12);
+    assert!((c.lateral - 0.61 * 1.5).abs() < 1e-12);
 }
 
 #[test]
@@ -171,6 +172,10 @@ fn validation_verdicts() {
     assert!(!lambda_pass(f64::NAN, 4.183));
 }
 
+/// The bundled strip runs (`models/reference/shallow/`): name, box length,
+/// f*, the layer's λ/h and the model's fastest mode at Γ = 3.
+const STRIPS: [(&str, f64, f64, f64, f64); 1] = [("strip-f033", 300.0, 0.33, 5.539, 5.709)];
+
 #[test]
 fn validate_shallow_reports_rows_and_fails_on_a_fail() {
     let d = scratch("shallow-validate");
@@ -183,7 +188,30 @@ fn validate_shallow_reports_rows_and_fails_on_a_fail() {
         assert_eq!(r["pass"].as_bool(), Some(true), "{r}");
     }
     let waves = v["wavelengths"].as_array().unwrap();
-    assert_eq!(waves.len(), 3);
+    assert_eq!(waves.len(), 3 + STRIPS.len());
+    let num = |r: &serde_json::Value, key: &str| r[key].as_f64().unwrap();
+    // Case b is the calibration of K̂: the model's fastest mode is the layer's.
+    let b = &waves[1];
+    assert_eq!(b["case"], "b");
+    assert!((num(b, "lambda_error")).abs() < 0.01, "{b}");
+    assert_eq!(b["lambda_pass"].as_bool(), Some(true));
+    // The strips, in order of f*: non-square boxes read by the bundle's
+    // pattern measure, and predictions of the model.
+    for (r, &(name, lx, f_star, edmd, model)) in waves[3..].iter().zip(&STRIPS) {
+        assert_eq!(r["case"], name, "{r}");
+        assert_eq!(r["source"], "strip");
+        assert_eq!(r["box_size"], serde_json::json!([lx, 12.0]));
+        assert!((num(r, "f_star") - f_star).abs() < 1e-12);
+        assert!((num(r, "edmd_lambda_over_h") - edmd).abs() < 1e-3, "{r}");
+        assert!((num(r, "model_lambda_over_h") - model).abs() < 2e-3, "{r}");
+        let [lo, hi] = [0, 1].map(|i| r["edmd_lambda_over_h_range"][i].as_f64().unwrap());
+        assert!(lo < edmd && edmd < hi && hi / lo < 1.12, "{r}");
+        assert_eq!(r["edmd_period"].as_u64(), Some(2));
+        assert_eq!(
+            r["lambda_pass"].as_bool(),
+            Some((model / edmd - 1.0).abs() <= 0.1)
+        );
+    }
     let all = onsets.iter().all(|r| r["pass"].as_bool() == Some(true))
         && waves.iter().all(|r| {
             r["lambda_pass"].as_bool() == Some(true) && r["period_pass"].as_bool() == Some(true)

@@ -113,7 +113,8 @@ pub enum Cmd {
     /// The shallow-layer model against the bundled EDMD runs: its onset at
     /// f* = 0.4 with μ = 0.5 and μ = 0 against both legs of the onset sweeps,
     /// and its wavelength and pattern period at the f/2 cases of Figure 1
-    /// (a, b, cd), PASS or FAIL per row; exits non-zero on a FAIL.
+    /// (a, b, cd) and at the strip runs (models/reference/shallow), PASS or
+    /// FAIL per row; exits non-zero on a FAIL.
     ///
     /// Criterion: onset within ±0.1 of each EDMD leg's; λ/h within ±10% of
     /// the layer's; the pattern period the layer's. The law λ/h = 1 + 1.1
@@ -123,6 +124,10 @@ pub enum Cmd {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Figure of λ/h against f* (EDMD, model, law), PNG or SVG; it also
+        /// runs the model's saturated pattern at each row (seconds each).
+        #[arg(long)]
+        png: Option<PathBuf>,
         /// Reference directory holding scene.toml and height_spectrum.csv, as
         /// `shaken edmd run` then `shaken edmd pattern` leave them (default: the
         /// reference compiled into the binary, a copy of models/reference/edmd-bizon-b).
@@ -222,12 +227,26 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             }
             Ok(())
         }
-        Cmd::Shallow { json, reference } => {
-            let r = shallow::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
+        Cmd::Shallow {
+            json,
+            png,
+            reference,
+        } => {
+            check_output_files([png.as_deref()])?;
+            let r = shallow::validate(reference.as_deref(), png.is_some())
+                .map_err(|e| anyhow::anyhow!(e))?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
                 print_shallow(&r);
+            }
+            if let Some(png) = png {
+                shallow::figure(&r)
+                    .map_err(|e| anyhow::anyhow!(e))?
+                    .save(&png)?;
+                if !g.quiet {
+                    eprintln!("wrote {}", png.display());
+                }
             }
             if !r.pass {
                 anyhow::bail!("shallow: a row FAILs");
@@ -507,13 +526,35 @@ fn print_shallow(r: &shallow::Report) {
         );
     }
     println!(
-        "wavelength and period at the f/2 cases of Figure 1 (μ = {}; model: fastest mode at the case's Γ)",
+        "wavelength and period at the f/2 cases of Figure 1 and the strips (μ = {}; model: fastest \
+         mode at the run's Γ, K̂ calibrated on case b; sat.: its saturated pattern in 1D, over three seeds)",
         shallow::MU_ROUGH
     );
     let period = |p: Option<u64>| p.map_or("none".to_string(), |p| format!("f/{p}"));
+    let spread = |v: &[f64]| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{lo:.2}..{hi:.2}")
+        }
+    };
     println!(
-        "{:<4} {:>4} {:>5} {:>7} {:>11} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6}  verdict",
-        "case", "Γ", "f*", "EDMD", "resolution", "model", "Δ", "λc/h", "law", "EDMD", "model"
+        "{:<10} {:>9} {:>4} {:>5} {:>7} {:>11} {:>7} {:>7} {:>10} {:>7} {:>7} {:>6} {:>6}  verdict",
+        "run",
+        "box σ",
+        "Γ",
+        "f*",
+        "EDMD",
+        "resolution",
+        "model",
+        "Δ",
+        "sat.",
+        "λc/h",
+        "law",
+        "EDMD",
+        "model"
     );
     for w in &r.wavelengths {
         let [lo, hi] = w.edmd_lambda_over_h_range;
@@ -525,14 +566,16 @@ fn print_shallow(r: &shallow::Report) {
             why.push("period");
         }
         println!(
-            "{:<4} {:>4} {:>5} {:>7.3} {:>11} {:>7.3} {:>+6.0}% {:>7.3} {:>7.3} {:>6} {:>6}  {}",
+            "{:<10} {:>9} {:>4} {:>5} {:>7.3} {:>11} {:>7.3} {:>+6.0}% {:>10} {:>7.3} {:>7.3} {:>6} {:>6}  {}",
             w.case,
+            format!("{}x{}", w.box_size[0], w.box_size[1]),
             w.gamma,
             w.f_star,
             w.edmd_lambda_over_h,
             format!("{lo:.2}..{hi:.2}"),
             w.model_lambda_over_h,
             100.0 * w.lambda_error,
+            spread(&w.saturated_lambda_over_h),
             w.model_lambda_c_over_h,
             w.law_lambda_over_h,
             period(w.edmd_period.map(u64::from)),
@@ -682,7 +725,7 @@ pub fn run_all() -> Result<()> {
     if !pass {
         failed.push("onset");
     }
-    let r = shallow::validate(None).map_err(|e| anyhow::anyhow!(e))?;
+    let r = shallow::validate(None, false).map_err(|e| anyhow::anyhow!(e))?;
     let onsets_ok = r.onsets.iter().filter(|o| o.pass).count();
     let waves_ok = r
         .wavelengths
@@ -690,8 +733,8 @@ pub fn run_all() -> Result<()> {
         .filter(|w| w.lambda_pass && w.period_pass)
         .count();
     println!(
-        "shallow   {}  {onsets_ok}/{} onsets within ±{} of EDMD; {waves_ok}/{} Figure-1 cases with λ/h \
-         within {:.0}% and the period right",
+        "shallow   {}  {onsets_ok}/{} onsets within ±{} of EDMD; {waves_ok}/{} EDMD runs (Figure 1, \
+         strips) with λ/h within {:.0}% and the period right",
         if r.pass { "PASS" } else { "FAIL" },
         r.onsets.len(),
         shallow::ONSET_TOLERANCE,

@@ -581,4 +581,25 @@ mod tests {
         assert!(e.contains("truncated"), "{e}");
         assert!(HeightSpectrum::parse(&text.replace("# dk:", "# dx:"), "test").is_err());
     }
+
+    /// A long strip (300σ × 12σ, the shallow-layer check's box): stripes
+    /// across it are read in shells of 2π/300σ, so ten wavelengths resolve λ
+    /// to half a shell, ±5%, and the 12σ side adds no shell below 2π/12σ.
+    #[test]
+    fn stripes_across_a_long_strip_are_read_on_its_long_side() {
+        let (nx, ny, l) = (300, 12, [300.0, 12.0]);
+        let k = TAU * 10.0 / l[0];
+        let field: Vec<f64> = (0..nx * ny)
+            .map(|i| {
+                let x = (i % nx) as f64 + 0.5;
+                5.0 + (k * x).cos() + 0.05 * (TAU * 37.0 * x / l[0]).sin()
+            })
+            .collect();
+        let sp = HeightSpectrum::of_fields(&[&field], nx, ny, l);
+        assert!((sp.dk - TAU / 300.0).abs() < 1e-15);
+        let d = sp.dominant().unwrap();
+        assert!((d.lambda - 30.0).abs() < 1e-9, "λ = {}", d.lambda);
+        let [lo, hi] = d.lambda_range;
+        assert!((lo - 300.0 / 10.5).abs() < 1e-9 && (hi - 300.0 / 9.5).abs() < 1e-9);
+    }
 }

@@ -143,3 +143,52 @@ pub fn neutral(
     let ks: Vec<f64> = (1..=n).map(|i| k_max * i as f64 / n as f64).collect();
     linear::neutral_curve(base, &ks, D_GAMMA)
 }
+
+/// Box of the saturated-pattern measurement, in fastest linear wavelengths:
+/// not an integer, so that the fastest mode itself is not one of the box's.
+pub const SATURATED_BOX: f64 = 30.5;
+
+/// Drive cycles of the saturated-pattern measurement.
+pub const SATURATED_CYCLES: u64 = 200;
+
+/// The wavelength the nonlinear model settles on, from the direct simulation
+/// of a 1D layer [`SATURATED_BOX`] fastest linear wavelengths long (4 cells
+/// per h₀), started from noise of amplitude 10⁻³ (PCG-64 stream `seed`) and
+/// run for [`SATURATED_CYCLES`] cycles: the power-weighted mean wavenumber of
+/// the contiguous shells around the strongest one holding at least half its
+/// power. Returns λ/h (NaN below onset, where the layer stays flat).
+pub fn saturated_wavelength(p: &ShallowParams, seed: u64) -> Result<f64, ShallowError> {
+    use super::scheme::Field;
+    use super::sim::{Layer, add_noise, shell_power};
+    let cycle = Cycle::new(p)?;
+    let (k, mu) = linear::most_unstable(&cycle, K_MAX);
+    if mu.modulus() <= 1.0 {
+        return Ok(f64::NAN);
+    }
+    let lx = SATURATED_BOX * TAU / k;
+    let cells = (4.0 * lx).ceil() as usize;
+    let mut field = Field::flat(cells, 1, lx, 1.0);
+    add_noise(&mut field, 1e-3, seed);
+    let mut layer = Layer::new(cycle, field, super::Numerics::default());
+    while layer.cycles_done < SATURATED_CYCLES {
+        layer.advance_period();
+    }
+    let power = shell_power(&layer.field);
+    let top = (1..power.len())
+        .max_by(|&a, &b| power[a].total_cmp(&power[b]))
+        .unwrap_or(1);
+    let half = 0.5 * power[top];
+    let lo = (1..=top)
+        .rev()
+        .take_while(|&m| power[m] >= half)
+        .last()
+        .unwrap_or(top);
+    let hi = (top..power.len())
+        .take_while(|&m| power[m] >= half)
+        .last()
+        .unwrap_or(top);
+    let (sum_mp, sum_p) = (lo..=hi).fold((0.0, 0.0), |(a, b), m| {
+        (a + m as f64 * power[m], b + power[m])
+    });
+    Ok(lx / (sum_mp / sum_p))
+}

@@ -70,8 +70,8 @@
 //!   friction). At δ = φ the active and passive branches meet, so there is
 //!   no need to decide whether the impact extends or compresses the layer,
 //!   and K = 2 sec²φ − 1 = 1 + 2μ²: the liquid value 1 for smooth grains and
-//!   1.5 at μ = 0.5. The prefactor K̂ (`lateral`, default 1) is kept for
-//!   experiments, not calibrated. In the nonlinear model the operator acts on
+//!   1.5 at μ = 0.5. The prefactor K̂ (`lateral`) scales the kick for both
+//!   frictions; it is calibrated (below). In the nonlinear model the operator acts on
 //!   h − ⟨h⟩ with the mean depth in 𝒯 (small-slope closure), and the kick is
 //!   bounded: no more than K w of sideways speed can come out of a landing at
 //!   speed w, reached for slopes ≫ 1 where the small-slope theory fails anyway;
@@ -118,6 +118,16 @@
 //! onset. The pressure c² h adds free waves of speed c between kicks and
 //! smooths short waves further.
 //!
+//! **What sets the wavelength.** Where tanh k ≈ 1, with x = νk², the overshoot
+//! is `1 − μ(k) = K w (1 − e^{−x})/sqrt(ν x)`, largest at x* ≈ 1.256 (where
+//! e^{−x}(1 + 2x) = 1) with the value 0.638 K w/sqrt(ν). The onset (μ = −1)
+//! is therefore at ν = (0.319 K w)², and its wavelength is λc ≈ 1.79 K w h₀: the
+//! distance the kicked layer would travel in one period. An onset calibration
+//! fixes the viscosity *given* the kick, ν ∝ K², and leaves the length scale
+//! to K: at calibrated onsets the selected wavelength grows with K̂ (as K̂^0.5
+//! for K̂ in 0.6–1, where tanh k < 1 and the pressure weaken the limit's
+//! K̂¹). The onsets cannot tell K̂; a wavelength can.
+//!
 //! # What is not from the literature, and the free parameters
 //!
 //! The text of Eggers & Riecke was not available here; only its summary (the
@@ -133,26 +143,37 @@
 //! | key | symbol | default | role | origin |
 //! |---|---|---|---|---|
 //! | `friction = { mu }` (effect), `--mu` | μ | 0.5 (`--mu`); 0 if a scene has no `friction` effect | grain friction | Bizon et al. 1998 |
-//! | `viscosity` | ν̂ | 0.262 | viscosity ν = ν̂ w̄ h₀ | **calibrated**: frictionless EDMD onset |
-//! | `slip` | ŝ | 1.6 | slip speed ε = ŝ c of the Coulomb law | **calibrated**: frictional EDMD onset |
+//! | `viscosity` | ν̂ | 0.119 | viscosity ν = ν̂ w̄ h₀ | **calibrated**: frictionless EDMD onset |
+//! | `slip` | ŝ | 1.57 | slip speed ε = ŝ c of the Coulomb law | **calibrated**: frictional EDMD onset |
 //! | `temperature` | θ̂ | 0.02 | granular temperature c² = θ̂ w̄² | kept from the earlier fit to the λ law |
-//! | `lateral` | K̂ | 1.0 | prefactor of K_SH(μ) | not fitted |
+//! | `lateral` | K̂ | 0.61 | prefactor of K_SH(μ) | **calibrated**: wavelength of Figure-1 case b |
 //! | `impact_memory` | r | 0.0 | horizontal velocity kept through an impact | not fitted |
 //!
-//! Calibration: ν̂ was set so that the frictionless onset at f* = 0.4 is
-//! Γc = 1.91 (the bundled EDMD sweeps fit 1.940 ± 0.060 going up and 1.883 ±
-//! 0.033 going down; [`crate::validate::onset`]); with ν̂ fixed, ŝ so that the
-//! frictional onset is Γc = 2.37 (EDMD 2.354 ± 0.063 up, 2.365 ± 0.087 down).
-//! The two constants were found by bisection on the model's onset, to about
-//! ±0.01 in Γc. The wavelengths are not fitted: `shaken validate shallow`
-//! sets them beside the Figure-1 runs as independent evidence.
+//! Calibration, three constants on three EDMD numbers: K̂ so that the
+//! fastest mode at Figure-1 case b (Γ = 3, f* = 0.44, μ = 0.5) is the
+//! layer's λ/h = 4.155, with ν̂ and ŝ refitted at each trial K̂; then ν̂ so that
+//! the frictionless onset at f* = 0.4 is Γc = 1.91 (the bundled EDMD sweeps fit
+//! 1.940 ± 0.060 going up and 1.883 ± 0.033 going down;
+//! [`crate::validate::onset`]); with ν̂ fixed, ŝ so that the frictional onset is
+//! Γc = 2.37 (EDMD 2.354 ± 0.063 up, 2.365 ± 0.087 down). Each was found by
+//! bisection and rounded (K̂ = 0.607 → 0.61). K̂ < 1 says that a landing
+//! turns 0.61 of the incompressible pressure-impulse value into sideways speed;
+//! that number is fitted, not derived (a granular layer lands dilated and is
+//! arrested from below over a finite time, which the impulse theory ignores).
+//! With K̂ = 1 the same onsets give waves 28–41% too long at cases a, b and
+//! cd. Every other wavelength (cases a and cd, the strip runs at other f*)
+//! is a prediction, which `shaken validate shallow` judges.
 //!
 //! # Known limitations
 //!
-//! * The selected wavelengths are too long: at Figure-1 cases a, b and cd the
-//!   fastest mode is 27–43% longer than the EDMD layer's (`shaken validate
-//!   shallow`), so the wavelength check fails. The critical wavelength at the
-//!   model's onset is closer (within 7–22%).
+//! * The wavelength calibrated on case b leaves the model's λ/h nearly a
+//!   fixed multiple of the law 1 + 1.1 f*^−1.32 (0.97–1.02 over f* = 0.27–0.66
+//!   at Γ = 3); where the EDMD layer departs from the law, so does the
+//!   model's error (`shaken validate shallow`). Its λ grows with Γ above
+//!   onset (ν ∝ w̄), by about 14% from onset to Γ = 3 at f* = 0.44.
+//! * The saturated pattern of the direct simulation keeps the fastest linear
+//!   mode's wavelength (within 1% in 1D boxes of 30 wavelengths): wavelength
+//!   selection above onset adds nothing here.
 //! * The onset calibration holds at f* = 0.4 only; elsewhere Γc(f*) is a
 //!   prediction nobody has checked.
 //! * No dependence of the flight on the local thickness, no feedback of h on

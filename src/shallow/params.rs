@@ -25,12 +25,13 @@ pub struct ShallowParams {
     #[serde(skip)]
     #[arg(long = "mu", default_value_t = 0.5, allow_negative_numbers = true)]
     pub mu: f64,
-    /// Prefactor K̂ ≥ 0 of the kick's earth-pressure coefficient K = K̂ K_SH(μ).
-    #[arg(long, default_value_t = 1.0)]
+    /// Prefactor K̂ ≥ 0 of the kick's earth-pressure coefficient K = K̂ K_SH(μ)
+    /// (calibrated on the wavelength of Figure-1 case b).
+    #[arg(long, default_value_t = 0.61)]
     pub lateral: f64,
     /// Viscosity coefficient ν̂ > 0: ν = ν̂ w h₀ (calibrated on the
     /// frictionless EDMD onset).
-    #[arg(long, default_value_t = 0.262)]
+    #[arg(long, default_value_t = 0.119)]
     pub viscosity: f64,
     /// Granular temperature coefficient θ̂ ≥ 0: pressure c² h with c² = θ̂ w².
     #[arg(long, default_value_t = 0.02)]
@@ -38,7 +39,7 @@ pub struct ShallowParams {
     /// Slip speed of the regularised Coulomb friction in units of the
     /// granular sound speed c, 0 < ŝ ≤ 100 (calibrated on the frictional
     /// EDMD onset).
-    #[arg(long, default_value_t = 1.6)]
+    #[arg(long, default_value_t = 1.57)]
     pub slip: f64,
     /// Fraction r ∈ [0, 1] of the horizontal velocity kept through an impact.
     #[arg(long, default_value_t = 0.0)]
@@ -51,10 +52,10 @@ impl Default for ShallowParams {
             gamma: 3.0,
             f_star: 0.44,
             mu: 0.5,
-            lateral: 1.0,
-            viscosity: 0.262,
+            lateral: 0.61,
+            viscosity: 0.119,
             impact_memory: 0.0,
-            slip: 1.6,
+            slip: 1.57,
             temperature: 0.02,
         }
     }

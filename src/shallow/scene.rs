@@ -6,7 +6,7 @@
 //! job = "simulate"                 # or "neutral", "dispersion"
 //! [drive]    gamma = 3.0, f_star = 0.44
 //! [layer]    depth = 5.42, box = [60.0, 60.0], cells = [192, 192]   # box in units of h
-//! [params]   lateral = 1.0, viscosity = 0.262, temperature = 0.02, slip = 1.6, impact_memory = 0.0
+//! [params]   lateral = 0.61, viscosity = 0.119, temperature = 0.02, slip = 1.57, impact_memory = 0.0
 //! [effects]  noise = { amplitude = 1e-3 }   # simulate: initial noise (absent: a flat layer)
 //!            friction = { mu = 0.5 }        # grain friction (absent: smooth grains, mu = 0)
 //! [run]      cycles = 40, seed = 7

@@ -4,17 +4,24 @@
 //! ([`crate::shallow::linear::onset`]) with μ = 0.5 and with μ = 0, beside
 //! the onsets fitted on the bundled EDMD sweeps at the same f* (the up and
 //! the down leg of each, [`crate::validate::onset`]). PASS when the model is
-//! within ±[`ONSET_TOLERANCE`] of each leg. The model's two calibrated
+//! within ±[`ONSET_TOLERANCE`] of each leg. Two of the model's calibrated
 //! constants were fitted to these numbers (viscosity ν̂ to the frictionless
 //! onset, slip ŝ to the frictional one; [`crate::shallow`]), so this row checks
 //! that the calibration still holds, not that the model predicts the onsets.
 //!
-//! **Wavelengths and periods** (independent evidence). At each f/2 case of
-//! Bizon's Figure 1 bundled in `models/reference/figure1/` ([`CASES`]: a, b,
-//! cd), the model's fastest Floquet mode at the case's Γ and f* with μ = 0.5
-//! against the layer's λ/h: PASS when within ±[`LAMBDA_TOLERANCE`] (relative)
-//! of the EDMD value and the model's pattern period is the layer's. The law
-//! λ/h = 1 + 1.1 f*^−1.32 is printed beside them, not judged.
+//! **Wavelengths and periods.** At each f/2 case of Bizon's Figure 1 bundled
+//! in `models/reference/figure1/` ([`CASES`]: a, b, cd; 100σ × 100σ boxes)
+//! and at each strip run bundled in `models/reference/shallow/` (long
+//! periodic strips 12σ wide at Γ = 3 and other f*, where the stripes run
+//! across the strip and the long side holds about ten wavelengths), the
+//! model's fastest Floquet mode at the run's Γ and f* with μ = 0.5 against
+//! the layer's λ/h: PASS when within ±[`LAMBDA_TOLERANCE`] (relative) of the
+//! EDMD value and the model's pattern period is the layer's. The kick's
+//! prefactor K̂ was calibrated on case b ([`crate::shallow`]), so that row
+//! checks the calibration; every other row is a prediction. The law
+//! λ/h = 1 + 1.1 f*^−1.32 is printed beside them, not judged; so is, when
+//! asked for ([`validate`] with `saturated`), the wavelength the direct
+//! simulation saturates at ([`saturated_wavelength`]).
 //!
 //! **The earlier case-b spectrum** (reported, not judged): the bundled
 //! 60-cycle run of case b (`models/reference/edmd-bizon-b/`): scene and radial
@@ -28,13 +35,14 @@
 use crate::edmd::bundle::BundleSummary;
 use crate::edmd::pattern::HeightSpectrum;
 use crate::edmd::scene::EdmdScene;
+use crate::output::plot::{Figure, Series};
 use crate::scene::SceneFile;
 use crate::shallow::ShallowParams;
-use crate::shallow::analysis::{law_lambda_over_h, wavelength};
+use crate::shallow::analysis::{law_lambda_over_h, saturated_wavelength, wavelength};
 use crate::shallow::linear;
 use crate::validate::{figure1, onset};
 use serde::Serialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
@@ -167,11 +175,15 @@ pub struct OnsetRow {
     pub pass: bool,
 }
 
-/// One Figure-1 case against the model.
+/// One bundled EDMD run (a Figure-1 case or a strip) against the model.
 #[derive(Debug, Clone, Serialize)]
 pub struct WavelengthRow {
-    /// The case (`a`, `b`, `cd`).
-    pub case: &'static str,
+    /// The run: the Figure-1 case (`a`, `b`, `cd`) or the strip bundle's name.
+    pub case: String,
+    /// `figure1` or `strip`.
+    pub source: &'static str,
+    /// The run's box, σ.
+    pub box_size: [f64; 2],
     /// Γ.
     pub gamma: f64,
     /// f*.
@@ -186,6 +198,9 @@ pub struct WavelengthRow {
     pub model_lambda_over_h: f64,
     /// The model's critical wavelength at its onset for this f*, λc/h.
     pub model_lambda_c_over_h: f64,
+    /// The wavelengths of the model's saturated pattern (direct simulation),
+    /// λ/h, one per seed of [`SATURATED_SEEDS`]; empty unless asked for.
+    pub saturated_lambda_over_h: Vec<f64>,
     /// The model's pattern period in cycles.
     pub model_period: Option<u64>,
     /// The law 1 + 1.1 f*^−1.32.
@@ -203,7 +218,8 @@ pub struct WavelengthRow {
 pub struct Report {
     /// The onsets, four rows (two sweeps × two legs).
     pub onsets: Vec<OnsetRow>,
-    /// The wavelength and period at each of [`CASES`].
+    /// The wavelength and period at each of [`CASES`], then at each strip
+    /// run in order of f*.
     pub wavelengths: Vec<WavelengthRow>,
     /// The earlier case-b spectrum, reported.
     pub spectrum: Comparison,
@@ -265,50 +281,108 @@ pub fn onset_rows(onset_dir: Option<&Path>) -> Result<Vec<OnsetRow>, BoxError> {
     Ok(rows)
 }
 
-/// The wavelength rows from the Figure-1 bundles in `dir` (default: bundled).
-pub fn wavelength_rows(dir: Option<&Path>) -> Result<Vec<WavelengthRow>, BoxError> {
-    let dir = dir.map_or_else(figure1::default_dir, Path::to_path_buf);
-    CASES
+/// The bundled strip runs: `models/reference/shallow` below the current
+/// directory, else in the source tree the binary was built from.
+pub fn strip_dir() -> PathBuf {
+    super::reference_dir("shallow")
+}
+
+/// Seeds of the saturated-pattern simulations: the pattern settles anywhere
+/// in a band of stable wavelengths, so the noise it grew from matters.
+pub const SATURATED_SEEDS: [u64; 3] = [7, 8, 9];
+
+fn row(
+    case: String,
+    source: &'static str,
+    path: &Path,
+    saturated: bool,
+) -> Result<WavelengthRow, BoxError> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let s: BundleSummary =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let p = ShallowParams {
+        gamma: s.gamma,
+        f_star: s.f_star,
+        mu: MU_ROUGH,
+        ..ShallowParams::default()
+    };
+    let w = wavelength(&p, s.depth)?;
+    let edmd_period = s.pattern.period;
+    Ok(WavelengthRow {
+        case,
+        source,
+        box_size: s.box_size,
+        gamma: s.gamma,
+        f_star: s.f_star,
+        edmd_lambda_over_h: s.lambda_over_h,
+        edmd_lambda_over_h_range: s.lambda_over_h_range,
+        edmd_period,
+        model_lambda_over_h: w.lambda_over_h,
+        model_lambda_c_over_h: w.lambda_c_over_h,
+        saturated_lambda_over_h: if saturated {
+            SATURATED_SEEDS
+                .iter()
+                .map(|&seed| saturated_wavelength(&p, seed))
+                .collect::<Result<_, _>>()?
+        } else {
+            Vec::new()
+        },
+        model_period: w.pattern_period,
+        law_lambda_over_h: law_lambda_over_h(s.f_star),
+        lambda_error: w.lambda_over_h / s.lambda_over_h - 1.0,
+        lambda_pass: lambda_pass(w.lambda_over_h, s.lambda_over_h),
+        period_pass: edmd_period.is_some() && edmd_period.map(u64::from) == w.pattern_period,
+    })
+}
+
+/// The wavelength rows: the Figure-1 [`CASES`] bundled in `figure1_dir`, then
+/// every bundle (a folder with a `summary.json`) in `strip_dir`, in order of
+/// f* (defaults: the bundled ones); with `saturated`, each with the model's
+/// saturated wavelength (a direct simulation per row, seconds each).
+pub fn wavelength_rows(
+    figure1_dir: Option<&Path>,
+    strip_dir: Option<&Path>,
+    saturated: bool,
+) -> Result<Vec<WavelengthRow>, BoxError> {
+    let fig = figure1_dir.map_or_else(figure1::default_dir, Path::to_path_buf);
+    let mut rows: Vec<WavelengthRow> = CASES
         .iter()
         .map(|&case| {
-            let path = dir.join(case).join("summary.json");
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let s: BundleSummary =
-                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-            let p = ShallowParams {
-                gamma: s.gamma,
-                f_star: s.f_star,
-                mu: MU_ROUGH,
-                ..ShallowParams::default()
-            };
-            let w = wavelength(&p, s.depth)?;
-            let edmd_period = s.pattern.period;
-            Ok(WavelengthRow {
-                case,
-                gamma: s.gamma,
-                f_star: s.f_star,
-                edmd_lambda_over_h: s.lambda_over_h,
-                edmd_lambda_over_h_range: s.lambda_over_h_range,
-                edmd_period,
-                model_lambda_over_h: w.lambda_over_h,
-                model_lambda_c_over_h: w.lambda_c_over_h,
-                model_period: w.pattern_period,
-                law_lambda_over_h: law_lambda_over_h(s.f_star),
-                lambda_error: w.lambda_over_h / s.lambda_over_h - 1.0,
-                lambda_pass: lambda_pass(w.lambda_over_h, s.lambda_over_h),
-                period_pass: edmd_period.is_some()
-                    && edmd_period.map(u64::from) == w.pattern_period,
-            })
+            row(
+                case.to_string(),
+                "figure1",
+                &fig.join(case).join("summary.json"),
+                saturated,
+            )
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    let strips = strip_dir.map_or_else(self::strip_dir, Path::to_path_buf);
+    let entries = std::fs::read_dir(&strips).map_err(|e| format!("{}: {e}", strips.display()))?;
+    let mut names: Vec<String> = Vec::new();
+    for e in entries {
+        let e = e.map_err(|e| format!("{}: {e}", strips.display()))?;
+        if e.path().join("summary.json").is_file() {
+            names.push(e.file_name().to_string_lossy().into_owned());
+        }
+    }
+    let mut strip_rows: Vec<WavelengthRow> = names
+        .into_iter()
+        .map(|n| {
+            let path = strips.join(&n).join("summary.json");
+            row(n, "strip", &path, saturated)
+        })
+        .collect::<Result<_, _>>()?;
+    strip_rows.sort_by(|a, b| a.f_star.total_cmp(&b.f_star));
+    rows.extend(strip_rows);
+    Ok(rows)
 }
 
 /// The whole validation on the bundled data; `spectrum_dir` replaces the
-/// bundled case-b spectrum of the reported comparison ([`compare`]).
-pub fn validate(spectrum_dir: Option<&Path>) -> Result<Report, BoxError> {
+/// bundled case-b spectrum of the reported comparison ([`compare`]);
+/// `saturated` adds the model's saturated wavelength to each row.
+pub fn validate(spectrum_dir: Option<&Path>, saturated: bool) -> Result<Report, BoxError> {
     let onsets = onset_rows(None)?;
-    let wavelengths = wavelength_rows(None)?;
+    let wavelengths = wavelength_rows(None, None, saturated)?;
     let spectrum = compare(spectrum_dir)?;
     let pass =
         onsets.iter().all(|r| r.pass) && wavelengths.iter().all(|r| r.lambda_pass && r.period_pass);
@@ -318,4 +392,84 @@ pub fn validate(spectrum_dir: Option<&Path>) -> Result<Report, BoxError> {
         spectrum,
         pass,
     })
+}
+
+/// f* of the model's curve in [`figure`]: 0.25, 0.275, …, 0.7.
+fn curve_f_stars() -> Vec<f64> {
+    (0..=18).map(|i| 0.25 + 0.025 * i as f64).collect()
+}
+
+/// λ/h against f*: the EDMD runs of `report` with their resolution bars
+/// (Figure-1 cases and strips apart), the model's fastest mode at Γ = 3
+/// (μ = 0.5) as a curve and at each run's own Γ as dots, the saturated
+/// wavelengths where the rows have them, and the law 1 + 1.1 f*^−1.32.
+pub fn figure(report: &Report) -> Result<Figure, BoxError> {
+    let mut fig = Figure::new(
+        "Pattern wavelength against f*: EDMD, the shallow model (μ = 0.5) and the law",
+        "f* = f sqrt(h/g)",
+        "λ/h",
+    );
+    let base = ShallowParams {
+        gamma: 3.0,
+        mu: MU_ROUGH,
+        ..ShallowParams::default()
+    };
+    let rows = crate::shallow::analysis::dispersion(&base, &curve_f_stars(), 5.42)?;
+    let model: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.lambda_over_h.is_finite())
+        .map(|r| (r.f_star, r.lambda_over_h))
+        .collect();
+    fig.push(Series::line("model: fastest mode at Γ = 3", model, 0));
+    let law: Vec<(f64, f64)> = curve_f_stars()
+        .iter()
+        .map(|&f| (f, law_lambda_over_h(f)))
+        .collect();
+    fig.push(Series::line("law 1 + 1.1 f*^-1.32", law, 1));
+    let w = &report.wavelengths;
+    fig.push(Series::dots(
+        "model: fastest mode at each run's Γ",
+        w.iter()
+            .map(|r| (r.f_star, r.model_lambda_over_h))
+            .collect(),
+        0,
+        3,
+    ));
+    let saturated: Vec<(f64, f64)> = w
+        .iter()
+        .flat_map(|r| r.saturated_lambda_over_h.iter().map(|&s| (r.f_star, s)))
+        .collect();
+    if !saturated.is_empty() {
+        fig.push(Series::dots(
+            format!(
+                "model: saturated pattern (1D, {} seeds)",
+                SATURATED_SEEDS.len()
+            ),
+            saturated,
+            4,
+            3,
+        ));
+    }
+    for (source, label, color) in [
+        ("figure1", "EDMD, Figure 1 (100σ box)", 2),
+        ("strip", "EDMD, strips (12σ wide)", 3),
+    ] {
+        let runs: Vec<&WavelengthRow> = w.iter().filter(|r| r.source == source).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        fig.push(Series::dots(
+            label,
+            runs.iter()
+                .map(|r| (r.f_star, r.edmd_lambda_over_h))
+                .collect(),
+            color,
+            5,
+        ));
+        for r in runs {
+            let [lo, hi] = r.edmd_lambda_over_h_range;
+            fig.push(Series::line("", vec![(r.f_star, lo), (r.f_star, hi)], color).unlabelled());
+        }
+    }
+    Ok(fig)
 }
