@@ -171,9 +171,12 @@
 //!   at Γ = 3); where the EDMD layer departs from the law, so does the
 //!   model's error (`shaken validate shallow`). Its λ grows with Γ above
 //!   onset (ν ∝ w̄), by about 14% from onset to Γ = 3 at f* = 0.44.
-//! * The saturated pattern of the direct simulation keeps the fastest linear
-//!   mode's wavelength (within 1% in 1D boxes of 30 wavelengths): wavelength
-//!   selection above onset adds nothing here.
+//! * The saturated pattern of the direct simulation settles anywhere in a
+//!   band of stable wavelengths around the fastest linear mode, on average a
+//!   little longer (1D boxes of 30.5 fastest wavelengths, three noise seeds:
+//!   −5 to +13% of it at the validation's runs,
+//!   [`analysis::saturated_wavelength`]): selection above onset does not
+//!   shorten the waves.
 //! * The onset calibration holds at f* = 0.4 only; elsewhere Γc(f*) is a
 //!   prediction nobody has checked.
 //! * No dependence of the flight on the local thickness, no feedback of h on

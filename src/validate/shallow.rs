@@ -433,7 +433,7 @@ pub fn figure(report: &Report) -> Result<Figure, BoxError> {
             .map(|r| (r.f_star, r.model_lambda_over_h))
             .collect(),
         0,
-        3,
+        4,
     ));
     let saturated: Vec<(f64, f64)> = w
         .iter()
