@@ -174,7 +174,11 @@ fn validation_verdicts() {
 
 /// The bundled strip runs (`models/reference/shallow/`): name, box length,
 /// f*, the layer's λ/h and the model's fastest mode at Γ = 3.
-const STRIPS: [(&str, f64, f64, f64, f64); 1] = [("strip-f033", 300.0, 0.33, 5.539, 5.709)];
+const STRIPS: [(&str, f64, f64, f64, f64); 3] = [
+    ("strip-f033", 300.0, 0.33, 5.539, 5.709),
+    ("strip-f044", 240.0, 0.44, 4.028, 4.167),
+    ("strip-f055", 200.0, 0.55, 3.692, 3.351),
+];
 
 #[test]
 fn validate_shallow_reports_rows_and_fails_on_a_fail() {
