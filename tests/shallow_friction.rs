@@ -174,10 +174,11 @@ fn validation_verdicts() {
 
 /// The bundled strip runs (`models/reference/shallow/`): name, box length,
 /// f*, the layer's λ/h and the model's fastest mode at Γ = 3.
-const STRIPS: [(&str, f64, f64, f64, f64); 3] = [
+const STRIPS: [(&str, f64, f64, f64, f64); 4] = [
     ("strip-f033", 300.0, 0.33, 5.539, 5.709),
     ("strip-f044", 240.0, 0.44, 4.028, 4.167),
     ("strip-f055", 200.0, 0.55, 3.692, 3.351),
+    ("strip-f066", 160.0, 0.66, 4.220, 2.823),
 ];
 
 #[test]
@@ -209,13 +210,24 @@ fn validate_shallow_reports_rows_and_fails_on_a_fail() {
         assert!((num(r, "edmd_lambda_over_h") - edmd).abs() < 1e-3, "{r}");
         assert!((num(r, "model_lambda_over_h") - model).abs() < 2e-3, "{r}");
         let [lo, hi] = [0, 1].map(|i| r["edmd_lambda_over_h_range"][i].as_f64().unwrap());
-        assert!(lo < edmd && edmd < hi && hi / lo < 1.12, "{r}");
+        // Seven to eleven wavelengths in the long side: half a shell either
+        // way is under 8%.
+        assert!(lo < edmd && edmd < hi && hi / lo < 1.16, "{r}");
         assert_eq!(r["edmd_period"].as_u64(), Some(2));
         assert_eq!(
             r["lambda_pass"].as_bool(),
             Some((model / edmd - 1.0).abs() <= 0.1)
         );
     }
+    // The strip at case b's drive against the 100σ box: the geometry moves
+    // the layer's λ by less than either box resolves.
+    let strip_b = waves.iter().find(|r| r["case"] == "strip-f044").unwrap();
+    let inside = |r: &serde_json::Value, x: f64| {
+        let [lo, hi] = [0, 1].map(|i| r["edmd_lambda_over_h_range"][i].as_f64().unwrap());
+        lo <= x && x <= hi
+    };
+    assert!(inside(b, num(strip_b, "edmd_lambda_over_h")));
+    assert!(inside(strip_b, num(b, "edmd_lambda_over_h")));
     let all = onsets.iter().all(|r| r["pass"].as_bool() == Some(true))
         && waves.iter().all(|r| {
             r["lambda_pass"].as_bool() == Some(true) && r["period_pass"].as_bool() == Some(true)

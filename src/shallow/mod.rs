@@ -169,8 +169,12 @@
 //! * The wavelength calibrated on case b leaves the model's λ/h nearly a
 //!   fixed multiple of the law 1 + 1.1 f*^−1.32 (0.97–1.02 over f* = 0.27–0.66
 //!   at Γ = 3); where the EDMD layer departs from the law, so does the
-//!   model's error (`shaken validate shallow`). Its λ grows with Γ above
-//!   onset (ν ∝ w̄), by about 14% from onset to Γ = 3 at f* = 0.44.
+//!   model's error (`shaken validate shallow`). The layer does at large f*,
+//!   where the plate's speed Γ sqrt(h/σ)/(2π f*) falls below the
+//!   grain-mobility speed ≈ 3 sqrt(gσ): at f* = 0.66 (1.7 sqrt(gσ)) its λ/h is
+//!   45% above the law and the model's 33% short. Nothing in the closure knows
+//!   about grain mobility. The model's λ also grows with Γ above onset
+//!   (ν ∝ w̄), by about 14% from onset to Γ = 3 at f* = 0.44.
 //! * The saturated pattern of the direct simulation settles anywhere in a
 //!   band of stable wavelengths around the fastest linear mode, on average a
 //!   little longer (1D boxes of 30.5 fastest wavelengths, three noise seeds:
