@@ -104,8 +104,9 @@ fn earth_pressure_is_savage_hutter_at_equal_angles() {
         let k = 2.0 / phi.cos().powi(2) - 1.0;
         assert!((earth_pressure(mu) - k).abs() < 1e-12);
     }
+    // The kick is K̂ K_SH(μ), K̂ = 0.61 calibrated on case b's wavelength.
     let c = Cycle::new(&params(2.5, 0.4, 0.5)).unwrap();
-    assert!((c.lateral - 1.5).abs() < 1e-12);
+    assert!((c.lateral - 0.61 * 1.5).abs() < 1e-12);
 }
 
 #[test]
@@ -171,6 +172,15 @@ fn validation_verdicts() {
     assert!(!lambda_pass(f64::NAN, 4.183));
 }
 
+/// The bundled strip runs (`models/reference/shallow/`): name, box length,
+/// f*, the layer's λ/h and the model's fastest mode at Γ = 3.
+const STRIPS: [(&str, f64, f64, f64, f64); 4] = [
+    ("strip-f033", 300.0, 0.33, 5.539, 5.709),
+    ("strip-f044", 240.0, 0.44, 4.028, 4.167),
+    ("strip-f055", 200.0, 0.55, 3.692, 3.351),
+    ("strip-f066", 160.0, 0.66, 4.220, 2.823),
+];
+
 #[test]
 fn validate_shallow_reports_rows_and_fails_on_a_fail() {
     let d = scratch("shallow-validate");
@@ -183,7 +193,41 @@ fn validate_shallow_reports_rows_and_fails_on_a_fail() {
         assert_eq!(r["pass"].as_bool(), Some(true), "{r}");
     }
     let waves = v["wavelengths"].as_array().unwrap();
-    assert_eq!(waves.len(), 3);
+    assert_eq!(waves.len(), 3 + STRIPS.len());
+    let num = |r: &serde_json::Value, key: &str| r[key].as_f64().unwrap();
+    // Case b is the calibration of K̂: the model's fastest mode is the layer's.
+    let b = &waves[1];
+    assert_eq!(b["case"], "b");
+    assert!((num(b, "lambda_error")).abs() < 0.01, "{b}");
+    assert_eq!(b["lambda_pass"].as_bool(), Some(true));
+    // The strips, in order of f*: non-square boxes read by the bundle's
+    // pattern measure, and predictions of the model.
+    for (r, &(name, lx, f_star, edmd, model)) in waves[3..].iter().zip(&STRIPS) {
+        assert_eq!(r["case"], name, "{r}");
+        assert_eq!(r["source"], "strip");
+        assert_eq!(r["box_size"], serde_json::json!([lx, 12.0]));
+        assert!((num(r, "f_star") - f_star).abs() < 1e-12);
+        assert!((num(r, "edmd_lambda_over_h") - edmd).abs() < 1e-3, "{r}");
+        assert!((num(r, "model_lambda_over_h") - model).abs() < 2e-3, "{r}");
+        let [lo, hi] = [0, 1].map(|i| r["edmd_lambda_over_h_range"][i].as_f64().unwrap());
+        // Seven to eleven wavelengths in the long side: half a shell either
+        // way is under 8%.
+        assert!(lo < edmd && edmd < hi && hi / lo < 1.16, "{r}");
+        assert_eq!(r["edmd_period"].as_u64(), Some(2));
+        assert_eq!(
+            r["lambda_pass"].as_bool(),
+            Some((model / edmd - 1.0).abs() <= 0.1)
+        );
+    }
+    // The strip at case b's drive against the 100σ box: the geometry moves
+    // the layer's λ by less than either box resolves.
+    let strip_b = waves.iter().find(|r| r["case"] == "strip-f044").unwrap();
+    let inside = |r: &serde_json::Value, x: f64| {
+        let [lo, hi] = [0, 1].map(|i| r["edmd_lambda_over_h_range"][i].as_f64().unwrap());
+        lo <= x && x <= hi
+    };
+    assert!(inside(b, num(strip_b, "edmd_lambda_over_h")));
+    assert!(inside(strip_b, num(b, "edmd_lambda_over_h")));
     let all = onsets.iter().all(|r| r["pass"].as_bool() == Some(true))
         && waves.iter().all(|r| {
             r["lambda_pass"].as_bool() == Some(true) && r["period_pass"].as_bool() == Some(true)
