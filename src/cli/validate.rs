@@ -132,10 +132,12 @@ pub enum Cmd {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
-        /// Figure of λ/h against f* (EDMD, model, law), PNG or SVG; it also
-        /// runs the model's saturated pattern at each row (seconds each).
+        /// Figure of λ/h against f* (EDMD, model, law) as PNG; it (or --svg)
+        /// also runs the model's saturated pattern at each row (seconds each).
         #[arg(long)]
         png: Option<PathBuf>,
+        #[command(flatten)]
+        svg: super::SvgArg,
         /// Reference directory holding scene.toml and height_spectrum.csv, as
         /// `shaken edmd run` then `shaken edmd pattern` leave them (default: the
         /// reference compiled into the binary, a copy of models/reference/edmd-bizon-b).
@@ -253,22 +255,22 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
         Cmd::Shallow {
             json,
             png,
+            svg,
             reference,
         } => {
-            check_output_files([png.as_deref()])?;
-            let r = shallow::validate(reference.as_deref(), png.is_some())
+            let figures = svg.checked(png, &[])?;
+            let r = shallow::validate(reference.as_deref(), !figures.is_empty())
                 .map_err(|e| anyhow::anyhow!(e))?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
                 print_shallow(&r);
             }
-            if let Some(png) = png {
-                shallow::figure(&r)
-                    .map_err(|e| anyhow::anyhow!(e))?
-                    .save(&png)?;
-                if !g.quiet {
-                    eprintln!("wrote {}", png.display());
+            if !figures.is_empty() {
+                let fig = shallow::figure(&r).map_err(|e| anyhow::anyhow!(e))?;
+                for path in &figures {
+                    fig.save(path)?;
+                    wrote(path, g);
                 }
             }
             if !r.pass {
