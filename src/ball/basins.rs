@@ -10,11 +10,18 @@
 //! rest (the orbit through rest is unique: every rest ends at the take-off phase),
 //! or both are periodic without rest with the same flights per period, cycles per
 //! period and landing phases (to 1e-6 rad, in any cyclic order).
+//!
+//! A ball that comes to rest forgets where it started: from then on it flies
+//! the flights of the ball started at rest, only some cycles later. The scan
+//! therefore records the run from rest once ([`RestRecord`]) and ends every
+//! other run at its first rest, taking the rest of its flights from the
+//! record. The attractors are exactly those of separate runs
+//! ([`super::orbit::find_attractor_from`]); only the work is shared.
 
 use super::orbit::describe;
-use super::orbit::{Attractor, SearchOptions, find_attractor_from};
+use super::orbit::{Attractor, SearchOptions, classify_flights};
 use super::params::{BallError, BallParams};
-use super::sim::Tolerances;
+use super::sim::{Ball, Flight, Outcome, Tolerances};
 use crate::error::{ParamError, require_count};
 use std::f64::consts::{PI, TAU};
 
@@ -98,6 +105,80 @@ pub fn same_attractor(a: &Attractor, b: &Attractor) -> bool {
     }
 }
 
+/// The transient and recorded flights of the ball started at rest at phase 0
+/// of cycle 0, as [`super::orbit::find_attractor_from`] flies them.
+#[derive(Debug, Clone)]
+pub struct RestRecord {
+    flights: Vec<Flight>,
+}
+
+/// `f` flown `offset` cycles later.
+fn later(f: &Flight, offset: u64) -> Flight {
+    let outcome = match f.outcome {
+        Outcome::Chatter { cycle, theta } => Outcome::Chatter {
+            cycle: cycle + offset,
+            theta,
+        },
+        other => other,
+    };
+    Flight {
+        takeoff_cycle: f.takeoff_cycle + offset,
+        landing_cycle: f.landing_cycle + offset,
+        outcome,
+        ..*f
+    }
+}
+
+impl RestRecord {
+    /// Flies the `search.transient + search.flights_needed()` flights from rest.
+    pub fn new(
+        params: BallParams,
+        tol: Tolerances,
+        search: SearchOptions,
+    ) -> Result<Self, BallError> {
+        let mut ball = Ball::new(params, tol)?;
+        let flights = (0..search.transient + search.flights_needed())
+            .map(|_| ball.next_flight())
+            .collect::<Result<_, _>>()?;
+        Ok(Self { flights })
+    }
+
+    /// The attractor reached from `start` (`None`: rest), the same as
+    /// [`super::orbit::find_attractor_from`] finds with the options of the record: a run
+    /// that comes to rest continues with the recorded flights.
+    pub fn attractor(
+        &self,
+        params: BallParams,
+        tol: Tolerances,
+        search: SearchOptions,
+        start: Option<(f64, f64)>,
+    ) -> Result<Attractor, BallError> {
+        let skip = search.transient;
+        let total = self.flights.len();
+        let Some((theta, w)) = start else {
+            return classify_flights(params, tol, self.flights[skip..].to_vec(), search);
+        };
+        let mut ball = Ball::launched(params, tol, theta, w)?;
+        let mut kept = Vec::with_capacity(total - skip);
+        for i in 0..total {
+            let f = ball.next_flight()?;
+            if i >= skip {
+                kept.push(f);
+            }
+            if ball.is_resting() {
+                // The next take-off is the record's first, `offset` cycles on.
+                let (cycle, phase) = ball.time();
+                let offset = cycle + u64::from(phase > ball.arcs().theta_a);
+                let from = skip.saturating_sub(i + 1);
+                let to = total - (i + 1);
+                kept.extend(self.flights[from..to].iter().map(|f| later(f, offset)));
+                break;
+            }
+        }
+        classify_flights(params, tol, kept, search)
+    }
+}
+
 /// The attractors reached at `params.gamma` from the grid of `opts`, largest
 /// basin first (ties: in the order found).
 pub fn scan(
@@ -108,9 +189,10 @@ pub fn scan(
 ) -> Result<Vec<Basin>, BallError> {
     let starts = opts.starts(params.gamma);
     let share = 1.0 / starts.len() as f64;
+    let record = RestRecord::new(params, tol, search)?;
     let mut found: Vec<Basin> = Vec::new();
     for start in starts {
-        let a = find_attractor_from(params, tol, search, start)?;
+        let a = record.attractor(params, tol, search, start)?;
         match found.iter_mut().find(|b| same_attractor(&b.attractor, &a)) {
             Some(b) => b.fraction += share,
             None => found.push(Basin {

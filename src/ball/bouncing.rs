@@ -129,14 +129,21 @@ pub fn locate(
             };
             // Next to a period doubling the ball settles slowly: the first grid
             // point beyond where it settles names the other side.
+            // From rest the grid's own scan already knows the answer.
             let other = beyond
                 .iter()
-                .filter_map(|&k| {
-                    let params = BallParams {
-                        gamma: gammas[k],
-                        restitution: opts.restitution,
-                    };
-                    find_attractor_from(params, tol, opts.search, start).ok()
+                .filter_map(|&k| match start {
+                    None => scans[k]
+                        .iter()
+                        .find(|b| b.start.is_none())
+                        .map(|b| b.attractor.clone()),
+                    Some(_) => {
+                        let params = BallParams {
+                            gamma: gammas[k],
+                            restitution: opts.restitution,
+                        };
+                        find_attractor_from(params, tol, opts.search, start).ok()
+                    }
                 })
                 .find(|a| matches!(a, Attractor::Periodic(_)))
                 .map_or("aperiodic".to_string(), |a| describe(&a));
