@@ -228,7 +228,7 @@ impl Csv {
     /// Appends a row of numbers. Panics if the width is wrong (a programming error).
     pub fn push(&mut self, row: &[f64]) {
         assert_eq!(row.len(), self.columns.len(), "CSV row width");
-        write_record(&mut self.body, row.iter().map(f64::to_string));
+        Self::format_row(&mut self.body, row);
         self.rows += 1;
     }
 
@@ -267,9 +267,120 @@ impl Csv {
     /// Appends the CSV text of a row of numbers to `out`, exactly as
     /// [`Csv::push`] renders it: for rows formatted in parallel and written by
     /// a [`CsvFile`].
+    /// A number never needs quoting, so the row is written directly.
     pub fn format_row(out: &mut Vec<u8>, row: &[f64]) {
-        write_record(out, row.iter().map(f64::to_string));
+        let mut buf = ryu::Buffer::new();
+        for (i, &x) in row.iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            push_number(out, &mut buf, x);
+        }
+        out.push(b'\n');
     }
+}
+
+/// True if the shortest digits of `x` cannot be a tie between two candidates
+/// of the same length, the one case where `ryu` (ties to even) and `Display`
+/// (ties away from zero) write different digits. A tie needs `x` to be exactly
+/// the midpoint of two decimals of at most 17 digits, so its exact decimal
+/// expansion has at most 18 significant digits. With `x = m 2^k`, `m` odd,
+/// that expansion is the integer itself for `k ≥ 0` (ties need `|x| ≥ 2^53`,
+/// where the last digits round away) and has exactly `−k` decimals for `k < 0`,
+/// hence at least `−k + ⌊log10 |x|⌋ + 1` significant digits.
+fn no_tie(x: f64) -> bool {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    let fraction = bits & ((1u64 << 52) - 1);
+    let (m, k) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1u64 << 52), biased - 1075)
+    };
+    if m == 0 {
+        return true;
+    }
+    let shift = m.trailing_zeros();
+    let (m, k) = (m >> shift, k + i64::from(shift));
+    // ⌊log2 |x|⌋, and a lower bound on ⌊log10 |x|⌋ + 1 (0.30103 > log10 2).
+    let log2 = i64::from(63 - m.leading_zeros()) + k;
+    if k >= 0 {
+        return log2 < 53;
+    }
+    let log10 = (log2 as f64 * 0.30103).floor() as i64;
+    -k + log10 >= 19
+}
+
+/// Appends `x` as `f64`'s `Display` writes it — the shortest digits that read
+/// back exactly, in positional notation (`0.0000001`, `2`, `-0`, `1e300` in
+/// full). The digits come from `ryu`, several times faster, except where the
+/// two could break a tie differently ([`no_tie`]).
+fn push_number(out: &mut Vec<u8>, buf: &mut ryu::Buffer, x: f64) {
+    if !x.is_finite() || !no_tie(x) {
+        use std::io::Write as _;
+        // Writing into a `Vec` cannot fail.
+        let _ = write!(out, "{x}");
+        return;
+    }
+    // `ryu` writes `d.ddd` or `0.000ddd` (as `Display` does, but for the `.0`
+    // of a whole number), or `d.ddde±k`.
+    let text = buf.format_finite(x).as_bytes();
+    let Some(at) = text.iter().position(|&b| b == b'e') else {
+        out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
+        return;
+    };
+    // Gather the digits and the place of the decimal point.
+    let (mantissa, exponent) = (&text[..at], parse_exponent(&text[at + 1..]));
+    let (negative, mantissa) = match mantissa.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, mantissa),
+    };
+    let mut digits = [0u8; 32];
+    let mut n = 0;
+    let mut point = None;
+    for &b in mantissa {
+        if b == b'.' {
+            point = Some(n);
+        } else if n < digits.len() {
+            digits[n] = b;
+            n += 1;
+        }
+    }
+    // The value is 0.d1 d2 … dn × 10^place.
+    let mut place = point.unwrap_or(n) as i32 + exponent;
+    let lead = digits[..n].iter().take_while(|&&d| d == b'0').count();
+    let trail = digits[lead..n].iter().rev().take_while(|&&d| d == b'0').count();
+    let digits = &digits[lead..n - trail];
+    place -= lead as i32;
+    if negative {
+        out.push(b'-');
+    }
+    if digits.is_empty() {
+        out.push(b'0');
+    } else if place <= 0 {
+        out.extend_from_slice(b"0.");
+        out.extend(std::iter::repeat_n(b'0', (-place) as usize));
+        out.extend_from_slice(digits);
+    } else if (place as usize) < digits.len() {
+        let (whole, frac) = digits.split_at(place as usize);
+        out.extend_from_slice(whole);
+        out.push(b'.');
+        out.extend_from_slice(frac);
+    } else {
+        out.extend_from_slice(digits);
+        out.extend(std::iter::repeat_n(b'0', place as usize - digits.len()));
+    }
+}
+
+/// The exponent after `e` in `ryu`'s output (`-7`, `16`).
+fn parse_exponent(text: &[u8]) -> i32 {
+    let (sign, digits) = match text.split_first() {
+        Some((b'-', rest)) => (-1, rest),
+        _ => (1, text),
+    };
+    sign * digits
+        .iter()
+        .fold(0i32, |acc, &d| 10 * acc + i32::from(d - b'0'))
 }
 
 /// A CSV file written as its rows come, for tables too large to hold: the
@@ -472,6 +583,69 @@ impl Table {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The oracle: each number through `Display` and the `csv` crate's writer.
+    fn displayed(row: &[f64]) -> Vec<u8> {
+        let mut out = Vec::new();
+        write_record(&mut out, row.iter().map(f64::to_string));
+        out
+    }
+
+    #[test]
+    fn numbers_are_written_as_display_writes_them() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -2.0,
+            0.1,
+            1e-7,
+            1.5e-7,
+            123.456,
+            1e15,
+            1e16,
+            1.2345e20,
+            1e300,
+            -1e-300,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::EPSILON,
+            std::f64::consts::PI,
+            1.0 / 3.0,
+            // Ties: exactly halfway between two shortest candidates.
+            605_740_859_747_879.25,
+            0.125e17 + 0.5e1,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        // Random bit patterns (every exponent) and random values of the sizes
+        // the models write, from a fixed splitmix64 stream.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        };
+        for _ in 0..200_000 {
+            cases.push(f64::from_bits(next()));
+            let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            let decade = (next() % 40) as i32 - 20;
+            cases.push(unit * 10f64.powi(decade));
+        }
+        for row in cases.chunks(3) {
+            let mut fast = Vec::new();
+            Csv::format_row(&mut fast, row);
+            assert_eq!(
+                String::from_utf8_lossy(&fast),
+                String::from_utf8_lossy(&displayed(row)),
+                "{row:?}"
+            );
+        }
+    }
 
     #[test]
     fn streamed_csv_is_the_same_file() {
