@@ -349,7 +349,11 @@ fn push_number(out: &mut Vec<u8>, buf: &mut ryu::Buffer, x: f64) {
     // The value is 0.d1 d2 … dn × 10^place.
     let mut place = point.unwrap_or(n) as i32 + exponent;
     let lead = digits[..n].iter().take_while(|&&d| d == b'0').count();
-    let trail = digits[lead..n].iter().rev().take_while(|&&d| d == b'0').count();
+    let trail = digits[lead..n]
+        .iter()
+        .rev()
+        .take_while(|&&d| d == b'0')
+        .count();
     let digits = &digits[lead..n - trail];
     place -= lead as i32;
     if negative {
