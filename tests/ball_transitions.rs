@@ -163,3 +163,79 @@ fn soft_landing_phase_closes_on_theta_b_as_the_cube_root_of_the_distance() {
         );
     }
 }
+
+/// A grazing inside an orbit through rest, located against an independent
+/// solve of its condition. Near Γ = 7.184 the e = 0 attractor is one flight
+/// from rest (launched at `θa = arcsin(1/Γ)`), landing after `τ1` where the
+/// plate accelerates down faster than g, so the ball leaves again at once
+/// from `θ1 = θa + τ1`, and a second flight that lands and rests. The second
+/// flight passes over a minimum of its gap
+/// `G2(t) = sin θ1 + t cos θ1 − t²/(2Γ) − sin(θ1 + t)`; where that minimum
+/// touches zero (`G2 = G2' = 0` at `t = m`) the flight splits in two. The
+/// three conditions on (Γ, τ1, m) — the first landing and the tangency — are
+/// solved here by Newton's method with a finite-difference Jacobian, written
+/// from the ball's and the plate's positions alone.
+#[test]
+fn grazing_inside_a_rest_orbit_matches_the_tangency_condition() {
+    let residual = |x: [f64; 3]| -> [f64; 3] {
+        let [gamma, tau1, m] = x;
+        let ta = (1.0 / gamma).asin();
+        let t1 = ta + tau1;
+        [
+            ta.sin() + ta.cos() * tau1 - tau1 * tau1 / (2.0 * gamma) - t1.sin(),
+            t1.sin() + t1.cos() * m - m * m / (2.0 * gamma) - (t1 + m).sin(),
+            t1.cos() - m / gamma - (t1 + m).cos(),
+        ]
+    };
+    let tau = 2.0 * PI;
+    let mut x = [7.18398, 2.142198 * tau, 1.171104 * tau];
+    for _ in 0..50 {
+        let r = residual(x);
+        let mut jac = [[0.0; 3]; 3];
+        for j in 0..3 {
+            let h = 1e-7 * x[j].abs().max(1.0);
+            let mut xp = x;
+            xp[j] += h;
+            let rp = residual(xp);
+            for i in 0..3 {
+                jac[i][j] = (rp[i] - r[i]) / h;
+            }
+        }
+        // Cramer's rule for J δ = −r.
+        let det3 = |a: [[f64; 3]; 3]| {
+            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+        };
+        let d = det3(jac);
+        for (j, xj) in x.iter_mut().enumerate() {
+            let mut a = jac;
+            for i in 0..3 {
+                a[i][j] = -r[i];
+            }
+            *xj += det3(a) / d;
+        }
+    }
+    let r = residual(x);
+    assert!(r.iter().all(|v| v.abs() < 1e-12), "residual {r:?}");
+    let [gamma_g, tau1, m] = x;
+    // The tangency is a minimum on a convex arc, away from θb.
+    let theta = (1.0 / gamma_g).asin() + tau1 + m;
+    assert!(
+        theta.sin() - 1.0 / gamma_g > 0.05,
+        "curvature at the tangency"
+    );
+
+    let found = transitions(7.17, 7.2, 30);
+    let t = near(&found, gamma_g);
+    assert_eq!(t.kind, "grazing", "{t:?}");
+    assert!(
+        (t.gamma - gamma_g).abs() < 1e-9,
+        "located {} vs tangency {gamma_g}",
+        t.gamma
+    );
+    // Brute force on either side: the second flight splits in two.
+    let flights = |g: f64| period(&attractor(g)).map(|p| p.0);
+    assert_eq!(flights(gamma_g - 1e-4), Some(2));
+    assert_eq!(flights(gamma_g + 1e-4), Some(3));
+}

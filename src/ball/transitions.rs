@@ -12,9 +12,21 @@
 //! | a rest-orbit's landing reaches the take-off phase, single flight | `whole_period_flight` |
 //! | the same with several flights | `rest_ends` |
 //! | a relaunch orbit's landing reaches the take-off phase | `rest_begins` / `rest_ends` |
-//! | impact speed → 0 | `soft_landing` |
+//! | impact speed → 0 at the gap's inflection `θb` | `soft_landing` |
+//! | impact speed → 0 where the gap is convex | `grazing` |
 //! | `λ → −1` | `period_doubling` (or `period_halving` seen from above) |
 //! | `λ → +1` | `window_end` / `window_start` (saddle-node) |
+//!
+//! A grazing inside an orbit through rest: a flight launched at `θ0` whose gap
+//! `G` ([`super::flight`]) has, before its landing, a minimum on a convex arc
+//! touches the plate when that minimum reaches zero, `G(m) = G'(m) = 0` with
+//! `G''(m) = sin(θ0 + m) − 1/Γ > 0`. Beyond it the flight ends at the new
+//! contact, with a speed growing as the square root of the distance in Γ, and
+//! the ball (e = 0: taking the plate's velocity where the plate accelerates
+//! down faster than g) leaves at once: the orbit gains a flight, its period
+//! unchanged. The itinerary changes there, so the bisection finds it; what
+//! tells it from the soft landing is the contact's curvature: at `θb` the
+//! curvature vanishes too (a triple zero).
 //!
 //! Bisection on the validity of a superstable rest orbit is exact (no transient),
 //! and relaunch orbits are continued by Newton, so neither suffers the critical
@@ -250,6 +262,12 @@ pub(super) fn probe(end: &Orbit, params: BallParams, tol: Tolerances) -> Vec<Fli
     super::orbit::run_e0(params, tol, start, end.flights.len() + 1).unwrap_or_default()
 }
 
+/// Smallest relative acceleration `G'' = sin θ − 1/Γ` at a contact of
+/// vanishing speed for it to count as a grazing rather than the soft landing
+/// at `θb` (where `G''` vanishes with the speed; a transition located to
+/// 1e-10 in Γ leaves `G''` there of order 1e-3).
+const GRAZING_CURVATURE: f64 = 1e-2;
+
 /// Names what ended the orbit `end`, given the flights just beyond (`beyond`).
 pub(super) fn classify(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static str {
     if end.params.restitution > 0.0 {
@@ -264,8 +282,20 @@ pub(super) fn classify(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static
         })
     });
     let lambda = end.multiplier.unwrap_or(0.0);
-    let soft = |f: &super::sim::Flight| f.impact_speed < 1e-3;
-    if end.flights.iter().any(soft) || beyond.iter().any(soft) {
+    let soft: Vec<&Flight> = end
+        .flights
+        .iter()
+        .chain(beyond)
+        .filter(|f| f.impact_speed < 1e-3)
+        .collect();
+    // A contact with vanishing speed where the gap is still clearly convex is
+    // a tangency inside a flight (grazing); at the gap's inflection θb it is
+    // the soft landing.
+    let inv_gamma = 1.0 / end.params.gamma;
+    let grazes = |f: &&Flight| f.landing_theta.sin() - inv_gamma > GRAZING_CURVATURE;
+    if !soft.is_empty() && soft.iter().all(grazes) {
+        "grazing"
+    } else if !soft.is_empty() {
         "soft_landing"
     } else if near_takeoff {
         match (end.rests() == upward, end.flights.len()) {
