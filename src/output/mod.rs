@@ -302,12 +302,13 @@ fn no_tie(x: f64) -> bool {
     }
     let shift = m.trailing_zeros();
     let (m, k) = (m >> shift, k + i64::from(shift));
-    // ⌊log2 |x|⌋, and a lower bound on ⌊log10 |x|⌋ + 1 (0.30103 > log10 2).
+    // ⌊log2 |x|⌋, and ⌊⌊log2 |x|⌋ log10 2⌋ ≤ ⌊log10 |x|⌋; requiring 19 digits
+    // without the `+ 1` leaves a digit to spare.
     let log2 = i64::from(63 - m.leading_zeros()) + k;
     if k >= 0 {
         return log2 < 53;
     }
-    let log10 = (log2 as f64 * 0.30103).floor() as i64;
+    let log10 = (log2 as f64 * std::f64::consts::LOG10_2).floor() as i64;
     -k + log10 >= 19
 }
 
@@ -618,7 +619,7 @@ mod tests {
             std::f64::consts::PI,
             1.0 / 3.0,
             // Ties: exactly halfway between two shortest candidates.
-            605_740_859_747_879.25,
+            605_740_859_747_879.0 + 0.25,
             0.125e17 + 0.5e1,
             f64::NAN,
             f64::INFINITY,
