@@ -563,7 +563,8 @@ impl FreshStarts {
     }
 
     /// The deepest overlap of each run (log axis; a run with none, at the
-    /// floor), grouped by scene and grains, with the limit drawn across.
+    /// floor), grouped by scene and grains (one colour per scene, the smooth
+    /// grains in smaller dots), with the limit drawn across.
     pub fn figure(&self) -> Figure {
         let mut fig = self.per_run(
             "deepest overlap at any collision",
@@ -621,7 +622,14 @@ impl FreshStarts {
         );
         fig.y_log = true;
         let mut x0 = 0.0;
-        for (k, g) in self.groups().iter().enumerate() {
+        let mut cases: Vec<&str> = Vec::new();
+        let groups = self.groups();
+        for g in &groups {
+            if !cases.contains(&g.case.as_str()) {
+                cases.push(&g.case);
+            }
+        }
+        for g in &groups {
             let pts: Vec<(f64, f64)> = self
                 .runs
                 .iter()
@@ -630,8 +638,11 @@ impl FreshStarts {
                 .map(|(i, r)| (x0 + i as f64, y(r)))
                 .collect();
             x0 += pts.len() as f64 + 2.0;
+            // One colour per scene; the smooth variant in smaller dots.
+            let color = cases.iter().position(|&c| c == g.case).unwrap_or(0) % (PALETTE.len() - 1);
+            let radius = if g.variant == Variant::Smooth { 2 } else { 4 };
             let label = format!("{} {}", g.case, g.variant.name());
-            fig.push(Series::dots(label, pts, k % (PALETTE.len() - 1), 3));
+            fig.push(Series::dots(label, pts, color, radius));
         }
         fig.push(Series::line(
             limit_label,
