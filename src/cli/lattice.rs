@@ -9,7 +9,6 @@ use shaken::lattice::figures::{dispersion_figure, fit_figure, zone_figure};
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::melt::MeltJob;
 use shaken::output::{Csv, Provenance};
-use shaken::registry;
 use shaken::scene::RunContext;
 use std::path::PathBuf;
 
@@ -92,18 +91,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             out,
             set,
             json,
-        } => {
-            let file = set.read(&scene)?;
-            if registry::entry(&file)?.name != "lattice" {
-                bail!(
-                    "{}: `model` = \"{}\": `shaken lattice run` takes lattice scenes (use `shaken run` for others)",
-                    scene.display(),
-                    registry::entry(&file)?.name
-                );
-            }
-            super::print_run(&file, &super::run_scene(&file, out, g.quiet)?, json)?;
-            Ok(())
-        }
+        } => super::run_model_scene("lattice", "lattice", &scene, &set, out, json, g),
         Cmd::Dispersion {
             lattice: p,
             points,

@@ -380,6 +380,28 @@ pub fn print_run(file: &SceneFile, report: &RunReport, json: bool) -> Result<()>
 
 /// Builds and runs a scene read from disk, its summary on stderr, and returns
 /// its report; relative output paths resolve against `out_dir`.
+/// `shaken COMMAND run SCENE`: runs a scene of `model` only (others are
+/// refused, pointing to `shaken run`) and prints its report.
+pub fn run_model_scene(
+    model: &str,
+    command: &str,
+    scene: &Path,
+    set: &SetArgs,
+    out: PathBuf,
+    json: bool,
+    g: Global,
+) -> Result<()> {
+    let file = set.read(scene)?;
+    let found = registry::entry(&file)?.name;
+    if found != model {
+        anyhow::bail!(
+            "{}: model = \"{found}\"; `shaken {command} run` runs model = \"{model}\" scenes (use `shaken run` for others)",
+            scene.display()
+        );
+    }
+    print_run(&file, &run_scene(&file, out, g.quiet)?, json)
+}
+
 pub fn run_scene(file: &SceneFile, out_dir: PathBuf, quiet: bool) -> Result<RunReport> {
     let job = registry::build(file)?;
     let ctx = RunContext { out_dir, quiet };

@@ -4,7 +4,6 @@
 use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
-use shaken::registry;
 use shaken::scene::RunContext;
 use shaken::swift_hohenberg::figures::fit_figure;
 use shaken::swift_hohenberg::fit::{Estimate, FitForm, FitReport, MeasuredSpectrum, fit_report};
@@ -133,19 +132,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             out,
             set,
             json,
-        } => {
-            let file = set.read(&scene)?;
-            let entry = registry::entry(&file)?;
-            if entry.name != "swift-hohenberg" {
-                bail!(
-                    "{}: model = \"{}\"; `shaken sh run` runs model = \"swift-hohenberg\" scenes (use `shaken run` for others)",
-                    scene.display(),
-                    entry.name
-                );
-            }
-            super::print_run(&file, &super::run_scene(&file, out, g.quiet)?, json)?;
-            Ok(())
-        }
+        } => super::run_model_scene("swift-hohenberg", "sh", &scene, &set, out, json, g),
         Cmd::Spectrum {
             params,
             n,

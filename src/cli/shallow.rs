@@ -1,10 +1,9 @@
 //! `shaken shallow …`: the shallow-water-like layer model.
 
 use super::Global;
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Subcommand;
 use shaken::output::Provenance;
-use shaken::registry;
 use shaken::scene::RunContext;
 use shaken::shallow::figures::dispersion_figure;
 use shaken::shallow::run::{
@@ -139,17 +138,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             out,
             set,
             json,
-        } => {
-            let file = set.read(&path)?;
-            if registry::entry(&file)?.name != "shallow" {
-                bail!(
-                    "{}: not a scene of model \"shallow\" (use `shaken run`)",
-                    path.display()
-                );
-            }
-            super::print_run(&file, &super::run_scene(&file, out, g.quiet)?, json)?;
-            Ok(())
-        }
+        } => super::run_model_scene("shallow", "shallow", &path, &set, out, json, g),
         Cmd::Wavelength {
             f_star,
             depth,
