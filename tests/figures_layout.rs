@@ -24,9 +24,11 @@ use shaken::edmd::fluctuations::{FluctuationOptions, Fluctuations};
 use shaken::edmd::metrics::summarize;
 use shaken::edmd::pattern::{Dominant, HeightFields, HeightSpectrum};
 use shaken::edmd::peaks::{PeakOptions, PeakTracks};
+use shaken::lattice::crystal::crystal_modes;
 use shaken::lattice::dispersion::{Direction, zone_path};
 use shaken::lattice::figures::{
-    dispersion_figure, fit_figure as lattice_fit_figure, lindemann_figure, melt_figure, zone_figure,
+    crystal_figure, dispersion_figure, fit_figure as lattice_fit_figure, lindemann_figure,
+    melt_figure, zone_figure,
 };
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::spectrum::MeasuredPoint;
@@ -288,8 +290,14 @@ fn fit_figures_keep_their_layout() {
         "/models/reference/lattice/mu-0.5/peaks.csv"
     );
     let text = std::fs::read_to_string(tracks).unwrap();
-    let r = fit_tracks(&parse_tracks(&text).unwrap()).unwrap();
+    let rows = parse_tracks(&text).unwrap();
+    let r = fit_tracks(&rows).unwrap();
     chart("lattice fit", &lattice_fit_figure(&r));
+    // The same tracks as one crystal in the periodic 160σ box.
+    chart(
+        "lattice fit --periodic",
+        &crystal_figure(&crystal_modes(&rows, 160.0).unwrap()),
+    );
     // `sh fit` of a spectrum below onset with 5% errors.
     let k: Vec<f64> = (1..80).map(|i| i as f64 * 0.025).collect();
     let s: Vec<f64> = k
@@ -409,8 +417,11 @@ fn validation_figures_keep_their_layout() {
         "validate onset",
         &onset::figure(&onset::validate(None).unwrap()),
     );
-    let (cases, _) = validate_lattice::validate(None).unwrap();
-    chart("validate lattice", &validate_lattice::figure(&cases));
+    let (cases, refused) = validate_lattice::validate(None).unwrap();
+    chart(
+        "validate lattice",
+        &validate_lattice::figure(&cases, &refused),
+    );
     let (gc, k_pattern) = sh::onset_reference(None);
     let r = sh::validate(None, gc, k_pattern).unwrap();
     chart("validate sh spectra", &sh::spectra_figure(&r).unwrap());

@@ -92,7 +92,8 @@ fn an_underdamped_lattice_passes_and_white_jitter_fails() {
     assert!(lattice.dispersion && lattice.pass, "{lattice:?}");
     assert!(lattice.chi2_dof.expect("χ²") <= 2.0, "{lattice:?}");
     // f_BZ = sqrt(K1/m)/π per time unit.
-    assert!((lattice.f_bz_over_f / std::f64::consts::FRAC_1_PI - 1.0).abs() < 0.03);
+    assert!((lattice.f_bz_over_f.expect("f_BZ") / std::f64::consts::FRAC_1_PI - 1.0).abs() < 0.03);
+    assert_eq!(lattice.analysis, "open patch");
     assert!(lattice.autocorrelation_min < -0.2, "{lattice:?}");
 
     assert_eq!(jitter.mu, 0.2);
@@ -114,22 +115,38 @@ fn an_underdamped_lattice_passes_and_white_jitter_fails() {
     );
 }
 
-/// The bundled EDMD references as measured: at μ = 0.5 a square crystal of
-/// peaks whose modes are overdamped (no resolved [11] branch, separations that
-/// relax without swinging back); at μ = 0.2 and 0 no square lattice the fit
-/// accepts (re-forming at a longer spacing, and melted).
+/// The bundled EDMD references as measured, each a periodic box analysed as
+/// one crystal: at μ = 0.5 a square crystal of peaks, few defects, whose
+/// fitted springs give its Lindemann ratio; at μ = 0.2 defects (the peak count
+/// is no sum of two squares: not one crystal) and at μ = 0 no lasting peaks,
+/// with the defect fraction of the frames rising and their four-fold order
+/// falling as friction goes: melting measured by defects.
 #[test]
-fn bundled_references_are_a_square_overdamped_lattice_that_melts_without_friction() {
+fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
     let (cases, refused) = validate(None).expect("bundled lattice references");
     let rough = cases.iter().find(|c| c.mu == 0.5).expect("μ = 0.5 bundled");
+    assert_eq!(rough.analysis, "crystal");
     assert!(rough.square && rough.psi4 > 0.95, "{rough:?}");
-    assert!(!rough.dispersion, "{rough:?}");
-    assert!(rough.autocorrelation_min > -0.1, "{rough:?}");
+    assert_eq!(rough.lindemann, Some(true), "{rough:?}");
     assert!(rough.lindemann_edmd < 0.1, "{rough:?}");
-    let smooth = refused.iter().find(|r| r.mu == 0.0).expect("μ = 0 bundled");
-    assert!(
-        smooth.reason.contains("tracked in at least half"),
-        "{}",
-        smooth.reason
-    );
+    let crystal = rough.crystal.as_ref().expect("crystal");
+    assert_eq!(crystal.cell, [7, 3]);
+    let order = |mu: f64| {
+        cases
+            .iter()
+            .find(|c| c.mu == mu)
+            .and_then(|c| c.order)
+            .or_else(|| refused.iter().find(|r| r.mu == mu).and_then(|r| r.order))
+            .expect("order")
+    };
+    let (o5, o2, o0) = (order(0.5), order(0.2), order(0.0));
+    assert!(o5.defect_fraction < 0.1 && o5.psi4 > 0.8, "{o5:?}");
+    assert!(o2.defect_fraction > 2.0 * o5.defect_fraction, "{o2:?}");
+    assert!(o0.defect_fraction > 0.5 && o0.psi4 < 0.3, "{o0:?}");
+    let defects = refused
+        .iter()
+        .find(|r| r.mu == 0.2)
+        .expect("μ = 0.2 refused");
+    assert!(defects.reason.contains("cannot tile"), "{}", defects.reason);
+    assert!(refused.iter().any(|r| r.mu == 0.0), "μ = 0 is no crystal");
 }

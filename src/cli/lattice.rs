@@ -4,8 +4,9 @@ use super::Global;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use shaken::lattice::LatticeParams;
+use shaken::lattice::crystal::crystal_modes;
 use shaken::lattice::dispersion::{BranchPoint, Direction, branch, zone_path};
-use shaken::lattice::figures::{dispersion_figure, fit_figure, zone_figure};
+use shaken::lattice::figures::{crystal_figure, dispersion_figure, fit_figure, zone_figure};
 use shaken::lattice::fit::{fit_tracks, parse_tracks};
 use shaken::lattice::melt::MeltJob;
 use shaken::output::{Csv, Provenance};
@@ -69,9 +70,22 @@ pub enum Cmd {
     },
     /// Fit measured peak tracks (CSV rows time,id,x,y): lattice constant, orientation,
     /// dispersion, f_BZ, Lindemann ratio.
+    ///
+    /// Without --periodic the tracks are an open field of view (an experiment's
+    /// camera): a square block of sites, its space–time spectrum and the [11]
+    /// branch's f_BZ. With --periodic SIDE they come from a periodic SIDE × SIDE
+    /// box (a simulation), whose peaks tile it as one tilted square crystal: the
+    /// crystal's own normal modes are analysed instead — each mode's variance
+    /// against the harmonic springs K1, K2 (with white detection noise), each
+    /// mode's decay rate against springs in a uniform bath and against a common
+    /// rate, and the Lindemann ratio measured and from the fitted springs.
     Fit {
         /// The peak tracks.
         peaks: PathBuf,
+        /// The tracks come from a periodic box of this side (in the tracks' length
+        /// unit): analyse the crystal's normal modes.
+        #[arg(long, value_name = "SIDE", allow_negative_numbers = true)]
+        periodic: Option<f64>,
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
@@ -221,6 +235,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
         }
         Cmd::Fit {
             peaks,
+            periodic,
             json,
             png,
             svg,
@@ -229,6 +244,19 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let text = std::fs::read_to_string(&peaks)
                 .with_context(|| format!("reading {}", peaks.display()))?;
             let rows = parse_tracks(&text).with_context(|| peaks.display().to_string())?;
+            if let Some(side) = periodic {
+                let r = crystal_modes(&rows, side).with_context(|| peaks.display().to_string())?;
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&r)?);
+                } else {
+                    print!("{}", r.summary());
+                }
+                for path in &figures {
+                    crystal_figure(&r).save(path)?;
+                    eprintln!("wrote {}", path.display());
+                }
+                return Ok(());
+            }
             let r = fit_tracks(&rows).with_context(|| peaks.display().to_string())?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);

@@ -192,7 +192,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let (cases, refused) =
                 lattice::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
             print_lattice(&cases, &refused, json)?;
-            let fig = lattice::figure(&cases);
+            let fig = lattice::figure(&cases, &refused);
             for path in &figures {
                 fig.save(path)?;
                 wrote(path, g);
@@ -472,61 +472,109 @@ fn print_lattice(
         return Ok(());
     }
     let verdict = |ok: bool| if ok { "PASS" } else { "FAIL" };
-    println!(
-        "{:>4} {:>6} {:>5} {:>6} {:>6}  {:<8} {:>17} {:>7} {:>9} {:<10} {:>9} {:>10} {:>8}",
-        "μ",
-        "frames",
-        "sites",
-        "a (σ)",
-        "ψ4",
-        "square",
-        "f_BZ/f",
-        "χ²/dof",
-        "@Nyquist",
-        "[11] T",
-        "Lindemann",
-        "1/e cycles",
-        "min C(t)"
-    );
+    let order = |o: Option<lattice::FrameOrder>| {
+        o.map_or(String::new(), |o| {
+            format!(
+                "; frames: {:.1} peaks, {:.1}% with ≠ 4 neighbours, frame ψ4 {:.3}",
+                o.peaks,
+                100.0 * o.defect_fraction,
+                o.psi4
+            )
+        })
+    };
     for c in cases {
         println!(
-            "{:>4} {:>6} {:>5} {:>6.2} {:>6.3}  {:<8} {:>8.4} ± {:<6.4} {:>7} {:>5}/{:<3} {:<10} {:>9.4} {:>10} {:>+8.2}",
-            c.mu,
-            c.frames,
-            c.sites,
-            c.lattice_constant,
-            c.psi4,
-            verdict(c.square),
-            c.f_bz_over_f,
-            c.f_bz_err,
-            c.chi2_dof.map_or("-".into(), |x| format!("{x:.1}")),
-            c.at_nyquist,
-            c.points,
-            verdict(c.dispersion),
-            c.lindemann_edmd,
-            c.relaxation_cycles
-                .map_or("longer".into(), |t| format!("{t}")),
-            c.autocorrelation_min
+            "μ = {}: {} frames every {} cycles, {} sites, a = {:.2}σ, {}",
+            c.mu, c.frames, c.frame_cycles, c.sites, c.lattice_constant, c.analysis
         );
+        println!(
+            "  {}  square     ψ4 {:.3} (ψ6 {:.3}) > {}{}",
+            verdict(c.square),
+            c.psi4,
+            c.psi6,
+            lattice::PSI4_MIN,
+            order(c.order)
+        );
+        if let Some(x) = &c.crystal {
+            println!(
+                "  {}  springs    mode variances against T/κ + noise: χ²/dof {:.2} ≤ {} (K1/T {:.4}/σ², K2/K1 {:.3}, noise {:.4} σ², crystal ({}, {}))",
+                verdict(c.dispersion),
+                c.chi2_dof.unwrap_or(f64::NAN),
+                lattice::CHI2_MAX,
+                x.k1_over_t,
+                c.k2_over_k1.unwrap_or(f64::NAN),
+                x.noise_variance,
+                x.cell[0],
+                x.cell[1]
+            );
+            let model = c.lindemann_model.unwrap_or(f64::NAN);
+            println!(
+                "  {}  Lindemann  EDMD {:.5}, fitted springs {:.5} ({:+.1}%, within ±{}%; {:.5} without the detection noise; melting at {})",
+                verdict(c.lindemann.unwrap_or(false)),
+                c.lindemann_edmd,
+                model,
+                100.0 * (model / c.lindemann_edmd - 1.0),
+                100.0 * lattice::LINDEMANN_TOLERANCE,
+                x.lindemann_intrinsic,
+                lattice::LINDEMANN_MELT
+            );
+            let law = |l: Option<lattice::RateLaw>| {
+                l.map_or("too few rates".to_string(), |l| {
+                    format!(
+                        "{:.4} ± {:.4}/cycle, χ²/dof {:.2} over {} modes",
+                        l.value, l.err, l.chi2_dof, l.points
+                    )
+                })
+            };
+            println!(
+                "  {}  bath       decay rates ∝ stiffness (springs in a uniform bath): {}",
+                verdict(c.bath.unwrap_or(false)),
+                law(x.springs_rate)
+            );
+            println!(
+                "        reported   one rate for all modes: {}; least autocorrelation {:+.2}; f_BZ/f not resolved (experiments about {})",
+                law(x.common_rate),
+                x.autocorrelation_min,
+                lattice::F_BZ_EXPERIMENT
+            );
+        } else {
+            println!(
+                "  {}  [11] T     f_BZ/f {} with χ²/dof {} over {} points, {} within a bin of Nyquist ({:.3} f); Lindemann {:.5}; relaxation 1/e {} cycles, min C(t) {:+.2}",
+                verdict(c.dispersion),
+                match (c.f_bz_over_f, c.f_bz_err) {
+                    (Some(f), Some(e)) => format!("{f:.4} ± {e:.4}"),
+                    _ => "-".into(),
+                },
+                c.chi2_dof.map_or("-".into(), |x| format!("{x:.1}")),
+                c.points,
+                c.at_nyquist,
+                c.nyquist,
+                c.lindemann_edmd,
+                c.relaxation_cycles
+                    .map_or("longer".into(), |t| format!("{t}")),
+                c.autocorrelation_min
+            );
+        }
     }
     for r in refused {
         println!(
-            "{:>4} FAIL: lattice fit refused the tracks: {}",
-            r.mu, r.reason
+            "μ = {}: FAIL: not one crystal: {}{}",
+            r.mu,
+            r.reason,
+            order(r.order)
         );
     }
     println!(
-        "criteria: square ψ4 > {}; [11] transverse branch resolved (no point within a bin of \
-         Nyquist, {:.3} f here) and f_BZ |sin(ka/(2√2))| with χ²/dof ≤ {} (one bin as each \
-         point's error). Reported: f_BZ/f (experiments about {}), Lindemann ratio (melting at \
-         {}), the displacement autocorrelation C(t) over lags up to a quarter of the frames (its 1/e time; a negative \
-         minimum means the peaks oscillate); the model's Lindemann ratio from a bath fitted to \
-         EDMD: not computed yet",
+        "criteria: a crystal (periodic box) is square (ψ4 > {}), its mode variances follow springs \
+         K1, K2 with white detection noise (χ²/dof ≤ {}), the fitted springs give the measured \
+         Lindemann ratio within ±{}%, and its modes' decay rates follow springs in a uniform bath \
+         (χ²/dof ≤ {}); an open patch is square and its [11] transverse branch is resolved and \
+         follows f_BZ |sin(ka/(2√2))| (χ²/dof ≤ {})",
         lattice::PSI4_MIN,
-        cases.first().map_or(0.25, |c| c.nyquist),
         lattice::CHI2_MAX,
-        lattice::F_BZ_EXPERIMENT,
-        lattice::LINDEMANN_MELT
+        100.0 * lattice::LINDEMANN_TOLERANCE,
+        lattice::CHI2_MAX,
+        lattice::CHI2_MAX
     );
     Ok(())
 }

@@ -4,6 +4,7 @@
 
 use std::f64::consts::PI;
 
+use super::crystal::CrystalReport;
 use super::dispersion::{BranchPoint, Direction, branch};
 use super::fit::FitReport;
 use super::spectrum::MeasuredPoint;
@@ -196,6 +197,50 @@ pub fn fit_figure(r: &FitReport) -> Figure {
         format!("f_BZ |sin(ka/2√2)|, f_BZ = {:.4}", r.f_bz),
         fitted,
         0,
+    ));
+    fig
+}
+
+/// Each crystal mode's variance against its stiffness, with the fitted
+/// harmonic law `T/(K1 s) + σ_n²` (s the stiffness in units of K1).
+pub fn crystal_figure(r: &CrystalReport) -> Figure {
+    let mut fig = Figure::new(
+        "crystal modes: variance against stiffness",
+        "stiffness κ/K1 of the mode",
+        "variance <|e·u_k|²>",
+    );
+    fig.x_log = true;
+    fig.y_log = true;
+    for branch in 0..2 {
+        let pts = r
+            .modes
+            .iter()
+            .filter(|m| m.branch == branch)
+            .map(|m| (m.stiffness, m.variance))
+            .collect();
+        let name = if branch == 0 {
+            "softer branch"
+        } else {
+            "stiffer branch"
+        };
+        fig.push(Series::dots(name, pts, branch, 4));
+    }
+    let (lo, hi) = r.modes.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), m| {
+        (lo.min(m.stiffness), hi.max(m.stiffness))
+    });
+    let law = (0..=60)
+        .map(|i| {
+            let s = lo * (hi / lo).powf(i as f64 / 60.0);
+            (s, 1.0 / (r.k1_over_t * s) + r.noise_variance)
+        })
+        .collect();
+    fig.push(Series::line(
+        format!(
+            "T/(K1 s) + noise, K1/T = {:.3}, noise {:.3}",
+            r.k1_over_t, r.noise_variance
+        ),
+        law,
+        2,
     ));
     fig
 }

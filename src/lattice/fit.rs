@@ -179,7 +179,7 @@ fn median_nearest(points: &[[f64; 2]]) -> f64 {
 /// dominate the mean site, the spectrum and the Lindemann ratio. The lattice
 /// constant here is the median nearest-neighbour distance of the ids' median
 /// positions, which a few bad rows do not move. The earliest jump is named.
-fn check_jumps(
+pub(super) fn check_jumps(
     tracks: &BTreeMap<u64, Vec<(usize, f64, f64)>>,
     time_of: &BTreeMap<usize, f64>,
 ) -> Result<(), LatticeError> {
@@ -228,56 +228,87 @@ fn check_jumps(
     )))
 }
 
+/// Peak tracks by frame: the uniform frame grid and each id's rows.
+pub struct TrackSet {
+    /// Frames on the grid `t0 + i·dt`.
+    pub frames: usize,
+    /// Frame interval (the median gap between distinct times).
+    pub dt: f64,
+    /// The time of each frame as the input writes it, for messages.
+    pub time_of: BTreeMap<usize, f64>,
+    /// Each id's `(frame, x, y)`, by frame.
+    pub tracks: BTreeMap<u64, Vec<(usize, f64, f64)>>,
+    /// Ids in the input.
+    pub total_ids: usize,
+}
+
+impl TrackSet {
+    /// Frames from the distinct times (uniform sampling required, at least
+    /// `MIN_FRAMES` of them) and the rows of each id, one per frame.
+    pub fn from_rows(rows: &[TrackRow]) -> Result<Self, LatticeError> {
+        let mut times: Vec<f64> = rows.iter().map(|r| r.time).collect();
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        if times.len() < MIN_FRAMES {
+            return Err(LatticeError::Fit(format!(
+                "need at least {MIN_FRAMES} frames, found {}",
+                times.len()
+            )));
+        }
+        let mut gaps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+        gaps.sort_by(f64::total_cmp);
+        let dt = gaps[gaps.len() / 2];
+        let t0 = times[0];
+        let frame_of = |t: f64| -> Result<usize, LatticeError> {
+            let x = (t - t0) / dt;
+            if (x - x.round()).abs() > 0.25 {
+                return Err(LatticeError::Fit(format!(
+                    "frame times are not uniformly sampled: time {t} is off the grid t0 + i·{dt}"
+                )));
+            }
+            Ok(x.round() as usize)
+        };
+        let frames = frame_of(times[times.len() - 1])? + 1;
+        let time_of = times
+            .iter()
+            .map(|&t| Ok((frame_of(t)?, t)))
+            .collect::<Result<BTreeMap<usize, f64>, LatticeError>>()?;
+        let mut tracks: BTreeMap<u64, Vec<(usize, f64, f64)>> = BTreeMap::new();
+        for r in rows {
+            tracks
+                .entry(r.id)
+                .or_default()
+                .push((frame_of(r.time)?, r.x, r.y));
+        }
+        for (id, track) in &mut tracks {
+            track.sort_by_key(|p| p.0);
+            if let Some(w) = track.windows(2).find(|w| w[0].0 == w[1].0) {
+                return Err(LatticeError::Fit(format!(
+                    "id {id} has two rows at time {}: a peak has one position per frame; remove the duplicate",
+                    time_of[&w[0].0]
+                )));
+            }
+        }
+        let total_ids = tracks.len();
+        Ok(Self {
+            frames,
+            dt,
+            time_of,
+            tracks,
+            total_ids,
+        })
+    }
+}
+
 /// Analyse peak tracks (see the module docs).
 pub fn fit_tracks(rows: &[TrackRow]) -> Result<FitReport, LatticeError> {
-    // Frames.
-    let mut times: Vec<f64> = rows.iter().map(|r| r.time).collect();
-    times.sort_by(f64::total_cmp);
-    times.dedup();
-    if times.len() < MIN_FRAMES {
-        return Err(LatticeError::Fit(format!(
-            "need at least {MIN_FRAMES} frames, found {}",
-            times.len()
-        )));
-    }
-    let mut gaps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    gaps.sort_by(f64::total_cmp);
-    let dt = gaps[gaps.len() / 2];
-    let t0 = times[0];
-    let frame_of = |t: f64| -> Result<usize, LatticeError> {
-        let x = (t - t0) / dt;
-        if (x - x.round()).abs() > 0.25 {
-            return Err(LatticeError::Fit(format!(
-                "frame times are not uniformly sampled: time {t} is off the grid t0 + i·{dt}"
-            )));
-        }
-        Ok(x.round() as usize)
-    };
-    let frames = frame_of(times[times.len() - 1])? + 1;
-    // The time of each frame as the input writes it, for messages.
-    let time_of = times
-        .iter()
-        .map(|&t| Ok((frame_of(t)?, t)))
-        .collect::<Result<BTreeMap<usize, f64>, LatticeError>>()?;
-
-    // Tracks per id.
-    let mut tracks: BTreeMap<u64, Vec<(usize, f64, f64)>> = BTreeMap::new();
-    for r in rows {
-        tracks
-            .entry(r.id)
-            .or_default()
-            .push((frame_of(r.time)?, r.x, r.y));
-    }
-    for (id, track) in &mut tracks {
-        track.sort_by_key(|p| p.0);
-        if let Some(w) = track.windows(2).find(|w| w[0].0 == w[1].0) {
-            return Err(LatticeError::Fit(format!(
-                "id {id} has two rows at time {}: a peak has one position per frame; remove the duplicate",
-                time_of[&w[0].0]
-            )));
-        }
-    }
-    let total_ids = tracks.len();
+    let TrackSet {
+        frames,
+        dt,
+        time_of,
+        mut tracks,
+        total_ids,
+    } = TrackSet::from_rows(rows)?;
     tracks.retain(|_, v| 2 * v.len() >= frames);
     if tracks.len() < MIN_SITES {
         return Err(LatticeError::NotSquare(format!(

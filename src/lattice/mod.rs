@@ -64,9 +64,10 @@
 //!   each built only when asked for, on the crate's observer trait;
 //! - [`scene`]: the TOML schema, turned into a run or a sweep;
 //! - [`figures`]: the plots;
-//! - [`structure`], [`spectrum`], [`dispersion`], [`fit`]: the analysis;
+//! - [`structure`], [`spectrum`], [`dispersion`], [`fit`], [`crystal`]: the analysis;
 //!   [`melt`]: the friction sweep through melting and its job.
 
+pub mod crystal;
 pub mod dispersion;
 pub mod figures;
 pub mod fit;

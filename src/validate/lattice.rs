@@ -1,29 +1,43 @@
 //! The oscillon lattice against EDMD square patterns: the bundled runs of
 //! `models/reference/lattice/run.sh` (`models/reference/lattice/mu-MU/`: a
-//! 160σ box of 84,275 grains at Γ = 3.0, f* = 0.25, h = 2.97σ, grain
+//! 160σ periodic box of 84,275 grains at Γ = 3.0, f* = 0.25, h = 2.97σ, grain
 //! friction μ = MU), whose peak tracks (`peaks.csv`, from `shaken edmd
-//! peaks`, time in drive cycles) are fitted here with `lattice fit`'s
-//! [`fit_tracks`].
+//! peaks`, time in drive cycles) are analysed here.
 //!
-//! **Criteria**, per friction:
-//! - *square*: the four-fold bond order of the peaks' sites `ψ4 > 0.8`;
+//! A bundle whose scene has periodic sides in a square box is analysed as one
+//! crystal in that box ([`crystal_modes`]: its own normal modes); any other
+//! (an experiment's field of view) as an open patch ([`fit_tracks`]: a block's
+//! space–time spectrum). Every bundle's frames also give the order of the
+//! peaks whatever their tracks ([`frame_order`]: defects and the global
+//! four-fold order), which measures melting where no crystal is left.
+//!
+//! **Criteria**, per friction, for a crystal:
+//! - *square*: the four-fold bond order of the sites `ψ4 > 0.8`;
+//! - *springs*: the modes' variances follow the harmonic lattice of springs
+//!   K1, K2 with white detection noise, `χ²/dof ≤ 2`;
+//! - *Lindemann*: the fitted springs' Lindemann ratio within 20% of the
+//!   measured one;
+//! - *bath*: the modes' decay rates follow springs in a uniform bath (rates in
+//!   proportion to stiffness), `χ²/dof ≤ 2`; a common rate for all modes is
+//!   fitted and reported beside it.
+//!
+//! For an open patch:
+//! - *square* as above;
 //! - *dispersion*: the \[11\] transverse branch follows `f_BZ |sin(ka/(2√2))|`
 //!   with `χ²/dof ≤ 2`, each point's error taken as one frequency bin of its
 //!   spectrum, `1/(frames · Δt)` (the peak is interpolated within a bin, so
 //!   this is generous), and every point below the Nyquist frequency by more
 //!   than a bin (a spectrum whose peak sits at Nyquist has no resolved mode).
 //!
-//! Reported, not judged: the autocorrelation of the fluctuations of
-//! nearest-neighbour separations over lags of up to a quarter of the frames,
-//! at most 40 (beyond, the mean of a short record biases it negative): its
-//! 1/e time, and its least value, negative only if the peaks oscillate (a
-//! lattice of underdamped springs swings back past its sites half a period
-//! later, an overdamped one relaxes without crossing zero); `f_BZ/f` beside the experiments' zone-edge frequency
-//! of about f/20 (REFERENCES.md §4), `K2/K1`, and the Lindemann ratio
-//! `γ = ⟨|u_m − u_n|²⟩/a²` over nearest neighbours, against the 0.1 at which
-//! two-dimensional solids melt. The model's Lindemann ratio from a bath fitted
-//! to the EDMD linewidths is not computed yet (`lindemann_model` is null).
+//! Reported, not judged: the least autocorrelation of the displacements
+//! (negative only if the peaks swing back past their sites: underdamped
+//! modes), `f_BZ/f` where a branch is resolved, beside the experiments'
+//! zone-edge frequency of about f/20 (REFERENCES.md §4), `K2/K1`, and the
+//! Lindemann ratio `γ = ⟨|u_m − u_n|²⟩/a²` against the 0.1 at which
+//! two-dimensional solids melt.
 
+use crate::lattice::crystal::{CrystalReport, crystal_modes, frame_order};
+pub use crate::lattice::crystal::{FrameOrder, RateLaw};
 use crate::lattice::dispersion::Direction;
 use crate::lattice::fit::{FitReport, TrackRow, fit_tracks, parse_tracks};
 use crate::output::plot::{Figure, Marker, Series};
@@ -40,6 +54,27 @@ pub const CHI2_MAX: f64 = 2.0;
 pub const F_BZ_EXPERIMENT: f64 = 0.05;
 /// The Lindemann ratio at which two-dimensional solids melt.
 pub const LINDEMANN_MELT: f64 = 0.1;
+/// Largest relative difference of the model's Lindemann ratio from EDMD's.
+pub const LINDEMANN_TOLERANCE: f64 = 0.2;
+
+/// What the crystal analysis adds to a case.
+#[derive(Debug, Clone, Serialize)]
+pub struct CrystalCase {
+    /// `(m, n)` of the crystal in the box.
+    pub cell: [i64; 2],
+    /// `K1/T` (1/σ²).
+    pub k1_over_t: f64,
+    /// Detection-noise variance per component (σ²).
+    pub noise_variance: f64,
+    /// Decay rates against springs in a uniform bath (`r = c κ/K1`, per cycle).
+    pub springs_rate: Option<RateLaw>,
+    /// Decay rates against one common rate (per cycle).
+    pub common_rate: Option<RateLaw>,
+    /// The fitted springs' Lindemann ratio without the detection noise.
+    pub lindemann_intrinsic: f64,
+    /// The least autocorrelation of any mode.
+    pub autocorrelation_min: f64,
+}
 
 /// One bundled friction.
 #[derive(Debug, Clone, Serialize)]
@@ -60,15 +95,19 @@ pub struct LatticeCase {
     pub psi6: f64,
     /// Lattice constant, σ.
     pub lattice_constant: f64,
-    /// Zone-edge frequency of the \[11\] transverse branch over the drive's.
-    pub f_bz_over_f: f64,
+    /// How the tracks were analysed: "crystal" (periodic box) or "open patch".
+    pub analysis: &'static str,
+    /// Zone-edge frequency of the \[11\] transverse branch over the drive's
+    /// (open patch only: a crystal whose modes do not oscillate has none).
+    pub f_bz_over_f: Option<f64>,
     /// Its standard error.
-    pub f_bz_err: f64,
+    pub f_bz_err: Option<f64>,
     /// `K2/K1` from the \[10\] branches, if they allow.
     pub k2_over_k1: Option<f64>,
-    /// χ²/dof of the \[11\] transverse points (one bin as each point's error).
+    /// χ²/dof of the crystal's mode variances against the springs, or of an
+    /// open patch's \[11\] transverse points (one bin as each point's error).
     pub chi2_dof: Option<f64>,
-    /// \[11\] transverse points, and how many sit within a bin of Nyquist.
+    /// \[11\] transverse points of an open patch.
     pub points: usize,
     /// Points within a bin of the Nyquist frequency.
     pub at_nyquist: usize,
@@ -81,13 +120,22 @@ pub struct LatticeCase {
     pub relaxation_cycles: Option<f64>,
     /// The least displacement autocorrelation over the lags measured.
     pub autocorrelation_min: f64,
-    /// The model's, from a bath fitted to the EDMD (not computed yet).
+    /// The fitted springs' (crystal only; with the detection noise, as measured).
     pub lindemann_model: Option<f64>,
+    /// The crystal analysis.
+    pub crystal: Option<CrystalCase>,
+    /// The peaks' order frame by frame.
+    pub order: Option<FrameOrder>,
     /// `ψ4 > 0.8`.
     pub square: bool,
-    /// The \[11\] branch resolved and fitted within `χ²/dof ≤ 2`.
+    /// Crystal: the variances follow the springs; open patch: the \[11\]
+    /// branch resolved and fitted; each within `χ²/dof ≤ 2`.
     pub dispersion: bool,
-    /// Both.
+    /// Crystal: the model's Lindemann ratio within 20%.
+    pub lindemann: Option<bool>,
+    /// Crystal: the decay rates follow springs in a uniform bath.
+    pub bath: Option<bool>,
+    /// All verdicts.
     pub pass: bool,
 }
 
@@ -101,6 +149,8 @@ pub struct Refused {
     pub dir: PathBuf,
     /// What `lattice fit` said.
     pub reason: String,
+    /// The peaks' order frame by frame (periodic bundles).
+    pub order: Option<FrameOrder>,
 }
 
 /// The default bundle directory.
@@ -144,19 +194,107 @@ pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refus
         let text = std::fs::read_to_string(&file)
             .map_err(|e| format!("{}: cannot read: {e}", file.display()))?;
         let rows = parse_tracks(&text).map_err(|e| format!("{}: {e}", file.display()))?;
-        match fit_tracks(&rows) {
-            Ok(report) => {
+        let side = periodic_side(&dir)?;
+        let order = side.map(|l| frame_order(&rows, l));
+        let judged = match side {
+            Some(l) => crystal_modes(&rows, l).map(|r| judge_crystal(mu, dir.clone(), &r, order)),
+            None => fit_tracks(&rows).map(|report| {
                 let auto = autocorrelation(&rows, MAX_LAG.min(report.frames / 4));
-                cases.push(judge(mu, dir, &report, &auto));
-            }
+                judge(mu, dir.clone(), &report, &auto)
+            }),
+        };
+        match judged {
+            Ok(case) => cases.push(case),
             Err(e) => refused.push(Refused {
                 mu,
                 dir,
                 reason: e.to_string(),
+                order,
             }),
         }
     }
     Ok((cases, refused))
+}
+
+/// The box side when the bundle's scene has periodic sides in a square box.
+fn periodic_side(dir: &Path) -> Result<Option<f64>, BoxError> {
+    let file = dir.join("scene.toml");
+    let Ok(text) = std::fs::read_to_string(&file) else {
+        return Ok(None);
+    };
+    let scene: toml::Value =
+        toml::from_str(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+    let layer = scene.get("layer");
+    let periodic = layer
+        .and_then(|l| l.get("sides"))
+        .and_then(toml::Value::as_str)
+        == Some("periodic");
+    let side = layer
+        .and_then(|l| l.get("box"))
+        .and_then(toml::Value::as_array)
+        .and_then(|b| match b.as_slice() {
+            [x, y] => Some((x.as_float()?, y.as_float()?)),
+            _ => None,
+        });
+    Ok(match side {
+        Some((x, y)) if periodic && x == y => Some(x),
+        _ => None,
+    })
+}
+
+/// The verdicts on a crystal.
+fn judge_crystal(
+    mu: f64,
+    dir: PathBuf,
+    r: &CrystalReport,
+    order: Option<FrameOrder>,
+) -> LatticeCase {
+    let square = r.psi4 > PSI4_MIN;
+    let dispersion = r.chi2_dof <= CHI2_MAX;
+    let lindemann = (r.lindemann_model / r.lindemann - 1.0).abs() <= LINDEMANN_TOLERANCE;
+    let bath = r.springs.is_some_and(|s| s.chi2_dof <= CHI2_MAX);
+    let least = r
+        .modes
+        .iter()
+        .map(|m| m.autocorrelation_min)
+        .fold(f64::INFINITY, f64::min);
+    LatticeCase {
+        mu,
+        dir,
+        analysis: "crystal",
+        frames: r.frames,
+        frame_cycles: r.dt,
+        sites: r.sites,
+        psi4: r.psi4,
+        psi6: r.psi6,
+        lattice_constant: r.lattice_constant,
+        f_bz_over_f: None,
+        f_bz_err: None,
+        k2_over_k1: Some(r.k2_over_k1),
+        chi2_dof: Some(r.chi2_dof),
+        points: 0,
+        at_nyquist: 0,
+        nyquist: 0.5 / r.dt,
+        lindemann_edmd: r.lindemann,
+        relaxation_cycles: r.common.map(|c| 1.0 / c.value),
+        autocorrelation_min: least,
+        lindemann_model: Some(r.lindemann_model),
+        crystal: Some(CrystalCase {
+            cell: r.cell,
+            k1_over_t: r.k1_over_t,
+            noise_variance: r.noise_variance,
+            springs_rate: r.springs,
+            common_rate: r.common,
+            lindemann_intrinsic: r.lindemann_intrinsic,
+            autocorrelation_min: least,
+        }),
+        order,
+        square,
+        dispersion,
+        lindemann: Some(lindemann),
+        bath: Some(bath),
+        pass: square && dispersion && lindemann && bath,
+    }
 }
 
 /// Most frames of lag over which the displacement autocorrelation is measured.
@@ -278,8 +416,9 @@ fn judge(mu: f64, dir: PathBuf, r: &FitReport, auto: &[f64]) -> LatticeCase {
         psi4: r.psi4,
         psi6: r.psi6,
         lattice_constant: r.lattice_constant,
-        f_bz_over_f: r.f_bz,
-        f_bz_err: r.f_bz_err,
+        analysis: "open patch",
+        f_bz_over_f: Some(r.f_bz),
+        f_bz_err: Some(r.f_bz_err),
         k2_over_k1: r.k2_over_k1,
         chi2_dof,
         points: t11.len(),
@@ -292,26 +431,52 @@ fn judge(mu: f64, dir: PathBuf, r: &FitReport, auto: &[f64]) -> LatticeCase {
             .map(|n| n as f64 * r.dt),
         autocorrelation_min: auto.iter().copied().fold(f64::INFINITY, f64::min),
         lindemann_model: None,
+        crystal: None,
+        order: None,
         square,
         dispersion,
+        lindemann: None,
+        bath: None,
         pass: square && dispersion,
     }
 }
 
-/// The EDMD Lindemann ratio against friction, with the melting value.
-pub fn figure(cases: &[LatticeCase]) -> Figure {
+/// The Lindemann ratio against friction, EDMD and the fitted springs, with
+/// the melting value; and the defect fraction of every bundle's frames.
+pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
     let mut fig = Figure::new(
-        "EDMD square pattern: Lindemann ratio of the peaks against grain friction",
+        "EDMD square pattern: Lindemann ratio and defects against grain friction",
         "grain friction μ",
         "Lindemann ratio <|u_m - u_n|²>/a²",
     );
     let pts = cases.iter().map(|c| (c.mu, c.lindemann_edmd)).collect();
     fig.push(Series::dots("EDMD (160σ box, Γ = 3, f* = 0.25)", pts, 0, 5));
+    let model = cases
+        .iter()
+        .filter_map(|c| c.lindemann_model.map(|l| (c.mu, l)))
+        .collect();
+    fig.push(Series::dots("fitted springs (crystal modes)", model, 3, 4));
     fig.push(Series::line(
         "melting, 0.1",
         vec![(0.0, LINDEMANN_MELT), (0.6, LINDEMANN_MELT)],
         1,
     ));
+    let mut defects: Vec<(f64, f64)> = cases
+        .iter()
+        .filter_map(|c| c.order.map(|o| (c.mu, o.defect_fraction)))
+        .chain(
+            refused
+                .iter()
+                .filter_map(|r| r.order.map(|o| (r.mu, o.defect_fraction))),
+        )
+        .collect();
+    defects.sort_by(|a, b| a.0.total_cmp(&b.0));
+    fig.y2_label = "fraction of peaks with ≠ 4 neighbours".into();
+    fig.push(
+        Series::line("defect fraction (right axis)", defects, 4)
+            .with_dots(4)
+            .on_right(),
+    );
     fig.x_range = Some((-0.05, 0.6));
     fig.markers.push(Marker {
         x: 0.1,
