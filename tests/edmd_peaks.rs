@@ -2,10 +2,11 @@
 //! a simulated square lattice of masses and springs are drawn as bumps on a
 //! periodic grid; tracking them must give back the tracks, and `lattice fit`
 //! of the tracked rows the same `f_BZ` and Lindemann ratio as the fit of the
-//! true positions.
+//! true positions, and `lattice fit --periodic` the springs' K/T.
 
 use shaken::edmd::pattern::HeightFields;
 use shaken::edmd::peaks::{PeakOptions, PeakTracks};
+use shaken::lattice::crystal::crystal_modes;
 use shaken::lattice::fit::{TrackRow, fit_tracks};
 use shaken::lattice::run::{Record, RunSpec, run};
 use shaken::lattice::{Langevin, LatticeParams};
@@ -130,5 +131,43 @@ fn tracking_drawn_lattice_peaks_gives_the_fit_of_the_true_tracks() {
         "Lindemann {} vs {}",
         measured.lindemann,
         exact.lindemann
+    );
+    // The same rows as one crystal in the periodic box: equipartition gives
+    // back K/T of the springs, as it does from the true positions.
+    let crystal = crystal_modes(&rows, l).expect("crystal of the tracked peaks");
+    let true_crystal = crystal_modes(&truth, l).expect("crystal of the true tracks");
+    println!(
+        "K1/T tracked {:.1} ± {:.1}, true tracks {:.1}, model {:.1}; K2/T {:.1} / {:.1} / {:.1}",
+        crystal.k1_over_t,
+        crystal.k1_over_t_err,
+        true_crystal.k1_over_t,
+        p.k1 / bath.temperature,
+        crystal.k2_over_t,
+        true_crystal.k2_over_t,
+        p.k2 / bath.temperature
+    );
+    assert_eq!((crystal.sites, crystal.cell), (N * N, [N as i64, 0]));
+    for (got, want, err) in [
+        (
+            crystal.k1_over_t,
+            p.k1 / bath.temperature,
+            crystal.k1_over_t_err,
+        ),
+        (
+            crystal.k2_over_t,
+            p.k2 / bath.temperature,
+            crystal.k2_over_t_err,
+        ),
+    ] {
+        assert!(
+            (got - want).abs() < 3.0 * err,
+            "{got} ± {err} against {want}"
+        );
+    }
+    assert!(
+        (crystal.k1_over_t / true_crystal.k1_over_t - 1.0).abs() < 0.01,
+        "tracked {} vs true {}",
+        crystal.k1_over_t,
+        true_crystal.k1_over_t
     );
 }
