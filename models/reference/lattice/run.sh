@@ -17,7 +17,7 @@
 # the ordered μ = 0.5 lattice). The run goes to $RUNS/lattice/mu-MU (default
 # RUNS=runs), resuming the state found there; the bundle (scene, provenance,
 # pattern metrics and spectrum, the tracks of the peaks from cycle FROM on,
-# their fit by `shaken lattice fit`) is written to
+# their crystal's normal modes by `shaken lattice fit --periodic 160`) is written to
 # models/reference/lattice/mu-MU. SHAKEN names the binary (default
 # target/release/shaken).
 set -euo pipefail
@@ -72,5 +72,5 @@ fi
   --commit "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 "$shaken" -q edmd peaks "$dir" --from-cycle "$from" --out "$bundle/peaks.csv" \
   --png "$bundle/peaks.png" --json > "$bundle/peaks.json"
-"$shaken" -q lattice fit "$bundle/peaks.csv" --json --png "$bundle/dispersion.png" \
-  > "$bundle/fit.json" || echo "lattice fit refused the tracks (see above)" >&2
+"$shaken" -q lattice fit "$bundle/peaks.csv" --periodic 160 --json --png "$bundle/crystal.png" \
+  > "$bundle/crystal.json" || echo "the tracks are not one crystal in the box (see above)" >&2
