@@ -429,10 +429,11 @@ fn cost_curves_are_sorted_and_keep_zero_errors() {
             curve: "dt".into(),
             setting: seconds,
             error,
+            stat: None,
             seconds,
         })
         .collect();
-    let fig = cost::figure(&points, "cost");
+    let fig = cost::figure(&points, "cost", "wall time (s)");
     let xs: Vec<f64> = fig.series[0].points.iter().map(|p| p.0).collect();
     assert!(xs.windows(2).all(|w| w[0] <= w[1]), "joined in time order");
     let layout = fig.layout().unwrap();
@@ -446,6 +447,53 @@ fn cost_curves_are_sorted_and_keep_zero_errors() {
         assert!(!l.text.contains("e-"), "tick {:?} is a round value", l.text);
     }
     check("cost", layout);
+}
+
+#[test]
+fn cost_points_with_statistical_errors_get_bars_and_upper_limits() {
+    // Three resolved points (error above twice its statistical error) and two
+    // that are not; the unresolved ones are drawn at error + 2 SE, as limits.
+    let p = |seconds: f64, error: f64, stat: f64| Point {
+        curve: "t_c".into(),
+        setting: seconds,
+        error,
+        stat: Some(stat),
+        seconds,
+    };
+    let points = vec![
+        p(1.0, 0.5, 0.01),
+        p(2.0, 0.08, 0.003),
+        p(4.0, 0.01, 0.003),
+        p(8.0, 0.002, 0.002),
+        p(3.0, 0.001, 0.004),
+    ];
+    assert_eq!(points.iter().filter(|p| p.resolved()).count(), 3);
+    let fig = cost::figure(&points, "cost with statistics", "CPU time of a run (s)");
+    assert_eq!(fig.series.len(), 2);
+    let (line, limits) = (&fig.series[0], &fig.series[1]);
+    assert_eq!(line.points, vec![(1.0, 0.5), (2.0, 0.08), (4.0, 0.01)]);
+    assert_eq!(line.y_err, vec![0.01, 0.003, 0.003]);
+    let at: Vec<(f64, f64)> = points[3..]
+        .iter()
+        .map(|p| (p.seconds, p.upper_limit()))
+        .collect();
+    assert_eq!(limits.points, vec![at[1], at[0]], "in time order");
+    assert!((at[1].1 - 0.009).abs() < 1e-15 && (at[0].1 - 0.006).abs() < 1e-15);
+    let layout = fig.layout().unwrap();
+    assert!(
+        layout
+            .labels
+            .iter()
+            .any(|l| l.kind == LabelKind::Legend && l.text.contains("not resolved")),
+        "the upper limits are named in the legend"
+    );
+    // Line vertices, dots, bar ends and two points per limit.
+    assert!(
+        layout.points.len() >= 3 + 3 + 6 + 4,
+        "{}",
+        layout.points.len()
+    );
+    chart("cost-stat", &fig);
 }
 
 #[test]

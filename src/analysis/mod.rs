@@ -3,7 +3,8 @@
 //! averages ([`spectrum`]), peaks of periodic fields tracked from frame to frame
 //! ([`tracks`]), peak position, height and width ([`peak`]), the
 //! orientational order of a spectral shell ([`order`]) and a thin
-//! Levenberg–Marquardt curve-fitting wrapper with parameter uncertainties ([`fit`]).
+//! Levenberg–Marquardt curve-fitting wrapper with parameter uncertainties ([`fit`]),
+//! and sample statistics ([`stats`]).
 //!
 //! Everything here is model-agnostic: the Swift–Hohenberg and shallow-layer
 //! models step their fields on the one [`grid::Grid`], and the Swift–Hohenberg
@@ -15,4 +16,5 @@ pub mod grid;
 pub mod order;
 pub mod peak;
 pub mod spectrum;
+pub mod stats;
 pub mod tracks;

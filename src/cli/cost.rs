@@ -40,9 +40,11 @@ pub enum Cmd {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
-    /// EDMD: statistical errors of the layer's mean flight time and of its
-    /// height-field structure factor against wall time over cycles averaged and
-    /// box size, and the plate root tolerance.
+    /// EDMD: the systematic error of the layer's mean flight time that each
+    /// accuracy knob leaves (contact time t_c, plate root tolerance, box side,
+    /// cycles averaged), against a run's CPU time, with its statistical error
+    /// over 8 seeds; a point within 2 standard errors of zero is marked not
+    /// resolved. About two minutes of CPU time.
     Edmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]
@@ -95,8 +97,38 @@ struct Outputs {
     csv: Option<PathBuf>,
 }
 
-/// Prints, plots and optionally saves a work-precision sweep.
-fn report(points: &[Point], title: &str, json: bool, out: &Outputs) -> Result<()> {
+/// How a sweep timed its runs.
+#[derive(Clone, Copy)]
+enum Clock {
+    /// Wall time (CSV column `seconds`).
+    Wall,
+    /// CPU time of the thread that ran each run (CSV column `cpu_seconds`).
+    Cpu,
+}
+
+impl Clock {
+    fn axis(self) -> &'static str {
+        match self {
+            Clock::Wall => "wall time (s)",
+            Clock::Cpu => "CPU time of a run (s)",
+        }
+    }
+
+    fn column(self) -> &'static str {
+        match self {
+            Clock::Wall => "seconds",
+            Clock::Cpu => "cpu_seconds",
+        }
+    }
+}
+
+/// Prints, plots and optionally saves a work-precision sweep. A sweep of
+/// stochastic runs has a statistical error on each point: the table and the CSV
+/// show it and whether the point is resolved.
+fn report(points: &[Point], title: &str, clock: Clock, json: bool, out: &Outputs) -> Result<()> {
+    let stats = points.iter().any(|p| p.stat.is_some());
+    let stat = |p: &Point| p.stat.map_or(String::new(), |s| format!("{s:.3e}"));
+    let resolved = |p: &Point| if p.resolved() { "yes" } else { "no" };
     if json {
         println!("{}", serde_json::to_string_pretty(points)?);
     } else {
@@ -106,31 +138,41 @@ fn report(points: &[Point], title: &str, json: bool, out: &Outputs) -> Result<()
             .max()
             .unwrap_or(0)
             .max(5);
-        println!(
-            "{:<w$} {:>12} {:>14} {:>12}",
-            "curve", "setting", "error", "seconds"
-        );
+        let mut head = format!("{:<w$} {:>12} {:>14}", "curve", "setting", "error");
+        if stats {
+            head.push_str(&format!(" {:>12} {:>8}", "stat. error", "resolved"));
+        }
+        println!("{head} {:>12}", clock.column());
         for p in points {
-            println!(
-                "{:<w$} {:>12.3e} {:>14.3e} {:>12.4}",
-                p.curve, p.setting, p.error, p.seconds
-            );
+            let mut row = format!("{:<w$} {:>12.3e} {:>14.3e}", p.curve, p.setting, p.error);
+            if stats {
+                row.push_str(&format!(" {:>12} {:>8}", stat(p), resolved(p)));
+            }
+            println!("{row} {:>12.4}", p.seconds);
         }
     }
-    let fig = cost::figure(points, title);
+    let fig = cost::figure(points, title, clock.axis());
     for path in &out.figures {
         fig.save(path)?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &out.csv {
-        let mut table = Csv::new(&["curve", "setting", "error", "seconds"]);
+        let mut columns = vec!["curve", "setting", "error"];
+        if stats {
+            columns.extend(["stat_error", "resolved"]);
+        }
+        columns.push(clock.column());
+        let mut table = Csv::new(&columns);
         for p in points {
-            table.push_fields(&[
-                p.curve.clone(),
-                p.setting.to_string(),
-                p.error.to_string(),
-                p.seconds.to_string(),
-            ]);
+            let mut row = vec![p.curve.clone(), p.setting.to_string(), p.error.to_string()];
+            if stats {
+                row.extend([
+                    p.stat.map_or(String::new(), |s| s.to_string()),
+                    u8::from(p.resolved()).to_string(),
+                ]);
+            }
+            row.push(p.seconds.to_string());
+            table.push_fields(&row);
         }
         table.write(path, &Provenance::new(title, "shaken cost"))?;
         eprintln!("wrote {}", path.display());
@@ -158,6 +200,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             report(
                 &points,
                 "Ball: error against wall time over the root tolerance",
+                Clock::Wall,
                 json,
                 &out,
             )
@@ -170,17 +213,23 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             report(
                 &points,
                 "Shallow layer: error of direct simulation against Floquet, over grid and time step",
+                Clock::Wall,
                 json,
                 &out,
             )
         }
         Cmd::Edmd { json, .. } => {
-            let progress = Progress::new(cost::edmd::RUNS, "edmd runs", g.quiet);
-            let points = cost::edmd::sweep(&progress).map_err(|e| anyhow::anyhow!(e))?;
+            let plan = cost::edmd::Plan::default();
+            let progress = Progress::new(plan.runs(), "edmd runs", g.quiet);
+            let points = plan.sweep(&progress).map_err(|e| anyhow::anyhow!(e))?;
             progress.finish();
             report(
                 &points,
-                "EDMD: SE of the mean flight time (cycles), relative SE of the height-field S(k)",
+                &format!(
+                    "EDMD: systematic error of the mean flight time (cycles) per knob, ± 1 SE over {} seeds",
+                    plan.seeds.len()
+                ),
+                Clock::Cpu,
                 json,
                 &out,
             )
@@ -188,6 +237,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
         Cmd::Lattice { json, .. } => report(
             &cost::lattice::work_precision(),
             "Lattice: error against wall time over dt (32 × 32)",
+            Clock::Wall,
             json,
             &out,
         ),
@@ -198,6 +248,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             report(
                 &points,
                 "Swift–Hohenberg: error against wall time over dt (per scheme) and grid N",
+                Clock::Wall,
                 json,
                 &out,
             )

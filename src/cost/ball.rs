@@ -105,6 +105,7 @@ pub fn sweep(progress: &Progress) -> Result<Vec<Point>, BallError> {
             curve: "landing angle (rad)".into(),
             setting: tol,
             error: max_error(&phases, &ref_phases),
+            stat: None,
             seconds: t1,
         });
         let (gammas, t2) = transition_gammas(tol)?;
@@ -112,6 +113,7 @@ pub fn sweep(progress: &Progress) -> Result<Vec<Point>, BallError> {
             curve: "transition gamma".into(),
             setting: tol,
             error: max_error(&gammas, &ref_gammas),
+            stat: None,
             seconds: t2,
         });
         progress.inc(1);

@@ -80,6 +80,7 @@ fn verlet_curve() -> Vec<Point> {
                 curve: "verlet: trajectory, anharmonic".into(),
                 setting: dt,
                 error: d2.sqrt() / scale,
+                stat: None,
                 seconds,
             }
         })
@@ -119,6 +120,7 @@ fn baoab_curve() -> Vec<Point> {
                 curve: "baoab: kinetic temperature".into(),
                 setting: dt,
                 error: (mean - 1.0).abs(),
+                stat: None,
                 seconds,
             }
         })

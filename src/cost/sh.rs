@@ -100,6 +100,7 @@ pub fn sweep(progress: &Progress) -> Result<Vec<Point>, SolverError> {
                 curve: format!("{} (dt)", scheme.name()),
                 setting: TIME / f64::from(steps),
                 error,
+                stat: None,
                 seconds,
             });
             progress.inc(1);
@@ -128,6 +129,7 @@ pub fn sweep(progress: &Progress) -> Result<Vec<Point>, SolverError> {
                 curve: curve.into(),
                 setting: n as f64,
                 error,
+                stat: None,
                 seconds,
             });
             progress.inc(1);

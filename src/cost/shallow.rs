@@ -125,6 +125,7 @@ pub fn sweep(mut tick: impl FnMut()) -> Result<Vec<Point>, ShallowError> {
             curve: curve.into(),
             setting,
             error,
+            stat: None,
             seconds,
         });
     };

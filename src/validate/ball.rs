@@ -23,6 +23,7 @@
 //! dilates, takes off later than the ball and lands over a spread of phases, so
 //! the table reports both agreement and disagreement, it does not assert one.
 
+use crate::analysis::stats::mean_sd;
 use crate::ball::orbit::SearchOptions;
 use crate::ball::{Attractor, BallParams, Tolerances, find_attractor};
 use crate::edmd::scene::EdmdScene;
@@ -221,17 +222,6 @@ fn verdict(r: &Row, alternation: Option<f64>) -> Vec<String> {
         ));
     }
     f
-}
-
-/// Mean and sample standard deviation (NaN for no values).
-fn mean_sd(x: &[f64]) -> (f64, f64) {
-    if x.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let n = x.len() as f64;
-    let m = x.iter().sum::<f64>() / n;
-    let v = x.iter().map(|a| (a - m) * (a - m)).sum::<f64>() / (n - 1.0).max(1.0);
-    (m, v.sqrt())
 }
 
 /// Circular mean of phases in cycles, in `[0, 1)`, and the standard deviation

@@ -44,6 +44,9 @@ impl Scale {
 enum Swatch {
     Line(usize, u32),
     Dot(usize, u32),
+    /// An upper limit, in black: the entry names the kind of mark, the
+    /// colour of each mark its curve's.
+    Limit,
     Tick(usize),
     Square(usize),
     Floor,
@@ -124,8 +127,16 @@ impl Figure {
             .flat_map(|s| s.points.iter().map(|p| p.0))
             .chain(self.markers.iter().map(|m| m.x))
             .chain(self.density.iter().flat_map(|d| [d.x.0, d.x.1]));
-        let ys = pts(false)
-            .map(|p| p.1)
+        let ys = self
+            .series
+            .iter()
+            .filter(|s| !s.right)
+            .flat_map(|s| {
+                s.points.iter().enumerate().flat_map(|(i, p)| {
+                    let e = s.y_err.get(i).copied().unwrap_or(0.0);
+                    [p.1, p.1 - e, p.1 + e]
+                })
+            })
             .chain(self.density.iter().flat_map(|d| [d.y.0, d.y.1]));
         [
             fit(
@@ -150,6 +161,7 @@ impl Figure {
                     Style::Line => Swatch::Line(s.color, 0),
                     Style::LineDots(r) => Swatch::Line(s.color, r),
                     Style::Dots(r) => Swatch::Dot(s.color, r.max(3)),
+                    Style::UpperLimits => Swatch::Limit,
                 };
                 let side = if s.right && self.has_right() {
                     " (right axis)"
@@ -418,9 +430,28 @@ impl Draw for Figure {
             };
             let (line, radius) = match s.style {
                 Style::Line => (true, 0),
+                Style::UpperLimits => (false, 0),
                 Style::Dots(r) => (false, r),
                 Style::LineDots(r) => (true, r),
             };
+            for (p, &e) in s.points.iter().zip(&s.y_err) {
+                let (Some(x), Some(hi)) = (coord(p.0, self.x_log), coord(p.1 + e, ylog)) else {
+                    continue;
+                };
+                let lo = coord(p.1 - e, ylog).map_or(bounds[3], |v| yscale.px(v));
+                let (x, hi) = (xs.px(x), yscale.px(hi));
+                if let Some((a, b)) = clip((x, lo), (x, hi), bounds) {
+                    let (a, b) = (round(a), round(b));
+                    c.draw(&PathElement::new([a, b], color.stroke_width(1)))?;
+                    for end in [a, b] {
+                        c.draw(&PathElement::new(
+                            [(end.0 - 3, end.1), (end.0 + 3, end.1)],
+                            color.stroke_width(1),
+                        ))?;
+                    }
+                    c.layout.points.extend([a, b]);
+                }
+            }
             if line {
                 let mut path: Vec<(i32, i32)> = Vec::new();
                 let mut prev: Option<(f64, f64)> = None;
@@ -468,6 +499,14 @@ impl Draw for Figure {
                     }
                     continue;
                 }
+                if s.style == Style::UpperLimits {
+                    if let Some(q) = px(p).map(round).filter(|q| plot.holds(*q)) {
+                        let down = (plot.y1 - 2 - q.1).clamp(0, 16);
+                        arrow(c, q, down, color)?;
+                        c.layout.points.extend([q, (q.0, q.1 + down)]);
+                    }
+                    continue;
+                }
                 if radius == 0 {
                     continue;
                 }
@@ -503,6 +542,7 @@ impl Draw for Figure {
                     r.min(6),
                     PALETTE[k % PALETTE.len()].filled(),
                 ))?,
+                Swatch::Limit => arrow(c, (cx, y + 1), line_h - 2, BLACK)?,
                 Swatch::Tick(k) => {
                     let color = PALETTE[k % PALETTE.len()];
                     c.draw(&PathElement::new(
@@ -549,6 +589,25 @@ fn triangle<DB: DrawingBackend>(
 ) -> io::Result<()> {
     let pts = vec![(x - 5, y - 4), (x + 5, y - 4), (x, y + 4), (x - 5, y - 4)];
     c.draw(&PathElement::new(pts, color.stroke_width(2)))
+}
+
+/// An upper limit at `(x, y)`: a bar there and an arrow `down` pixels long
+/// pointing down from it.
+fn arrow<DB: DrawingBackend>(
+    c: &mut Canvas<'_, DB>,
+    (x, y): (i32, i32),
+    down: i32,
+    color: RGBColor,
+) -> io::Result<()> {
+    let stroke = color.stroke_width(2);
+    let tip = y + down;
+    c.draw(&PathElement::new([(x - 6, y), (x + 6, y)], stroke))?;
+    c.draw(&PathElement::new([(x, y), (x, tip)], stroke))?;
+    let head = down.min(5);
+    c.draw(&PathElement::new(
+        [(x - head, tip - head), (x, tip), (x + head, tip - head)],
+        stroke,
+    ))
 }
 
 /// The density raster in the part of the plot area its ranges cover.

@@ -13,7 +13,9 @@
 //! area and dots outside it are not drawn. Logarithmic axes are drawn in
 //! `log10` of the data with ticks at round values ([`ticks`]); a value ≤ 0 on a
 //! log axis is drawn as an open triangle on the axis floor, and the legend says
-//! so. Rasters (heat maps, densities) are drawn as one image: blitted into a
+//! so. Error bars are clipped to the plot area like lines (on a log axis a bar
+//! reaching zero or below runs to the axis floor); an upper limit is a bar at its
+//! value with an arrow pointing down. Rasters (heat maps, densities) are drawn as one image: blitted into a
 //! PNG, embedded as a PNG in an SVG, so neither grows with the cell count.
 
 mod chart;
@@ -68,6 +70,9 @@ pub enum Style {
     Dots(u32),
     /// A polyline with dots at the points.
     LineDots(u32),
+    /// Upper limits: each point an open arrow pointing down from its value, the
+    /// bound on a quantity the data do not resolve.
+    UpperLimits,
 }
 
 /// One data series of a chart.
@@ -83,6 +88,8 @@ pub struct Series {
     pub color: usize,
     /// Measured on the right-hand y axis ([`Figure::y2_label`]).
     pub right: bool,
+    /// Vertical error bars: the half-width at each point (empty: none).
+    pub y_err: Vec<f64>,
 }
 
 impl Series {
@@ -94,6 +101,7 @@ impl Series {
             style: Style::Line,
             color,
             right: false,
+            y_err: Vec::new(),
         }
     }
 
@@ -108,6 +116,20 @@ impl Series {
             style: Style::Dots(radius),
             ..Self::line(label, points, color)
         }
+    }
+
+    /// Upper limits at `points` ([`Style::UpperLimits`]).
+    pub fn upper_limits(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Self {
+        Self {
+            style: Style::UpperLimits,
+            ..Self::line(label, points, color)
+        }
+    }
+
+    /// Draws a vertical error bar of half-width `y_err[i]` at point `i`.
+    pub fn with_y_err(mut self, y_err: Vec<f64>) -> Self {
+        self.y_err = y_err;
+        self
     }
 
     /// Keeps the series out of the legend.
