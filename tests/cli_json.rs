@@ -118,3 +118,116 @@ fn commands_that_print_numbers_print_them_as_json() {
     assert_eq!(v["numbers"]["gamma_c"].as_f64().unwrap(), gamma_c);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn scene_check_validate_and_a_summary_struct_keep_the_order_of_their_numbers() {
+    let d = common::scratch("cli-json-order");
+    let model = |name: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("models")
+            .join(name)
+            .to_string_lossy()
+            .into_owned()
+    };
+
+    // `scene check --json`: the effective scene's numbers in the file's order
+    // ([params] before [effects], [domain] and [run]; epsilon, k0, g3 as
+    // written), an override in place; the summary goes to stderr.
+    let sh = model("sh-preonset.toml");
+    let o = common::shaken(
+        &["scene", "check", &sh, "--set", "params.k0=0.8", "--json"],
+        &d,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let v: Value = serde_json::from_str(&text).expect(&text);
+    assert_eq!(v["model"], "swift-hohenberg");
+    assert_eq!(v["numbers"]["params.k0"], 0.8);
+    assert_eq!(v["numbers"]["domain.n"], 128.0);
+    assert!(
+        v["scene"]
+            .as_str()
+            .unwrap()
+            .ends_with("--set params.k0=0.8")
+    );
+    assert!(
+        increasing(&key_order(
+            &text,
+            &[
+                "params.epsilon",
+                "params.k0",
+                "params.g3",
+                "effects.noise.strength",
+                "domain.n",
+                "run.time",
+                "run.dt",
+            ]
+        )),
+        "{text}"
+    );
+    assert!(!String::from_utf8_lossy(&o.stderr).is_empty(), "no summary");
+
+    // A Swift–Hohenberg run's numbers in the order of its summary's fields
+    // (alphabetically, samples would come before steps and linear_* before peak_*).
+    let (text, _) = json(
+        &[
+            "sh",
+            "run",
+            &sh,
+            "--set",
+            "domain.n=16",
+            "--set",
+            "domain.periods=4",
+            "--set",
+            "run.time=20.0",
+            "--set",
+            "run.transient=5.0",
+            "--out",
+            d.to_str().unwrap(),
+            "--json",
+        ],
+        &d,
+    );
+    assert!(
+        increasing(&key_order(
+            &text,
+            &[
+                "peak_k",
+                "peak_s",
+                "linear_peak_s",
+                "rms",
+                "steps",
+                "samples",
+                "wall_seconds"
+            ]
+        )),
+        "{text}"
+    );
+
+    // Bare `validate --json`: one object, each validation's pass first and its
+    // numbers after, in the order of the text lines, with the verdicts of the text.
+    let o = common::shaken(&["validate", "--json"], &d);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let v: Value = serde_json::from_str(&text).expect(&text);
+    let names = ["ball", "figure1", "onset", "shallow", "lattice", "sh"];
+    let passes: Vec<String> = names.iter().map(|n| format!("{n}.pass")).collect();
+    let passes: Vec<&str> = passes.iter().map(String::as_str).collect();
+    assert!(increasing(&key_order(&text, &passes)), "{text}");
+    assert!(increasing(&key_order(
+        &text,
+        &["ball.pass", "ball.rows", "figure1.pass"]
+    )));
+    assert!(v["ball.rows"].as_f64().unwrap() >= 1.0);
+    let lines = common::shaken(&["validate"], &d);
+    assert_eq!(o.status.code(), lines.status.code());
+    for (line, name) in String::from_utf8_lossy(&lines.stdout).lines().zip(names) {
+        let pass = line.split_whitespace().nth(1) == Some("PASS");
+        assert!(line.starts_with(name), "{line}");
+        assert_eq!(
+            v[format!("{name}.pass")],
+            f64::from(u8::from(pass)),
+            "{line}"
+        );
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

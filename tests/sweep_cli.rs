@@ -360,3 +360,67 @@ fn the_slurm_script_has_one_task_per_point_and_collect_merges_the_tasks() {
     assert_eq!(column(&m, "dir")[1], "gamma=2.05");
     assert_eq!(column(&m, "dir")[3], "gamma=2.15");
 }
+
+#[test]
+fn sweep_json_records_the_checkpoint_interval_and_a_rerun_may_change_it() {
+    // An EDMD sweep written for Slurm (nothing runs): its tasks read the
+    // interval from sweep.json, so --checkpoint must be recorded there; a rerun
+    // with another interval (it changes no result) records the new one.
+    let d = scratch("sweep-checkpoint");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/edmd-ball-check.toml");
+    let spec = |minutes: &str| {
+        ok(&shaken(
+            &[
+                "sweep",
+                scene.to_str().unwrap(),
+                "--over",
+                "drive.gamma=2.5,3.0",
+                "--checkpoint",
+                minutes,
+                "--out",
+                "b",
+                "--slurm",
+            ],
+            &d,
+        ));
+        let text = std::fs::read_to_string(d.join("b/sweep.json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()["checkpoint"].clone()
+    };
+    let _ = std::fs::remove_dir_all(d.join("b"));
+    assert_eq!(spec("0.5"), 0.5);
+    assert_eq!(spec("2"), 2.0);
+    // A sweep of another model does not checkpoint: null.
+    let o = sweep(&d.join("o"), &["--slurm"]);
+    ok(&o);
+    let text = std::fs::read_to_string(d.join("o/sweep.json")).unwrap();
+    assert!(text.contains("\"checkpoint\": null"), "{text}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn sweep_json_prints_the_counts_in_order() {
+    let d = scratch("sweep-json").join("s");
+    let _ = std::fs::remove_dir_all(&d);
+    let text = ok(&sweep(&d, &["--json"]));
+    let v: serde_json::Value = serde_json::from_str(&text).expect(&text);
+    assert_eq!(
+        (v["points"].as_f64(), v["done"].as_f64()),
+        (Some(3.0), Some(3.0))
+    );
+    let at = |k: &str| text.find(&format!("\"{k}\"")).expect(k);
+    let order = ["points", "skipped", "done", "failed", "running", "pending"].map(at);
+    assert!(order.windows(2).all(|w| w[0] < w[1]), "{text}");
+    // Run again: every point skipped; --collect prints the same counts.
+    let again: serde_json::Value = serde_json::from_str(&ok(&sweep(&d, &["--json"]))).unwrap();
+    assert_eq!(again["skipped"], 3.0);
+    let collected: serde_json::Value = serde_json::from_str(&ok(&shaken(
+        &["sweep", "--collect", d.to_str().unwrap(), "--json"],
+        &d,
+    )))
+    .unwrap();
+    assert_eq!(
+        (collected["points"].as_f64(), collected["done"].as_f64()),
+        (Some(3.0), Some(3.0))
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -99,3 +99,22 @@ fn validate_figure1_judges_each_panel_and_fails_on_a_wrong_or_missing_one() {
     assert!(out.contains("outside the measured 3.800..4.800"), "{out}");
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn quiet_hides_progress_not_the_files_written() {
+    // -q hides progress bars only: every command still says on stderr which
+    // files it wrote, validate as `cost` and the run commands do.
+    let d = scratch("validate-quiet");
+    for args in [
+        &["-q", "validate", "onset", "--png", "on.png"][..],
+        &["-q", "cost", "lattice", "--png", "cl.png"][..],
+    ] {
+        let o = shaken(args, &d);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {err}");
+        let png = args[args.len() - 1];
+        assert!(err.contains(&format!("wrote {png}")), "{args:?}: {err}");
+        assert!(d.join(png).exists());
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -44,7 +44,7 @@ pub enum Cmd {
     /// accuracy knob leaves (contact time t_c, plate root tolerance, box side,
     /// cycles averaged), against a run's CPU time, with its statistical error
     /// over 8 seeds; a point within 2 standard errors of zero is marked not
-    /// resolved. About two minutes of CPU time.
+    /// resolved. About three minutes of CPU time, run over the cores.
     Edmd {
         /// Print the points as JSON instead of a table.
         #[arg(long)]

@@ -380,7 +380,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             dir,
             from_cycle,
             json,
-        } => pattern(&dir, from_cycle, json, g),
+        } => pattern(&dir, from_cycle, json),
         Cmd::Peaks {
             dir,
             phase,
@@ -405,7 +405,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 max_gap,
             };
             let figures = svg.checked(Some(png.unwrap_or_else(|| dir.join("peaks.png"))), &[])?;
-            peaks(&dir, &opts, out, figures, json, g)
+            peaks(&dir, &opts, out, figures, json)
         }
         Cmd::Fluctuations {
             dir,
@@ -424,7 +424,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 k_min,
                 k_max,
             };
-            fluctuations(&dir, &opts, out, json, g)
+            fluctuations(&dir, &opts, out, json)
         }
         Cmd::FreshStarts {
             scenes,
@@ -511,10 +511,8 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     }
                 );
             }
-            if !g.quiet {
-                for f in &files {
-                    eprintln!("wrote {}", f.display());
-                }
+            for f in &files {
+                eprintln!("wrote {}", f.display());
             }
             Ok(())
         }
@@ -571,7 +569,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
     }
 }
 
-fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result<()> {
+fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool) -> Result<()> {
     let sc = load(&dir.join(SCENE_FILE))?;
     let fields = HeightFields::read_run(dir).map_err(|e| anyhow::anyhow!(e))?;
     let (sp, from) =
@@ -645,10 +643,8 @@ fn pattern(dir: &Path, from_cycle: Option<f64>, json: bool, g: Global) -> Result
             sp.corr[0], sp.corr[1]
         );
     }
-    if !g.quiet {
-        for f in [&csv, &png, &raw_png, &part_png] {
-            eprintln!("wrote {}", f.display());
-        }
+    for f in [&csv, &png, &raw_png, &part_png] {
+        eprintln!("wrote {}", f.display());
     }
     Ok(())
 }
@@ -720,7 +716,6 @@ fn peaks(
     out: Option<PathBuf>,
     figures: Vec<PathBuf>,
     json: bool,
-    g: Global,
 ) -> Result<()> {
     let csv = out.unwrap_or_else(|| dir.join("peaks.csv"));
     shaken::output::check_output_files(
@@ -777,10 +772,8 @@ fn peaks(
             csv.display()
         );
     }
-    if !g.quiet {
-        for f in std::iter::once(&csv).chain(&figures) {
-            eprintln!("wrote {}", f.display());
-        }
+    for f in std::iter::once(&csv).chain(&figures) {
+        eprintln!("wrote {}", f.display());
     }
     Ok(())
 }
@@ -790,7 +783,6 @@ fn fluctuations(
     opts: &FluctuationOptions,
     out: Option<PathBuf>,
     json: bool,
-    g: Global,
 ) -> Result<()> {
     let out = out.unwrap_or_else(|| dir.to_path_buf());
     let files: Vec<PathBuf> = [
@@ -897,10 +889,8 @@ fn fluctuations(
             ),
         }
     }
-    if !g.quiet {
-        for p in &files {
-            eprintln!("wrote {}", p.display());
-        }
+    for p in &files {
+        eprintln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -87,6 +87,10 @@ pub enum Command {
         /// Which validation (default: all of them).
         #[command(subcommand)]
         cmd: Option<validate::Cmd>,
+        /// Without a subcommand: the numbers of every line as one JSON object
+        /// (`ball.pass`, `ball.rows_passed`, …, in the order of the lines).
+        #[arg(long)]
+        json: bool,
     },
     /// Oscillon lattice: masses on springs, dispersion, melting, fits of peak tracks.
     #[command(subcommand)]
@@ -126,6 +130,12 @@ pub enum SceneCmd {
         file: PathBuf,
         #[command(flatten)]
         set: SetArgs,
+        /// Print the effective scene's numbers (booleans as 0 or 1, by dotted
+        /// key, in the file's order) as one JSON object `{"scene": …, "model":
+        /// …, "numbers": {…}}` on stdout, and the summary on stderr, as `shaken
+        /// run --json` does.
+        #[arg(long)]
+        json: bool,
     },
     /// List the models a scene can name, with the effects each has.
     Models,
@@ -259,9 +269,26 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Sweep(args) => sweep::run(args, g),
-        Command::Scene(SceneCmd::Check { file, set }) => {
-            let job = registry::build(&set.read(&file)?)?;
-            println!("{}: ok: {}", file.display(), job.summary());
+        Command::Scene(SceneCmd::Check { file, set, json }) => {
+            let scene = set.read(&file)?;
+            let job = registry::build(&scene)?;
+            if json {
+                #[derive(serde::Serialize)]
+                struct Record<'a> {
+                    scene: String,
+                    model: &'a str,
+                    numbers: Numbers,
+                }
+                let record = Record {
+                    scene: scene.file(),
+                    model: registry::entry(&scene)?.name,
+                    numbers: Numbers(shaken::scene::scalars(&scene.table)?),
+                };
+                eprintln!("{}", job.summary());
+                println!("{}", serde_json::to_string(&record)?);
+            } else {
+                println!("{}: ok: {}", file.display(), job.summary());
+            }
             Ok(())
         }
         Command::Scene(SceneCmd::Models) => {
@@ -300,9 +327,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     clap_mangen::generate_to(cmd, &dir).with_context(|| {
                         format!("writing the manual pages into {}", dir.display())
                     })?;
-                    if !g.quiet {
-                        eprintln!("wrote the manual pages into {}", dir.display());
-                    }
+                    eprintln!("wrote the manual pages into {}", dir.display());
                 }
                 None => clap_mangen::Man::new(cmd)
                     .render(&mut std::io::stdout())
@@ -316,8 +341,18 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sh(cmd) => sh::run(cmd, g),
         Command::Cost(cmd) => cost::run(cmd, g),
         Command::Edmd(cmd) => edmd::run(cmd, g),
-        Command::Validate { cmd: Some(cmd) } => validate::run(cmd, g),
-        Command::Validate { cmd: None } => validate::run_all(),
+        Command::Validate {
+            cmd: Some(cmd),
+            json: false,
+        } => validate::run(cmd, g),
+        Command::Validate {
+            cmd: Some(_),
+            json: true,
+        } => anyhow::bail!(
+            "give --json after the validation's name (`shaken validate ball --json`): each \
+             validation has its own"
+        ),
+        Command::Validate { cmd: None, json } => validate::run_all(json),
     }
 }
 

@@ -1,8 +1,10 @@
 //! `shaken sweep …`: a scene over a grid of parameter values ([`shaken::sweep`]).
 
-use super::{Global, SetArgs};
+use super::{Global, SetArgs, print_report_as};
 use anyhow::{Context, Result, anyhow, bail};
 use shaken::edmd::run::DEFAULT_CHECKPOINT;
+use shaken::registry;
+use shaken::scene::RunReport;
 use shaken::sweep::manifest::{LOG_FILE, State, SweepSpec, collect, statuses, write_manifest};
 use shaken::sweep::{Axis, local, point, slurm};
 use std::path::{Path, PathBuf};
@@ -46,6 +48,11 @@ pub struct Args {
     /// EDMD scenes checkpoint.
     #[arg(long, value_name = "MINUTES")]
     checkpoint: Option<f64>,
+    /// Print the sweep's counts as one JSON object instead of the text line:
+    /// points, skipped (done before), then done, failed, running (or
+    /// stopped) and pending, in that order.
+    #[arg(long, conflicts_with_all = ["slurm", "point"])]
+    json: bool,
     /// Merge the finished points of the sweep in DIR into DIR/summary.csv and
     /// update DIR/manifest.csv (after a Slurm job array, or at any time).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "slurm", "point"])]
@@ -63,11 +70,14 @@ fn parse_axis(s: &str) -> Result<Axis, String> {
 pub fn run(args: Args, g: Global) -> Result<()> {
     if let Some(dir) = &args.collect {
         let (counts, files) = collect(dir).map_err(|e| anyhow!(e))?;
-        println!("{}: {counts}", dir.display());
-        files
-            .iter()
-            .for_each(|f| eprintln!("wrote {}", f.display()));
-        return Ok(());
+        let total = counts.done + counts.failed + counts.running + counts.pending;
+        let mut report = RunReport {
+            lines: vec![format!("{}: {counts}", dir.display())],
+            files,
+            numbers: vec![("points".into(), total as f64)],
+        };
+        report.numbers.extend(counts.numbers());
+        return print_report_as(&report, args.json);
     }
     if let Some(p) = &args.point {
         return run_one(Path::new(&p[0]), &p[1]);
@@ -78,7 +88,9 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     if args.over.is_empty() {
         bail!("give at least one --over KEY=VALUES, e.g. --over drive.gamma=2.0:3.0:0.05");
     }
-    let spec = SweepSpec::new(scene, &args.set.set, &args.over);
+    let model = registry::entry(&args.set.read(scene)?)?.name;
+    let checkpoint = edmd_checkpoint(model, args.checkpoint)?;
+    let spec = SweepSpec::new(scene, &args.set.set, &args.over, checkpoint);
     let dir = args.out.clone().unwrap_or_else(|| {
         let stem = scene
             .file_stem()
@@ -104,24 +116,28 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         }
         return Ok(());
     }
-    let edmd_checkpoint = edmd_checkpoint(&spec, &dir, args.checkpoint)?;
     let jobs = match args.jobs {
         Some(0) => bail!("--jobs must be at least 1"),
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let out = local::run_local(&exe, &dir, &spec, jobs, edmd_checkpoint, g.quiet)
-        .map_err(|e| anyhow!(e))?;
-    println!(
-        "{}: {} points, {} done before and skipped; now {}",
-        dir.display(),
-        grid.len(),
-        out.skipped,
-        out.counts
-    );
-    out.files
-        .iter()
-        .for_each(|f| eprintln!("wrote {}", f.display()));
+    let out = local::run_local(&exe, &dir, &spec, jobs, g.quiet).map_err(|e| anyhow!(e))?;
+    let mut report = RunReport {
+        lines: vec![format!(
+            "{}: {} points, {} done before and skipped; now {}",
+            dir.display(),
+            grid.len(),
+            out.skipped,
+            out.counts
+        )],
+        files: out.files.clone(),
+        numbers: vec![
+            ("points".into(), grid.len() as f64),
+            ("skipped".into(), out.skipped as f64),
+        ],
+    };
+    report.numbers.extend(out.counts.numbers());
+    print_report_as(&report, args.json)?;
     if out.interrupted {
         bail!(
             "interrupted: the points not finished are left pending; run the same command \
@@ -153,16 +169,8 @@ fn run_one(dir: &Path, k: &str) -> Result<()> {
         .ok_or_else(|| anyhow!("--point {k}: allowed a point 0 to {}", points.len() - 1))?;
     shaken::output::interrupt::install().context("installing the signal handlers")?;
     let exe = std::env::current_exe().context("finding the shaken binary")?;
-    let checkpoint = edmd_checkpoint(&spec, dir, None)?;
-    let st = point::run_point(
-        &exe,
-        dir,
-        &spec,
-        p,
-        checkpoint,
-        &shaken::output::interrupt::requested,
-    )
-    .map_err(|e| anyhow!(e))?;
+    let st = point::run_point(&exe, dir, &spec, p, &shaken::output::interrupt::requested)
+        .map_err(|e| anyhow!(e))?;
     println!("{}: {}", dir.join(&p.name).display(), st.status.name());
     if st.status != State::Done {
         bail!(
@@ -177,13 +185,13 @@ fn run_one(dir: &Path, k: &str) -> Result<()> {
 }
 
 /// The minutes between an EDMD point's checkpoints (`given`, or the
-/// default of `edmd run`), `None` for a sweep of another model; `given` for
+/// default of `edmd run`), `None` for a sweep of another `model`; `given` for
 /// one of those, or out of range, is an error.
-fn edmd_checkpoint(spec: &SweepSpec, dir: &Path, given: Option<f64>) -> Result<Option<f64>> {
-    if !spec.is_edmd(dir).map_err(|e| anyhow!(e))? {
+fn edmd_checkpoint(model: &str, given: Option<f64>) -> Result<Option<f64>> {
+    if model != shaken::edmd::scene::ENTRY.name {
         if let Some(m) = given {
             bail!(
-                "--checkpoint {m}: only EDMD scenes checkpoint (this sweep's scene is another model)"
+                "--checkpoint {m}: only EDMD scenes checkpoint (this sweep's scene is model = \"{model}\")"
             );
         }
         return Ok(None);

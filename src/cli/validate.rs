@@ -3,6 +3,7 @@
 use super::Global;
 use anyhow::Result;
 use clap::Subcommand;
+use shaken::scene::RunReport;
 use shaken::validate::{ball, figure1, lattice, onset, sh, shallow};
 use std::path::PathBuf;
 
@@ -170,7 +171,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let fig = onset::figure(&onsets);
             for path in &figures {
                 fig.save(path)?;
-                wrote(path, g);
+                eprintln!("wrote {}", path.display());
             }
             let failed: Vec<&str> = onsets
                 .iter()
@@ -195,7 +196,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let fig = lattice::figure(&cases);
             for path in &figures {
                 fig.save(path)?;
-                wrote(path, g);
+                eprintln!("wrote {}", path.display());
             }
             let failed = cases.iter().filter(|c| !c.pass).count() + refused.len();
             if failed > 0 {
@@ -239,12 +240,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let fig = sh::spectra_figure(&r).map_err(|e| anyhow::anyhow!(e))?;
             for path in &figures {
                 fig.save(path)?;
-                wrote(path, g);
+                eprintln!("wrote {}", path.display());
             }
             if let Some(f) = sh::s_max_figure(&r) {
                 for path in &smax {
                     f.save(path)?;
-                    wrote(path, g);
+                    eprintln!("wrote {}", path.display());
                 }
             }
             if !r.pass {
@@ -270,7 +271,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 let fig = shallow::figure(&r).map_err(|e| anyhow::anyhow!(e))?;
                 for path in &figures {
                     fig.save(path)?;
-                    wrote(path, g);
+                    eprintln!("wrote {}", path.display());
                 }
             }
             if !r.pass {
@@ -384,13 +385,6 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             }
             Ok(())
         }
-    }
-}
-
-/// `wrote PATH` on stderr, unless --quiet.
-fn wrote(path: &std::path::Path, g: Global) {
-    if !g.quiet {
-        eprintln!("wrote {}", path.display());
     }
 }
 
@@ -706,40 +700,65 @@ fn print_onset(onsets: &[onset::Onset], json: bool) -> Result<()> {
     Ok(())
 }
 
-/// Every validation on its bundled reference, one line each; fails if any does.
-pub fn run_all() -> Result<()> {
+/// Every validation on its bundled reference, one line each (with `json`, their
+/// numbers as one object: `NAME.pass` and the counts and values each line
+/// shows, named `NAME.…`, in the order of the lines); fails if any does.
+pub fn run_all(json: bool) -> Result<()> {
+    let mut r = RunReport::default();
     let mut failed = Vec::new();
+    let mut verdict = |r: &mut RunReport, name: &'static str, pass: bool, line: String| {
+        r.number(&format!("{name}.pass"), u8::from(pass));
+        r.lines.push(format!(
+            "{name:<9} {}  {line}",
+            if pass { "PASS" } else { "FAIL" }
+        ));
+        if !pass {
+            failed.push(name);
+        }
+    };
     let rows = ball::compare(None).map_err(|e| anyhow::anyhow!(e))?;
     let pass = rows.iter().filter(|r| r.pass).count();
     let d = ball::doubling_of(None).map_err(|e| anyhow::anyhow!(e))?;
-    println!(
-        "ball      {}  {pass}/{} rows (orbit, take-off, flight time); the layer doubles at \
-         Γ = {:.3} ± {:.3}, the ball at {:.4}",
-        if pass == rows.len() { "PASS" } else { "FAIL" },
-        rows.len(),
-        d.gamma_pd,
-        d.gamma_pd_err,
-        d.ball_gamma_pd
+    verdict(
+        &mut r,
+        "ball",
+        pass == rows.len(),
+        format!(
+            "{pass}/{} rows (orbit, take-off, flight time); the layer doubles at \
+             Γ = {:.3} ± {:.3}, the ball at {:.4}",
+            rows.len(),
+            d.gamma_pd,
+            d.gamma_pd_err,
+            d.ball_gamma_pd
+        ),
     );
-    if pass < rows.len() {
-        failed.push("ball");
-    }
+    r.number("ball.rows_passed", pass as f64);
+    r.number("ball.rows", rows.len() as f64);
+    r.number("ball.layer_gamma_pd", d.gamma_pd);
+    r.number("ball.layer_gamma_pd_err", d.gamma_pd_err);
+    r.number("ball.ball_gamma_pd", d.ball_gamma_pd);
+
     let panels = figure1::validate(None).map_err(|e| anyhow::anyhow!(e))?;
     let pass = panels.iter().filter(|r| r.pass).count();
     let missing = panels.iter().filter(|r| !r.bundled).count();
-    println!(
-        "figure1   {}  {pass}/{} panels (kind, period, λ/h){}",
-        if pass == panels.len() { "PASS" } else { "FAIL" },
-        panels.len(),
-        if missing > 0 {
-            format!("; {missing} not bundled yet")
-        } else {
-            String::new()
-        }
+    verdict(
+        &mut r,
+        "figure1",
+        pass == panels.len(),
+        format!(
+            "{pass}/{} panels (kind, period, λ/h){}",
+            panels.len(),
+            if missing > 0 {
+                format!("; {missing} not bundled yet")
+            } else {
+                String::new()
+            }
+        ),
     );
-    if pass < panels.len() {
-        failed.push("figure1");
-    }
+    r.number("figure1.panels_passed", pass as f64);
+    r.number("figure1.panels", panels.len() as f64);
+    r.number("figure1.not_bundled", missing as f64);
+
     let onsets = onset::validate(None).map_err(|e| anyhow::anyhow!(e))?;
     let line: Vec<String> = onsets
         .iter()
@@ -748,37 +767,45 @@ pub fn run_all() -> Result<()> {
             _ => format!("{} not bundled", o.sweep.name),
         })
         .collect();
-    let pass = onsets.iter().all(|o| o.pass);
-    println!(
-        "onset     {}  {}",
-        if pass { "PASS" } else { "FAIL" },
-        line.join("; ")
+    verdict(
+        &mut r,
+        "onset",
+        onsets.iter().all(|o| o.pass),
+        line.join("; "),
     );
-    if !pass {
-        failed.push("onset");
+    for o in &onsets {
+        let name = format!("onset.{}", o.sweep.name);
+        r.number(&format!("{name}.gamma_c"), o.gamma_c.unwrap_or(f64::NAN));
+        r.number(&format!("{name}.gamma_c_err"), o.err.unwrap_or(f64::NAN));
     }
-    let r = shallow::validate(None, false).map_err(|e| anyhow::anyhow!(e))?;
-    let onsets_ok = r.onsets.iter().filter(|o| o.pass).count();
-    let waves_ok = r
+
+    let sr = shallow::validate(None, false).map_err(|e| anyhow::anyhow!(e))?;
+    let onsets_ok = sr.onsets.iter().filter(|o| o.pass).count();
+    let waves_ok = sr
         .wavelengths
         .iter()
         .filter(|w| w.lambda_pass && w.period_pass)
         .count();
-    println!(
-        "shallow   {}  {onsets_ok}/{} onsets within ±{} of EDMD; {waves_ok}/{} EDMD runs (Figure 1, \
-         strips) with λ/h within {:.0}% and the period right",
-        if r.pass { "PASS" } else { "FAIL" },
-        r.onsets.len(),
-        shallow::ONSET_TOLERANCE,
-        r.wavelengths.len(),
-        100.0 * shallow::LAMBDA_TOLERANCE
+    verdict(
+        &mut r,
+        "shallow",
+        sr.pass,
+        format!(
+            "{onsets_ok}/{} onsets within ±{} of EDMD; {waves_ok}/{} EDMD runs (Figure 1, \
+             strips) with λ/h within {:.0}% and the period right",
+            sr.onsets.len(),
+            shallow::ONSET_TOLERANCE,
+            sr.wavelengths.len(),
+            100.0 * shallow::LAMBDA_TOLERANCE
+        ),
     );
-    if !r.pass {
-        failed.push("shallow");
-    }
+    r.number("shallow.onsets_passed", onsets_ok as f64);
+    r.number("shallow.onsets", sr.onsets.len() as f64);
+    r.number("shallow.runs_passed", waves_ok as f64);
+    r.number("shallow.runs", sr.wavelengths.len() as f64);
+
     match lattice::validate(None) {
         Ok((cases, refused)) => {
-            let pass = refused.is_empty() && cases.iter().all(|c| c.pass);
             let line: Vec<String> = cases
                 .iter()
                 .map(|c| {
@@ -800,50 +827,54 @@ pub fn run_all() -> Result<()> {
                         .map(|r| format!("μ = {}: not a lattice", r.mu)),
                 )
                 .collect();
-            println!(
-                "lattice   {}  {}",
-                if pass { "PASS" } else { "FAIL" },
-                line.join("; ")
-            );
-            if !pass {
-                failed.push("lattice");
+            let pass = refused.is_empty() && cases.iter().all(|c| c.pass);
+            verdict(&mut r, "lattice", pass, line.join("; "));
+            for c in &cases {
+                let name = format!("lattice.mu={}", c.mu);
+                r.number(&format!("{name}.psi4"), c.psi4);
+                r.number(&format!("{name}.dispersion"), u8::from(c.dispersion));
+                r.number(&format!("{name}.lindemann"), c.lindemann_edmd);
             }
+            r.number("lattice.refused", refused.len() as f64);
         }
-        Err(e) => {
-            println!("lattice   FAIL  {e}");
-            failed.push("lattice");
-        }
+        Err(e) => verdict(&mut r, "lattice", false, e.to_string()),
     }
+
     let (gc, k_pattern) = sh::onset_reference(None);
     match sh::validate(None, gc, k_pattern) {
-        Ok(r) => {
-            let failed_checks: Vec<&str> = r
+        Ok(v) => {
+            let failed_checks: Vec<&str> = v
                 .checks
                 .iter()
                 .filter(|c| c.verdict != "PASS")
                 .map(|c| c.name)
                 .collect();
-            println!(
-                "sh        {}  {} Γ bundled; Γc extrapolated {}; {}",
-                if r.pass { "PASS" } else { "FAIL" },
-                r.levels.len(),
-                r.gamma_c_extrapolated
-                    .map_or("none".to_string(), |g| format!("{g:.3}")),
-                if failed_checks.is_empty() {
-                    "every criterion met".to_string()
-                } else {
-                    format!("not met: {}", failed_checks.join(", "))
-                }
+            verdict(
+                &mut r,
+                "sh",
+                v.pass,
+                format!(
+                    "{} Γ bundled; Γc extrapolated {}; {}",
+                    v.levels.len(),
+                    v.gamma_c_extrapolated
+                        .map_or("none".to_string(), |g| format!("{g:.3}")),
+                    if failed_checks.is_empty() {
+                        "every criterion met".to_string()
+                    } else {
+                        format!("not met: {}", failed_checks.join(", "))
+                    }
+                ),
             );
-            if !r.pass {
-                failed.push("sh");
-            }
+            r.number("sh.levels", v.levels.len() as f64);
+            r.number(
+                "sh.gamma_c_extrapolated",
+                v.gamma_c_extrapolated.unwrap_or(f64::NAN),
+            );
+            r.number("sh.criteria_not_met", failed_checks.len() as f64);
         }
-        Err(e) => {
-            println!("sh        FAIL  {e}");
-            failed.push("sh");
-        }
+        Err(e) => verdict(&mut r, "sh", false, e.to_string()),
     }
+    super::print_report_as(&r, json)?;
     if !failed.is_empty() {
         anyhow::bail!("validation failed: {}", failed.join(", "));
     }

@@ -52,13 +52,13 @@ impl Point {
 /// `time`), log–log, one curve per [`Point::curve`]. A curve's resolved points
 /// are joined in order of time, with their statistical error as a bar; its
 /// unresolved ones are drawn as upper limits at [`Point::upper_limit`] in the
-/// curve's colour (one legend entry for them all).
+/// curve's colour (one legend entry for them all, after the curves').
 pub fn figure(points: &[Point], title: &str, time: &str) -> Figure {
     let mut fig = Figure::new(title, time, "error").log_log();
     let mut curves: Vec<&str> = points.iter().map(|p| p.curve.as_str()).collect();
     curves.sort_unstable();
     curves.dedup();
-    let mut limits = false;
+    let mut limits = Vec::new();
     for (i, c) in curves.iter().enumerate() {
         let mut pts: Vec<&Point> = points.iter().filter(|p| p.curve == *c).collect();
         pts.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
@@ -73,9 +73,15 @@ pub fn figure(points: &[Point], title: &str, time: &str) -> Figure {
                 .map(|p| (p.seconds, p.upper_limit()))
                 .collect();
             let limit = Series::upper_limits("not resolved (error < 2 SE): upper limit", xy, i);
-            fig.push(if limits { limit.unlabelled() } else { limit });
-            limits = true;
+            limits.push(if limits.is_empty() {
+                limit
+            } else {
+                limit.unlabelled()
+            });
         }
+    }
+    for s in limits {
+        fig.push(s);
     }
     fig
 }

@@ -123,7 +123,8 @@ impl RunReport {
 /// value that is not finite written as `null` (and read back as NaN): how
 /// `--json` prints [`RunReport::numbers`] and how `shaken sweep` reads them
 /// back. Read into a `serde_json::Value`, an object's keys come out sorted by
-/// name; through this type they keep the order the run reported them in.
+/// name; through this type they keep the order the run reported them in
+/// (and [`scalars`] collects a summary's numbers in its own order).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Numbers(pub Vec<(String, f64)>);
 
@@ -161,30 +162,79 @@ impl<'de> serde::Deserialize<'de> for Numbers {
     }
 }
 
-/// The scalars of a JSON summary as [`RunReport::numbers`]: every number
-/// (and boolean, as 0 or 1) found in nested objects, named by its dotted
-/// path; strings, arrays and nulls are left out.
-pub fn scalars(value: &serde_json::Value) -> Vec<(String, f64)> {
-    fn walk(v: &serde_json::Value, name: String, out: &mut Vec<(String, f64)>) {
-        match v {
-            serde_json::Value::Number(n) => out.extend(n.as_f64().map(|x| (name, x))),
-            serde_json::Value::Bool(b) => out.push((name, f64::from(u8::from(*b)))),
-            serde_json::Value::Object(m) => {
-                for (k, v) in m {
-                    let key = if name.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{name}.{k}")
-                    };
-                    walk(v, key, out);
-                }
-            }
-            _ => {}
+/// The scalars of `value` as [`RunReport::numbers`], in the order it
+/// serialises them (a struct's field order, a table's key order): every number
+/// (and boolean, as 0 or 1) in nested maps, named by its dotted path; strings,
+/// arrays and nulls are left out. The value goes through its JSON text and is
+/// walked as it is read, so no map on the way sorts the keys (a
+/// `serde_json::Value` would).
+pub fn scalars<T: serde::Serialize + ?Sized>(
+    value: &T,
+) -> Result<Vec<(String, f64)>, serde_json::Error> {
+    use serde::de::{DeserializeSeed, IgnoredAny, MapAccess, SeqAccess, Visitor};
+    struct Flat<'a> {
+        name: String,
+        out: &'a mut Vec<(String, f64)>,
+    }
+    impl<'de> DeserializeSeed<'de> for Flat<'_> {
+        type Value = ();
+        fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+            d.deserialize_any(self)
         }
     }
+    impl<'de> Visitor<'de> for Flat<'_> {
+        type Value = ();
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("any JSON value")
+        }
+        fn visit_bool<E: serde::de::Error>(self, b: bool) -> Result<(), E> {
+            self.out.push((self.name, f64::from(u8::from(b))));
+            Ok(())
+        }
+        fn visit_f64<E: serde::de::Error>(self, x: f64) -> Result<(), E> {
+            self.out.push((self.name, x));
+            Ok(())
+        }
+        fn visit_i64<E: serde::de::Error>(self, x: i64) -> Result<(), E> {
+            self.visit_f64(x as f64)
+        }
+        fn visit_u64<E: serde::de::Error>(self, x: u64) -> Result<(), E> {
+            self.visit_f64(x as f64)
+        }
+        fn visit_str<E: serde::de::Error>(self, _: &str) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_unit<E: serde::de::Error>(self) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+            while seq.next_element::<IgnoredAny>()?.is_some() {}
+            Ok(())
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<(), A::Error> {
+            while let Some(k) = m.next_key::<String>()? {
+                let name = if self.name.is_empty() {
+                    k
+                } else {
+                    format!("{}.{k}", self.name)
+                };
+                m.next_value_seed(Flat {
+                    name,
+                    out: &mut *self.out,
+                })?;
+            }
+            Ok(())
+        }
+    }
+    let text = serde_json::to_string(value)?;
     let mut out = Vec::new();
-    walk(value, String::new(), &mut out);
-    out
+    let mut d = serde_json::Deserializer::from_str(&text);
+    Flat {
+        name: String::new(),
+        out: &mut out,
+    }
+    .deserialize(&mut d)?;
+    Ok(out)
 }
 
 /// The error of a failed run: any error, sendable between threads.

@@ -27,8 +27,8 @@ pub struct Outcome {
 
 /// Runs every point of the sweep in `dir` (already prepared, see
 /// [`SweepSpec::prepare`]) that is not done, `jobs` at a time, with the
-/// binary `exe` (EDMD points checkpointing every `edmd_checkpoint` minutes,
-/// see [`run_point`]); rewrites the manifest as points start and finish, and
+/// binary `exe` (EDMD points checkpointing as the spec says, see
+/// [`run_point`]); rewrites the manifest as points start and finish, and
 /// the summary at the end. Ctrl-C or SIGTERM stops the runs (each is sent
 /// SIGTERM), leaves their points pending and returns with `interrupted`.
 pub fn run_local(
@@ -36,7 +36,6 @@ pub fn run_local(
     dir: &Path,
     spec: &SweepSpec,
     jobs: usize,
-    edmd_checkpoint: Option<f64>,
     quiet: bool,
 ) -> Result<Outcome, SweepError> {
     let grid = spec.grid()?;
@@ -70,7 +69,7 @@ pub fn run_local(
                             ..Status::PENDING
                         }),
                     ));
-                    let r = run_point(exe, dir, spec, &points[i], edmd_checkpoint, &stop);
+                    let r = run_point(exe, dir, spec, &points[i], &stop);
                     let _ = tx.send((i, r));
                 }
             });

@@ -34,18 +34,26 @@ pub struct SweepSpec {
     pub set: Vec<String>,
     /// The `--over` arguments, as given.
     pub over: Vec<String>,
+    /// Minutes of wall time between the checkpoints of an EDMD point
+    /// (`--checkpoint`, or the default of `shaken edmd run`); `None` for a
+    /// scene of another model, whose points do not checkpoint. The interval
+    /// changes no result, so a rerun may give another.
+    #[serde(default)]
+    pub checkpoint: Option<f64>,
 }
 
 /// Why a sweep cannot go on.
 pub type SweepError = String;
 
 impl SweepSpec {
-    /// The spec of `scene` with shared overrides `set` over `axes`.
-    pub fn new(scene: &Path, set: &[Override], axes: &[Axis]) -> Self {
+    /// The spec of `scene` with shared overrides `set` over `axes`, its EDMD
+    /// points checkpointing every `checkpoint` minutes.
+    pub fn new(scene: &Path, set: &[Override], axes: &[Axis], checkpoint: Option<f64>) -> Self {
         Self {
             scene: scene.display().to_string(),
             set: set.iter().map(Override::to_string).collect(),
             over: axes.iter().map(Axis::to_string).collect(),
+            checkpoint,
         }
     }
 
@@ -80,7 +88,8 @@ impl SweepSpec {
     /// Makes `dir` the sweep directory of this spec: a new one gets
     /// `sweep.json` and the copy of the scene; an existing one must hold the
     /// same arguments and the same scene text, so that its finished points
-    /// belong to this sweep.
+    /// belong to this sweep, and its `sweep.json` takes this spec's
+    /// checkpoint interval.
     pub fn prepare(&self, dir: &Path) -> Result<(), SweepError> {
         let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
         let text =
@@ -106,10 +115,13 @@ impl SweepSpec {
                     copy.display()
                 ));
             }
-            return Ok(());
+            if old.checkpoint == self.checkpoint {
+                return Ok(());
+            }
+        } else {
+            std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+            write_atomic(&dir.join(SCENE_FILE), text.as_bytes()).map_err(|e| io(dir, e))?;
         }
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
-        write_atomic(&dir.join(SCENE_FILE), text.as_bytes()).map_err(|e| io(dir, e))?;
         let json = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
         write_atomic(&dir.join(SPEC_FILE), format!("{json}\n").as_bytes()).map_err(|e| io(dir, e))
     }
@@ -119,14 +131,6 @@ impl SweepSpec {
         let mut parts: Vec<String> = self.set.iter().map(|s| format!("--set '{s}'")).collect();
         parts.extend(self.over.iter().map(|s| format!("--over '{s}'")));
         parts.join(" ")
-    }
-
-    /// Whether the sweep in `dir` runs an EDMD scene (whose points checkpoint
-    /// and resume), from the model its copy of the scene names.
-    pub fn is_edmd(&self, dir: &Path) -> Result<bool, SweepError> {
-        let file = SceneFile::read(&dir.join(SCENE_FILE)).map_err(|e| e.to_string())?;
-        let entry = crate::registry::entry(&file).map_err(|e| e.to_string())?;
-        Ok(entry.name == crate::edmd::scene::ENTRY.name)
     }
 
     /// Checks, before anything runs, that the scene with the shared
@@ -343,6 +347,21 @@ impl Counts {
             }
         }
         c
+    }
+}
+
+impl Counts {
+    /// The counts as named numbers: `done`, `failed`, `running` (or stopped)
+    /// and `pending`, in that order.
+    pub fn numbers(&self) -> Vec<(String, f64)> {
+        [
+            ("done", self.done),
+            ("failed", self.failed),
+            ("running", self.running),
+            ("pending", self.pending),
+        ]
+        .map(|(k, v)| (k.to_string(), v as f64))
+        .to_vec()
     }
 }
 

@@ -10,7 +10,8 @@
 //! # The sweep directory
 //!
 //! ```text
-//! DIR/sweep.json       the arguments (scene, --set, --over): a rerun must match
+//! DIR/sweep.json       the arguments (scene, --set, --over: a rerun must match;
+//!                      the EDMD --checkpoint minutes, which a rerun may change)
 //! DIR/scene.toml       the scene as given; every point runs from this copy
 //! DIR/manifest.csv     point, dir, parameters, status, exit_code, wall_seconds
 //! DIR/summary.csv      parameters, status, then each run's summary numbers

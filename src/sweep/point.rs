@@ -79,8 +79,8 @@ pub fn command(exe: &Path, dir: &Path, spec: &SweepSpec, p: &Point, launch: Laun
 /// Runs point `p` of the sweep in `dir` with the binary `exe` and returns
 /// its final status, which it has also written to the point's
 /// `status.json`. A point already done is left as it is. An EDMD point
-/// (`edmd_checkpoint`: the minutes between its checkpoints; `None` for other
-/// models) whose directory holds a checkpoint resumes from it, its log
+/// (one whose spec has a [`SweepSpec::checkpoint`] interval) whose directory
+/// holds a checkpoint resumes from it, its log
 /// appended to; any other point's directory is emptied. The point is marked
 /// running, and the run's stdout and stderr go to `summary.json` and
 /// `log.txt` there. `stop` is polled while the run goes on: once it says
@@ -91,7 +91,6 @@ pub fn run_point(
     dir: &Path,
     spec: &SweepSpec,
     p: &Point,
-    edmd_checkpoint: Option<f64>,
     stop: &dyn Fn() -> bool,
 ) -> Result<Status, SweepError> {
     let before = Status::read(dir, p);
@@ -100,7 +99,7 @@ pub fn run_point(
     }
     let pdir = dir.join(&p.name);
     let io = |e: std::io::Error| format!("{}: {e}", pdir.display());
-    let launch = match edmd_checkpoint {
+    let launch = match spec.checkpoint {
         None => Launch::Run,
         Some(minutes) if run_dir::next_cycle(&pdir).is_ok() => Launch::Resume { minutes },
         Some(minutes) => Launch::Edmd { minutes },

@@ -555,7 +555,7 @@ impl Job for ShJob {
         let out = self.compute(ctx.quiet)?;
         let mut report = RunReport::default();
         report.lines.push(summary_line(&out));
-        report.numbers = crate::scene::scalars(&serde_json::to_value(&out.summary)?);
+        report.numbers = crate::scene::scalars(&out.summary)?;
         report.files = self.write(&out, ctx)?;
         Ok(report)
     }
