@@ -247,7 +247,10 @@ impl Plan {
             })
             .collect::<Result<_, _>>()?;
         let of = |s: Setting| -> &[Flights] {
-            let i = settings.iter().position(|&x| x == s).unwrap_or(0);
+            let i = settings
+                .iter()
+                .position(|&x| x == s)
+                .expect("every setting of a knob is among the plan's settings");
             let n = self.seeds.len();
             &done[i * n..(i + 1) * n]
         };
