@@ -463,6 +463,10 @@ fn print_lattice(
         for r in refused {
             println!("{}", serde_json::to_string(r)?);
         }
+        println!(
+            "{}",
+            serde_json::json!({ "melting_mu": lattice::melting_mu(cases, refused) })
+        );
         return Ok(());
     }
     let verdict = |ok: bool| if ok { "PASS" } else { "FAIL" };
@@ -552,12 +556,22 @@ fn print_lattice(
     }
     for r in refused {
         println!(
-            "μ = {}: FAIL: not one crystal: {}{}",
+            "μ = {}: FAIL: not one crystal: {}{}{}",
             r.mu,
             r.reason,
-            order(r.order)
+            order(r.order),
+            r.lindemann_sites.map_or(String::new(), |(n, g)| format!(
+                "; Lindemann ratio of the {n} lasting peaks {g:.5}"
+            ))
         );
     }
+    println!(
+        "melting: the lasting peaks' Lindemann ratio reaches {} at μ = {} (ln γ interpolated \
+         linearly in μ between the bundles that bracket it; MD of Goldman et al.: μ ≈ 0.1)",
+        lattice::LINDEMANN_MELT,
+        lattice::melting_mu(cases, refused)
+            .map_or("- (not bracketed)".into(), |m| format!("{m:.3}"))
+    );
     println!(
         "criteria: a crystal (periodic box) is square (ψ4 > {}), its mode variances follow springs \
          K1, K2 with white detection noise (χ²/dof ≤ {}), the fitted springs give the measured \

@@ -234,6 +234,71 @@ fn sites_of(
         .collect()
 }
 
+/// `⟨|u_m − u_n|²⟩/a²` over the pairs of sites whose mean positions are within
+/// `1.2 a` (minimum image), each pair over the frames where both are seen.
+fn pair_lindemann(sites: &[SiteTrack], means: &[[f64; 2]], l: f64, a: f64) -> Option<f64> {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for i in 0..sites.len() {
+        for j in i + 1..sites.len() {
+            let d = [
+                minimum_image(means[j][0] - means[i][0], l),
+                minimum_image(means[j][1] - means[i][1], l),
+            ];
+            if d[0].hypot(d[1]) >= 1.2 * a {
+                continue;
+            }
+            for (fr, p) in &sites[i] {
+                if let Some(q) = sites[j].get(fr) {
+                    let du = [
+                        p[0] - means[i][0] - q[0] + means[j][0],
+                        p[1] - means[i][1] - q[1] + means[j][1],
+                    ];
+                    sum += du[0] * du[0] + du[1] * du[1];
+                    count += 1;
+                }
+            }
+        }
+    }
+    (count > 0).then(|| sum / count as f64 / (a * a))
+}
+
+/// The Lindemann ratio of the peaks that last, whether or not they form one
+/// crystal: the sites seen in at least half the frames (ids merged as in
+/// [`crystal_modes`]), `a` their median nearest-neighbour distance, pairs
+/// within `1.2 a`. Returns the sites and the ratio, or None with fewer than 16
+/// sites (no lattice left to index: the peaks do not last).
+pub fn site_lindemann(rows: &[TrackRow], box_side: f64) -> Option<(usize, f64)> {
+    let set = TrackSet::from_rows(rows).ok()?;
+    let sites = sites_of(&set.tracks, set.frames, box_side);
+    if sites.len() < 16 {
+        return None;
+    }
+    let means: Vec<[f64; 2]> = sites
+        .iter()
+        .map(|t| {
+            let c = t.len() as f64;
+            [
+                t.values().map(|p| p[0]).sum::<f64>() / c,
+                t.values().map(|p| p[1]).sum::<f64>() / c,
+            ]
+        })
+        .collect();
+    let mut nearest: Vec<f64> = (0..means.len())
+        .map(|i| {
+            (0..means.len())
+                .filter(|&j| j != i)
+                .map(|j| {
+                    minimum_image(means[j][0] - means[i][0], box_side)
+                        .hypot(minimum_image(means[j][1] - means[i][1], box_side))
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    nearest.sort_by(f64::total_cmp);
+    let a = nearest[nearest.len() / 2];
+    pair_lindemann(&sites, &means, box_side, a).map(|g| (sites.len(), g))
+}
+
 /// `N = m² + n²` with the angle of `(m, n)` nearest to `theta` (radians, modulo
 /// 90°), and that angle's distance from `theta`.
 fn commensurate(n_sites: usize, theta: f64) -> Option<([i64; 2], f64, f64)> {
@@ -546,35 +611,11 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
         }
     }
 
-    // Lindemann ratio over neighbour pairs seen together.
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for i in 0..count {
-        for j in i + 1..count {
-            let d = sep(i, j);
-            if d[0].hypot(d[1]) < 1.2 * a {
-                pairs.push((i, j));
-            }
-        }
-    }
-    let (mut lsum, mut lcount) = (0.0, 0usize);
-    for (i, j) in &pairs {
-        for (fr, p) in &sites[*i] {
-            if let Some(q) = sites[*j].get(fr) {
-                let du = [
-                    p[0] - means[*i][0] - q[0] + means[*j][0],
-                    p[1] - means[*i][1] - q[1] + means[*j][1],
-                ];
-                lsum += du[0] * du[0] + du[1] * du[1];
-                lcount += 1;
-            }
-        }
-    }
-    if lcount == 0 {
+    let Some(lindemann) = pair_lindemann(&sites, &means, l, a) else {
         return Err(LatticeError::NotSquare(
             "no nearest-neighbour pair is ever seen together".into(),
         ));
-    }
-    let lindemann = lsum / lcount as f64 / (a * a);
+    };
 
     // Mode amplitudes.
     let classes = mode_classes(cell);

@@ -36,7 +36,7 @@
 //! Lindemann ratio `γ = ⟨|u_m − u_n|²⟩/a²` against the 0.1 at which
 //! two-dimensional solids melt.
 
-use crate::lattice::crystal::{CrystalReport, crystal_modes, frame_order};
+use crate::lattice::crystal::{CrystalReport, crystal_modes, frame_order, site_lindemann};
 pub use crate::lattice::crystal::{FrameOrder, RateLaw};
 use crate::lattice::dispersion::Direction;
 use crate::lattice::fit::{FitReport, TrackRow, fit_tracks, parse_tracks};
@@ -151,6 +151,9 @@ pub struct Refused {
     pub reason: String,
     /// The peaks' order frame by frame (periodic bundles).
     pub order: Option<FrameOrder>,
+    /// The lasting peaks' Lindemann ratio (periodic bundles with 16 or more
+    /// sites seen in half the frames): sites, ratio.
+    pub lindemann_sites: Option<(usize, f64)>,
 }
 
 /// The default bundle directory.
@@ -210,10 +213,32 @@ pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refus
                 dir,
                 reason: e.to_string(),
                 order,
+                lindemann_sites: side.and_then(|l| site_lindemann(&rows, l)),
             }),
         }
     }
     Ok((cases, refused))
+}
+
+/// The friction at which the lasting peaks' Lindemann ratio crosses the
+/// melting value 0.1, interpolating `ln γ` linearly in μ between the two
+/// bundles that bracket it; None if no pair brackets it.
+pub fn melting_mu(cases: &[LatticeCase], refused: &[Refused]) -> Option<f64> {
+    let mut pts: Vec<(f64, f64)> = cases
+        .iter()
+        .map(|c| (c.mu, c.lindemann_edmd))
+        .chain(
+            refused
+                .iter()
+                .filter_map(|r| r.lindemann_sites.map(|(_, g)| (r.mu, g))),
+        )
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pts.windows(2).find_map(|w| {
+        let ((m0, g0), (m1, g1)) = (w[0], w[1]);
+        ((g0 - LINDEMANN_MELT) * (g1 - LINDEMANN_MELT) <= 0.0 && g0 != g1)
+            .then(|| m0 + (m1 - m0) * (LINDEMANN_MELT.ln() - g0.ln()) / (g1.ln() - g0.ln()))
+    })
 }
 
 /// The box side when the bundle's scene has periodic sides in a square box.
@@ -449,8 +474,21 @@ pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
         "grain friction μ",
         "Lindemann ratio <|u_m - u_n|²>/a²",
     );
-    let pts = cases.iter().map(|c| (c.mu, c.lindemann_edmd)).collect();
-    fig.push(Series::dots("EDMD (160σ box, Γ = 3, f* = 0.25)", pts, 0, 5));
+    let pts = cases
+        .iter()
+        .map(|c| (c.mu, c.lindemann_edmd))
+        .chain(
+            refused
+                .iter()
+                .filter_map(|r| r.lindemann_sites.map(|(_, g)| (r.mu, g))),
+        )
+        .collect();
+    fig.push(Series::dots(
+        "EDMD, lasting peaks (160σ box, Γ = 3, f* = 0.25)",
+        pts,
+        0,
+        5,
+    ));
     let model = cases
         .iter()
         .filter_map(|c| c.lindemann_model.map(|l| (c.mu, l)))
