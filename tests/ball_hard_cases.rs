@@ -295,3 +295,86 @@ fn landing_angles_match_high_precision_references_to_1e12() {
         );
     }
 }
+
+/// Landing roots against 50-digit references, to a few units in the last
+/// place: each case is a flight of the bifurcation diagram (launch phase,
+/// launch speed and Γ as exact bit patterns) whose root the solver once
+/// returned 5e-14 to 9e-14 away, when its bisection guard threw converged
+/// Newton iterates away. The references are Newton's method on the gap written
+/// as `z_ball − z_plate = sin θ0 + (w + cos θ0) τ − τ²/(2Γ) − sin(θ0 + τ)` (not
+/// the solver's cancellation-free form) in 50-digit arithmetic
+/// (`docs/ball-performance.md`).
+#[test]
+fn landing_roots_match_50_digit_references_to_a_few_ulps() {
+    let cases: [(u64, u64, u64, f64); 9] = [
+        (
+            0x3fe0c152382d7366,
+            0,
+            0x4000000000000000,
+            4.658_851_475_711_560_636,
+        ),
+        (
+            0x3fddf2c477621590,
+            0,
+            0x400c28f5c28f5c29,
+            6.283_186_606_305_052_463,
+        ),
+        (
+            0x3fea5238b24a7058,
+            0,
+            0x400e8f5c28f5c290,
+            5.767_994_825_161_370_003,
+        ),
+        (
+            0x3fd14da49052c260,
+            0,
+            0x401a147ae147ae14,
+            12.566_338_207_701_333_76,
+        ),
+        (
+            0x3fc3e9f64de30480,
+            0,
+            0x4023147ae147ae14,
+            18.849_555_921_537_636_15,
+        ),
+        (
+            0x400ca86cc7c525fd,
+            0x3fd3d2c4a1d5d812,
+            0x3ff4000000000000,
+            0.457_009_452_965_037_119_3,
+        ),
+        (
+            0x4017d9cf7476396e,
+            0x3ff33c7569b81485,
+            0x4010666666666666,
+            17.929_571_818_470_077_01,
+        ),
+        (
+            0x4015c272dea8706a,
+            0x3fd9761ca171aebc,
+            0x4019cccccccccccc,
+            13.191_740_835_459_190_11,
+        ),
+        (
+            0x4018f0b60ab5e637,
+            0x3f9031f5a276f683,
+            0x4022333333333333,
+            18.654_638_110_236_379_17,
+        ),
+    ];
+    let tol = Tolerances::default().root;
+    for (theta0, w, gamma, exact) in cases {
+        let (theta0, w, gamma) = (
+            f64::from_bits(theta0),
+            f64::from_bits(w),
+            f64::from_bits(gamma),
+        );
+        let c = first_contact(&Gap::new(theta0, w, gamma), &Arcs::new(gamma), tol).unwrap();
+        let ulps = (c.tau - exact).abs() / (f64::EPSILON * exact.max(1.0));
+        assert!(
+            ulps <= 4.0,
+            "gamma {gamma}, theta0 {theta0}, w {w}: tau {} vs {exact} ({ulps:.1} ulp)",
+            c.tau
+        );
+    }
+}

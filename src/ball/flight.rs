@@ -22,8 +22,8 @@
 //!
 //! On a monotone bracket Newton's method started on the correct side converges
 //! monotonically (from the left on a convex arc, from the right on a concave
-//! one); a bisection guard keeps it inside the bracket. The work per flight is
-//! bounded by the number of arcs it spans.
+//! one); a bisection guard keeps it inside the bracket and bisects only when a
+//! step leaves it. The work per flight is bounded by the number of arcs it spans.
 
 use std::f64::consts::{PI, TAU};
 
@@ -170,6 +170,16 @@ impl Arcs {
         }
     }
 
+    /// Length of a whole convex arc (`θa` to `θb`) or concave one (`θb` to
+    /// `θa + 2π`).
+    fn length(&self, convex: bool) -> f64 {
+        if convex {
+            self.theta_b - self.theta_a
+        } else {
+            self.theta_a + TAU - self.theta_b
+        }
+    }
+
     /// Offset from `theta` to the next take-off phase `θa` at or after it.
     pub fn to_takeoff(&self, theta: f64) -> f64 {
         if theta <= self.theta_a {
@@ -184,10 +194,13 @@ const MAX_ITER: u32 = 200;
 
 /// Root of a decreasing `G` on `[lo, hi]` with `G(lo) ≥ 0 ≥ G(hi)` by Newton's
 /// method from `start` (`lo` on a convex arc, any point with `G ≤ 0` on a concave
-/// one, where the iteration is then monotone), guarded by bisection. The tolerance
-/// is relative for flights shorter than one radian, so chattering bounces are
-/// resolved however short; iteration stops early once Newton steps stop shrinking
-/// (the rounding floor of `G`).
+/// one, where the iteration is then monotone), guarded by bisection. An exact
+/// zero is returned at once, and a Newton step onto an end of the bracket is
+/// taken (once converged, `x − G/G'` often rounds onto the last point evaluated
+/// on the other side): only a step out of the bracket, or a vanishing slope at a
+/// tangency, bisects. The tolerance is relative for flights shorter than one
+/// radian, so chattering bounces are resolved however short; iteration stops
+/// early once Newton steps stop shrinking (the rounding floor of `G`).
 fn newton_bracketed(
     gap: &Gap,
     mut lo: f64,
@@ -203,14 +216,16 @@ fn newton_bracketed(
         *iters += 1;
         count += 1;
         let (f, d) = gap.value_slope(x);
+        if f == 0.0 {
+            return x;
+        }
         if f > 0.0 {
             lo = lo.max(x);
         } else {
             hi = hi.min(x);
         }
         let newton = if d < 0.0 { x - f / d } else { f64::NAN };
-        let inside = newton > lo && newton < hi;
-        // Newton left the bracket, or the slope vanished at a tangency: bisect.
+        let inside = newton >= lo && newton <= hi;
         let next = if inside { newton } else { 0.5 * (lo + hi) };
         let step = (next - x).abs();
         x = next;
@@ -225,12 +240,16 @@ fn newton_bracketed(
     }
 }
 
-/// Zero of the increasing `G'` on `[lo, hi]` (a convex arc's minimum).
+/// Zero of the increasing `G'` on `[lo, hi]` (a convex arc's minimum), by
+/// Newton guarded by bisection in the same way as [`newton_bracketed`].
 fn minimum_on_convex_arc(gap: &Gap, mut lo: f64, mut hi: f64, tol: f64, iters: &mut u32) -> f64 {
     let mut x = 0.5 * (lo + hi);
     loop {
         *iters += 1;
         let d = gap.slope(x);
+        if d == 0.0 {
+            return x;
+        }
         if d < 0.0 {
             lo = x;
         } else {
@@ -238,7 +257,7 @@ fn minimum_on_convex_arc(gap: &Gap, mut lo: f64, mut hi: f64, tol: f64, iters: &
         }
         let c = gap.curvature(x);
         let mut next = if c > 0.0 { x - d / c } else { f64::NAN };
-        if !(next > lo && next < hi) {
+        if !(next >= lo && next <= hi) {
             next = 0.5 * (lo + hi);
         }
         let step = (next - x).abs();
@@ -278,24 +297,44 @@ pub fn first_contact(gap: &Gap, arcs: &Arcs, tol: f64) -> Result<Contact, Flight
             });
         }
         s = e;
-        e = s + if convex {
-            arcs.theta_a + TAU - arcs.theta_b
-        } else {
-            arcs.theta_b - arcs.theta_a
-        };
+        e = s + arcs.length(!convex);
         convex = !convex;
     }
     Err(FlightError::Unbounded)
 }
 
+/// The minima of the gap on the convex arcs of a flight up to its contact at
+/// `tau`, the contact's own arc included (its minimum, if it has one, then
+/// lies past the contact, where `G < 0`): (arc number from launch, `m`,
+/// `G(m)`), with `m` located to `tol`. A minimum's `G(m)` is a smooth function
+/// of the launch and of Γ; a grazing is where it crosses zero.
+pub fn convex_minima(gap: &Gap, arcs: &Arcs, tau: f64, tol: f64) -> Vec<(usize, f64, f64)> {
+    let (first, mut convex) = arcs.next_boundary(gap.theta0);
+    let (mut s, mut e) = (0.0, first);
+    let mut out = Vec::new();
+    for arc in 0.. {
+        if s > tau || !(e > s) {
+            break;
+        }
+        let ds = if s == 0.0 { gap.w } else { gap.slope(s) };
+        if convex && ds < 0.0 && gap.slope(e) > 0.0 {
+            let m = minimum_on_convex_arc(gap, s, e, tol, &mut 0);
+            out.push((arc, m, gap.value(m)));
+        }
+        s = e;
+        e = s + arcs.length(!convex);
+        convex = !convex;
+    }
+    out
+}
+
 /// The first contact on the arc `[s, e]` of fixed curvature sign, if any.
 fn arc_contact(gap: &Gap, s: f64, e: f64, convex: bool, tol: f64, iters: &mut u32) -> Option<f64> {
-    let ge = gap.value(e);
     if convex {
         let ds = if s == 0.0 { gap.w } else { gap.slope(s) };
         if ds >= 0.0 {
             None
-        } else if ge <= 0.0 {
+        } else if gap.value(e) <= 0.0 {
             Some(newton_bracketed(gap, s, e, s, tol, iters))
         } else if gap.slope(e) <= 0.0 {
             None
@@ -303,7 +342,7 @@ fn arc_contact(gap: &Gap, s: f64, e: f64, convex: bool, tol: f64, iters: &mut u3
             let m = minimum_on_convex_arc(gap, s, e, tol.min(1e-10), iters);
             (gap.value(m) <= 0.0).then(|| newton_bracketed(gap, s, m, s, tol, iters))
         }
-    } else if ge <= 0.0 {
+    } else if gap.value(e) <= 0.0 {
         // Concave and positive at `s` (or a bounce's launch point): the one root
         // after the arc's maximum, reached monotonically from the right. A
         // bounce's own contact follows after about 2w/|G''(0)|: start Newton just
