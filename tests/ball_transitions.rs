@@ -164,63 +164,85 @@ fn soft_landing_phase_closes_on_theta_b_as_the_cube_root_of_the_distance() {
     }
 }
 
-/// A grazing inside an orbit through rest, located against an independent
-/// solve of its condition. Near Γ = 7.184 the e = 0 attractor is one flight
-/// from rest (launched at `θa = arcsin(1/Γ)`), landing after `τ1` where the
-/// plate accelerates down faster than g, so the ball leaves again at once
-/// from `θ1 = θa + τ1`, and a second flight that lands and rests. The second
-/// flight passes over a minimum of its gap
-/// `G2(t) = sin θ1 + t cos θ1 − t²/(2Γ) − sin(θ1 + t)`; where that minimum
-/// touches zero (`G2 = G2' = 0` at `t = m`) the flight splits in two. The
-/// three conditions on (Γ, τ1, m) — the first landing and the tangency — are
-/// solved here by Newton's method with a finite-difference Jacobian, written
-/// from the ball's and the plate's positions alone.
-#[test]
-fn grazing_inside_a_rest_orbit_matches_the_tangency_condition() {
-    let residual = |x: [f64; 3]| -> [f64; 3] {
-        let [gamma, tau1, m] = x;
-        let ta = (1.0 / gamma).asin();
-        let t1 = ta + tau1;
-        [
-            ta.sin() + ta.cos() * tau1 - tau1 * tau1 / (2.0 * gamma) - t1.sin(),
-            t1.sin() + t1.cos() * m - m * m / (2.0 * gamma) - (t1 + m).sin(),
-            t1.cos() - m / gamma - (t1 + m).cos(),
-        ]
+/// The conditions of a grazing inside an orbit through rest (`e = 0`),
+/// written from the ball's and the plate's positions alone: flights
+/// `1 … n` launched with the plate's velocity, from `θa = arcsin(1/Γ)` and
+/// then each from the previous landing (where the plate accelerates down
+/// faster than g, so the ball leaves again at once), land after `τk`; the
+/// next flight's gap `G(t) = sin θ + t cos θ − t²/(2Γ) − sin(θ + t)` touches
+/// zero at its minimum, `G = G' = 0` at `t = m`. The `n + 2` conditions on
+/// `x = [Γ, τ1 … τn, m]` are solved by Newton's method with a
+/// finite-difference Jacobian (Gaussian elimination); returns `x` and the
+/// phase of the tangency.
+fn grazing_from_rest(mut x: Vec<f64>) -> (Vec<f64>, f64) {
+    let n = x.len() - 2;
+    let residual = |x: &[f64]| -> (Vec<f64>, f64) {
+        let gamma = x[0];
+        let gap =
+            |th: f64, t: f64| th.sin() + th.cos() * t - t * t / (2.0 * gamma) - (th + t).sin();
+        let mut th = (1.0 / gamma).asin();
+        let mut r = Vec::with_capacity(n + 2);
+        for &tau in &x[1..=n] {
+            r.push(gap(th, tau));
+            th += tau;
+        }
+        let m = x[n + 1];
+        r.push(gap(th, m));
+        r.push(th.cos() - m / gamma - (th + m).cos());
+        (r, th + m)
     };
-    let tau = 2.0 * PI;
-    let mut x = [7.18398, 2.142198 * tau, 1.171104 * tau];
     for _ in 0..50 {
-        let r = residual(x);
-        let mut jac = [[0.0; 3]; 3];
-        for j in 0..3 {
+        let (r, _) = residual(&x);
+        // Columns of the Jacobian, then J δ = −r by elimination with pivoting.
+        let mut a: Vec<Vec<f64>> = vec![vec![0.0; n + 3]; n + 2];
+        for j in 0..n + 2 {
             let h = 1e-7 * x[j].abs().max(1.0);
-            let mut xp = x;
+            let mut xp = x.clone();
             xp[j] += h;
-            let rp = residual(xp);
-            for i in 0..3 {
-                jac[i][j] = (rp[i] - r[i]) / h;
+            let (rp, _) = residual(&xp);
+            for i in 0..n + 2 {
+                a[i][j] = (rp[i] - r[i]) / h;
             }
         }
-        // Cramer's rule for J δ = −r.
-        let det3 = |a: [[f64; 3]; 3]| {
-            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
-                - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-                + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
-        };
-        let d = det3(jac);
-        for (j, xj) in x.iter_mut().enumerate() {
-            let mut a = jac;
-            for i in 0..3 {
-                a[i][j] = -r[i];
+        for i in 0..n + 2 {
+            a[i][n + 2] = -r[i];
+        }
+        for c in 0..n + 2 {
+            let p = (c..n + 2)
+                .max_by(|&i, &k| a[i][c].abs().total_cmp(&a[k][c].abs()))
+                .unwrap();
+            a.swap(c, p);
+            for i in c + 1..n + 2 {
+                let f = a[i][c] / a[c][c];
+                for k in c..n + 3 {
+                    a[i][k] -= f * a[c][k];
+                }
             }
-            *xj += det3(a) / d;
+        }
+        for c in (0..n + 2).rev() {
+            let tail: f64 = (c + 1..n + 2).map(|k| a[c][k] * a[k][n + 2]).sum();
+            a[c][n + 2] = (a[c][n + 2] - tail) / a[c][c];
+        }
+        for (j, xj) in x.iter_mut().enumerate() {
+            *xj += a[j][n + 2];
         }
     }
-    let r = residual(x);
+    let (r, theta) = residual(&x);
     assert!(r.iter().all(|v| v.abs() < 1e-12), "residual {r:?}");
-    let [gamma_g, tau1, m] = x;
+    (x, theta)
+}
+
+/// A grazing inside an orbit through rest, located against an independent
+/// solve of its condition ([`grazing_from_rest`]). Near Γ = 7.184 the e = 0
+/// attractor is one flight from rest, landing where the plate accelerates
+/// down faster than g, and a second flight that lands and rests; where the
+/// minimum of the second flight's gap touches zero the flight splits in two.
+#[test]
+fn grazing_inside_a_rest_orbit_matches_the_tangency_condition() {
+    let tau = 2.0 * PI;
+    let (x, theta) = grazing_from_rest(vec![7.18398, 2.142198 * tau, 1.171104 * tau]);
+    let gamma_g = x[0];
     // The tangency is a minimum on a convex arc, away from θb.
-    let theta = (1.0 / gamma_g).asin() + tau1 + m;
     assert!(
         theta.sin() - 1.0 / gamma_g > 0.05,
         "curvature at the tangency"
@@ -238,4 +260,70 @@ fn grazing_inside_a_rest_orbit_matches_the_tangency_condition() {
     let flights = |g: f64| period(&attractor(g)).map(|p| p.0);
     assert_eq!(flights(gamma_g - 1e-4), Some(2));
     assert_eq!(flights(gamma_g + 1e-4), Some(3));
+}
+
+/// Grazings deep inside long orbits through rest, once named
+/// `attractor_change`: eight flights from rest, each relaunched at once, then
+/// a ninth whose gap's minimum touches zero. The eight flights before
+/// amplify a change in Γ so much that the new contact is no faster than
+/// 1e-3 only within a few 1e-11 of the tangency, so the contact's speed at
+/// the bisection's far end does not tell the grazing; the secant of the
+/// gap's minimum does. Checked against [`grazing_from_rest`], from the
+/// flights on either side, and on the grid points of the default 2000-point
+/// grid (1 + 10 i/1999) that find it.
+#[test]
+fn grazings_after_eight_relaunches_match_the_tangency_condition() {
+    let tau = 2.0 * PI;
+    let h = 10.0 / 1999.0;
+    let cases = [
+        (
+            1260,
+            [
+                7.3381183,
+                2.175661932,
+                0.903400785,
+                1.943387494,
+                2.136296520,
+                0.994023157,
+                1.037319790,
+                0.840725226,
+                2.114211181,
+                1.164920934,
+            ],
+        ),
+        (
+            1830,
+            [
+                10.18457627,
+                3.118747534,
+                2.093246788,
+                0.833743951,
+                3.001829269,
+                2.994732379,
+                3.014757133,
+                2.955557917,
+                3.100105778,
+                2.241177120,
+            ],
+        ),
+    ];
+    for (i0, guess) in cases {
+        let x: Vec<f64> = std::iter::once(guess[0])
+            .chain(guess[1..].iter().map(|p| p * tau))
+            .collect();
+        let (x, theta) = grazing_from_rest(x);
+        let gamma_g = x[0];
+        assert!(
+            theta.sin() - 1.0 / gamma_g > 0.05,
+            "curvature at the tangency"
+        );
+        let found = transitions(1.0 + i0 as f64 * h, 1.0 + (i0 + 15) as f64 * h, 16);
+        let t = near(&found, gamma_g);
+        assert_eq!(t.kind, "grazing", "{t:?}");
+        assert!(
+            (t.gamma - gamma_g).abs() < 1e-9,
+            "located {} vs tangency {gamma_g}",
+            t.gamma
+        );
+    }
 }

@@ -13,7 +13,7 @@
 //! | the same with several flights | `rest_ends` |
 //! | a relaunch orbit's landing reaches the take-off phase | `rest_begins` / `rest_ends` |
 //! | impact speed → 0 at the gap's inflection `θb` | `soft_landing` |
-//! | impact speed → 0 where the gap is convex | `grazing` |
+//! | impact speed → 0 where the gap is convex, or a flight's gap minimum on a convex arc reaches 0 | `grazing` |
 //! | `λ → −1` | `period_doubling` (or `period_halving` seen from above) |
 //! | `λ → +1` | `window_end` / `window_start` (saddle-node) |
 //!
@@ -27,6 +27,10 @@
 //! unchanged. The itinerary changes there, so the bisection finds it; what
 //! tells it from the soft landing is the contact's curvature: at `θb` the
 //! curvature vanishes too (a triple zero).
+//! The flights before the tangency can amplify the change in Γ so much that
+//! the new contact is no longer slow at the bisection's far end; the minimum
+//! `G(m)` itself is smooth in Γ, so the secant of `G(m)` through the end and
+//! a second point of the orbit's range finds the tangency in the bracket.
 //!
 //! Bisection on the validity of a superstable rest orbit is exact (no transient),
 //! and relaunch orbits are continued by Newton, so neither suffers the critical
@@ -495,6 +499,41 @@ pub fn refine(
     merge(found, precision)
 }
 
+/// Distance in Γ, inside the orbit's range, of the second point through
+/// which [`grazing_ends`] follows the gap's minima.
+const GRAZING_SECANT_STEP: f64 = 1e-7;
+
+/// Whether a grazing ends `end` (valid at its Γ, lost at `bad`): the minimum
+/// of one of its flights' gaps on a convex arc ([`super::flight::convex_minima`]:
+/// above zero before a tangency, below it past a contact that is about to
+/// vanish) reaches zero within the bisection's bracket. `G(m)` is smooth in Γ,
+/// so the secant through the end and a second point of the orbit's range
+/// locates its zero to far better than the bracket. This names the grazings
+/// whose contact speed, amplified by the flights before it, is no longer
+/// small at the bracket's far end, which [`classify`] cannot tell.
+fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
+    let good = end.params.gamma;
+    let bracket = (bad - good).abs();
+    let inside = good - GRAZING_SECANT_STEP * (bad - good).signum();
+    let Some(other) = continue_orbit(end, Axis::Gamma.at(end.params, inside), tol) else {
+        return false;
+    };
+    let minima = |o: &Orbit, f: &Flight| {
+        let arcs = super::flight::Arcs::new(o.params.gamma);
+        let gap = super::flight::Gap::new(f.takeoff_theta, f.launch_speed, o.params.gamma);
+        super::flight::convex_minima(&gap, &arcs, f.tau, tol.root)
+    };
+    end.flights.iter().zip(&other.flights).any(|(f, g)| {
+        let near = minima(&other, g);
+        minima(end, f).iter().any(|&(arc, _, at_end)| {
+            near.iter().any(|&(arc2, _, at_inside)| {
+                let zero = good + at_end * (good - inside) / (at_inside - at_end);
+                arc == arc2 && (zero - good).abs() <= 2.0 * bracket
+            })
+        })
+    })
+}
+
 /// The transition where the continued orbit `end` ends at `gamma` (first
 /// lost at `bad`), going up in Γ or down, with `other` the attractor beyond.
 pub(super) fn transition(
@@ -507,12 +546,16 @@ pub(super) fn transition(
 ) -> Transition {
     let this = describe(&Attractor::Periodic(end.clone()));
     let (below, above) = if upward { (this, other) } else { (other, this) };
+    let kind = match classify(
+        end,
+        &probe(end, Axis::Gamma.at(end.params, bad), tol),
+        upward,
+    ) {
+        "attractor_change" if grazing_ends(end, bad, tol) => "grazing",
+        kind => kind,
+    };
     Transition {
-        kind: classify(
-            end,
-            &probe(end, Axis::Gamma.at(end.params, bad), tol),
-            upward,
-        ),
+        kind,
         gamma,
         below,
         above,
