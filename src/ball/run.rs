@@ -23,7 +23,7 @@ use super::sweep::{CSV_COLUMNS, CSV_COLUMNS_BASINS, Sample, SweepOptions, stream
 use super::transitions::{Transition, TransitionOptions, refine};
 use crate::error::ParamError;
 use crate::observe::{Observers, Sink};
-use crate::output::{Csv, CsvFile, Progress, Provenance};
+use crate::output::{Csv, CsvFile, Progress, Provenance, RowFormatter};
 use crate::scene::{BoxError, Job, RunContext, RunReport};
 use std::f64::consts::TAU;
 use std::path::PathBuf;
@@ -184,11 +184,12 @@ impl Job for BifurcationJob {
         let rows = |samples: &[Sample]| {
             let mut out = Vec::new();
             if writing {
+                let mut format = RowFormatter::default();
                 for s in samples {
                     if basins {
-                        Csv::format_row(&mut out, &s.row_basins());
+                        format.push(&mut out, &s.row_basins());
                     } else {
-                        Csv::format_row(&mut out, &s.row());
+                        format.push(&mut out, &s.row());
                     }
                 }
             }

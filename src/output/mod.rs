@@ -269,12 +269,38 @@ impl Csv {
     /// a [`CsvFile`].
     /// A number never needs quoting, so the row is written directly.
     pub fn format_row(out: &mut Vec<u8>, row: &[f64]) {
-        let mut buf = ryu::Buffer::new();
-        for (i, &x) in row.iter().enumerate() {
-            if i > 0 {
-                out.push(b',');
+        RowFormatter::default().push(out, row);
+    }
+}
+
+/// Formats rows as [`Csv::format_row`] does, keeping the text of the first
+/// field while it repeats from row to row (a sweep's parameter column, the
+/// same over all the rows of one parameter value).
+#[derive(Default)]
+pub struct RowFormatter {
+    buf: ryu::Buffer,
+    first: Option<(u64, Vec<u8>)>,
+}
+
+impl RowFormatter {
+    /// Appends the CSV text of `row` to `out`.
+    pub fn push(&mut self, out: &mut Vec<u8>, row: &[f64]) {
+        let Some((&x, rest)) = row.split_first() else {
+            out.push(b'\n');
+            return;
+        };
+        match &self.first {
+            Some((bits, text)) if *bits == x.to_bits() => out.extend_from_slice(text),
+            _ => {
+                let mut text = Vec::new();
+                push_number(&mut text, &mut self.buf, x);
+                out.extend_from_slice(&text);
+                self.first = Some((x.to_bits(), text));
             }
-            push_number(out, &mut buf, x);
+        }
+        for &x in rest {
+            out.push(b',');
+            push_number(out, &mut self.buf, x);
         }
         out.push(b'\n');
     }
@@ -317,10 +343,16 @@ fn no_tie(x: f64) -> bool {
 /// full). The digits come from `ryu`, several times faster, except where the
 /// two could break a tie differently ([`no_tie`]).
 fn push_number(out: &mut Vec<u8>, buf: &mut ryu::Buffer, x: f64) {
+    use std::io::Write as _;
+    // Writing into a `Vec` cannot fail.
     if !x.is_finite() || !no_tie(x) {
-        use std::io::Write as _;
-        // Writing into a `Vec` cannot fail.
         let _ = write!(out, "{x}");
+        return;
+    }
+    // A whole number below 2^53 (a count, an index) is its integer's digits;
+    // `-0` keeps its sign through the general path.
+    if x.fract() == 0.0 && x.abs() < 9_007_199_254_740_992.0 && (x != 0.0 || x.is_sign_positive()) {
+        let _ = write!(out, "{}", x as i64);
         return;
     }
     // `ryu` writes `d.ddd` or `0.000ddd` (as `Display` does, but for the `.0`
@@ -635,6 +667,15 @@ mod tests {
             z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
             z ^ (z >> 31)
         };
+        // Whole numbers on both sides of 2^53, where the integer path ends.
+        for k in [0.0, 1.0, 7.0, 1999.0, 4_503_599_627_370_497.0] {
+            cases.extend([
+                k,
+                -k,
+                9_007_199_254_740_992.0 - k,
+                9_007_199_254_740_992.0 + 2.0 * k,
+            ]);
+        }
         for _ in 0..200_000 {
             cases.push(f64::from_bits(next()));
             let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
@@ -650,6 +691,15 @@ mod tests {
                 "{row:?}"
             );
         }
+        // One formatter over rows whose first field repeats, then changes.
+        let mut format = RowFormatter::default();
+        let (mut kept, mut each) = (Vec::new(), Vec::new());
+        for (i, row) in cases.chunks(3).enumerate().take(1000) {
+            let row = [cases[i / 7], row[0], row[row.len() - 1]];
+            format.push(&mut kept, &row);
+            Csv::format_row(&mut each, &row);
+        }
+        assert_eq!(kept, each);
     }
 
     #[test]
