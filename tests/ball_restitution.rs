@@ -271,7 +271,8 @@ fn complete_chattering_and_the_period_one_orbit_coexist() {
         .map(|b| shaken::ball::transitions::describe(&b.attractor))
         .collect();
     assert!(
-        names.contains(&"P1 chatter".to_string()) && names.contains(&"P1 (1 flight)".to_string()),
+        names.contains(&"P1 chatter (1 flight)".to_string())
+            && names.contains(&"P1 (1 flight)".to_string()),
         "{names:?}"
     );
     let total: f64 = basins.iter().map(|b| b.fraction).sum();
@@ -301,7 +302,7 @@ fn end_of_complete_chattering_is_confirmed_bounce_by_bounce() {
     let found = transitions(1.4, 1.62, 40, e);
     let end = found
         .iter()
-        .find(|t| t.kind == "chattering_ends" && t.below == "P1 chatter")
+        .find(|t| t.kind == "chattering_ends" && t.below == "P1 chatter (1 flight)")
         .unwrap_or_else(|| panic!("{found:#?}"));
     let brute = Tolerances {
         chatter_mode: ChatterMode::BounceByBounce,

@@ -260,7 +260,7 @@ pub fn coexistence(gammas: &[f64], scans: &[Vec<Basin>]) -> Vec<Coexistence> {
 }
 
 /// Lines reporting coexistence ranges, e.g.
-/// `coexist 1.0500 .. 1.5200  P1 chatter 0.69, P1 (1 flight) 0.31`.
+/// `coexist 1.0500 .. 1.5200  P1 chatter (1 flight) 0.69, P1 (1 flight) 0.31`.
 pub fn coexistence_table(ranges: &[Coexistence]) -> Vec<String> {
     if ranges.is_empty() {
         return vec!["no coexisting attractors on the grid".to_string()];

@@ -2,7 +2,7 @@
 //!
 //! At each point of an evenly spaced grid the ball starts at rest and the
 //! attractor it settles into is named as [`describe`] names it, by its period in cycles: `P1 rest (1
-//! flight)` (`e = 0`, a rest every period), `P2 chatter` (`e > 0`, a complete
+//! flight)` (`e = 0`, a rest every period), `P2 chatter (1 flight)` (`e > 0`, a complete
 //! chattering every period), `P2 (2 flights)` (bouncing without rest),
 //! `aperiodic`. The points run in parallel (rayon); the result is in grid order.
 //! The figure ([`super::figures::map_figure`]) colours the regions by
@@ -110,7 +110,7 @@ pub struct Cell {
     pub gamma: f64,
     /// Restitution.
     pub restitution: f64,
-    /// The attractor's name, e.g. `P1 chatter`.
+    /// The attractor's name, e.g. `P1 chatter (1 flight)`.
     pub kind: String,
     /// Flights per period (0 if aperiodic).
     pub flights: usize,

@@ -159,11 +159,13 @@ pub fn classify_flights(
 ) -> Result<Attractor, BallError> {
     let n = flights.len();
     // A bouncing ball that rests once is on the one orbit through rest for good,
-    // however many chattering bounces its period holds.
+    // however many chattering bounces its period holds; a return to rest
+    // longer than `MAX_REST_CYCLES` counts as aperiodic.
     if params.restitution > 0.0 && flights.iter().any(|f| step_of(f).rests) {
-        if let Some(o) = rest_orbit(params, tol, MAX_REST_CYCLES)? {
-            return Ok(Attractor::Periodic(o));
-        }
+        return Ok(match rest_orbit(params, tol, MAX_REST_CYCLES)? {
+            Some(o) => Attractor::Periodic(o),
+            None => Attractor::Aperiodic(flights),
+        });
     }
     let period = (1..=opts.max_period.min(n.saturating_sub(2) / 2)).find(|&p| {
         (0..n - p).all(|i| {
@@ -180,7 +182,7 @@ pub fn classify_flights(
     let period_cycles = flights[start + p].takeoff_cycle - flights[start].takeoff_cycle;
     let orbit = if params.restitution == 0.0 {
         exact_orbit(params, tol, &one, period_cycles)?
-    } else if one.iter().all(|f| !step_of(f).rests) {
+    } else {
         bouncing(
             params,
             tol,
@@ -188,8 +190,6 @@ pub fn classify_flights(
             p,
             period_cycles,
         )
-    } else {
-        None
     };
     Ok(Attractor::Periodic(orbit.unwrap_or_else(|| Orbit {
         params,
@@ -291,7 +291,8 @@ pub const MAX_REST_FLIGHTS: usize = 20_000;
 /// Longest period, in cycles, of an orbit through rest of the bouncing ball that
 /// the attractor search calls periodic. Longer returns to rest follow chaotic
 /// excursions whose period changes at a dense set of Γ; like the periods beyond
-/// [`SearchOptions::max_period`] flights they count as aperiodic.
+/// [`SearchOptions::max_period`] flights they count as aperiodic, whatever the
+/// number of bounces (which depends on where the chattering is summed).
 pub const MAX_REST_CYCLES: u64 = 12;
 
 /// The orbit through rest of the bouncing ball (`e > 0`): from rest at `θa` to
@@ -418,22 +419,53 @@ pub fn multiplier(gamma: f64, flights: &[Flight]) -> Option<f64> {
 /// A short description of an attractor, named by its period in drive cycles
 /// with its flights counted apart: `P1 (1 flight)`, `P2 (2 flights)`,
 /// `P2 rest (1 flight)` (`e = 0`: one flight, then a rest on the plate, every
-/// two cycles), `P1 chatter` (`e > 0`: a complete chattering back to rest every
-/// cycle), `aperiodic`.
+/// two cycles), `P1 chatter (1 flight)` (`e > 0`: a flight, then a complete
+/// chattering back to rest, every cycle; the bounces of the chattering are
+/// not counted, [`chattering_bounces`]), `aperiodic`.
 pub fn describe(a: &Attractor) -> String {
     match a {
         Attractor::Aperiodic(_) => "aperiodic".to_string(),
-        Attractor::Periodic(o) if o.params.restitution > 0.0 && o.rests() => {
-            format!("P{} chatter", o.period_cycles)
-        }
         Attractor::Periodic(o) => {
-            let n = o.flights.len();
+            let chatter = o.params.restitution > 0.0 && o.rests();
+            let n = o.flights.len() - if chatter { chattering_bounces(o) } else { 0 };
             format!(
                 "P{}{} ({n} flight{})",
                 o.period_cycles,
-                if o.rests() { " rest" } else { "" },
+                match (chatter, o.rests()) {
+                    (true, _) => " chatter",
+                    (false, true) => " rest",
+                    (false, false) => "",
+                },
                 if n == 1 { "" } else { "s" }
             )
         }
     }
+}
+
+/// The bounces of the complete chattering that ends an orbit through rest of
+/// the bouncing ball: the last flights, those launched inside the concave arc
+/// of the gap (`sin θ < 1/Γ`, the plate pressing the ball) in which the ball
+/// comes to rest. The flight that lands there first is not one of them. How
+/// many the simulation follows one by one before it sums the rest in closed
+/// form depends on its tolerances, not on the orbit.
+pub fn chattering_bounces(o: &Orbit) -> usize {
+    let Some(last) = o.flights.last() else {
+        return 0;
+    };
+    let (cycle, theta) = match last.outcome {
+        Outcome::Chatter { cycle, theta } => (cycle, theta),
+        _ => (last.landing_cycle, last.landing_theta),
+    };
+    let theta_b = super::flight::Arcs::new(o.params.gamma).theta_b;
+    // Where the concave arc holding the rest begins, in radians from cycle 0.
+    let arc_start = if theta >= theta_b {
+        cycle as f64 * TAU + theta_b
+    } else {
+        (cycle as f64 - 1.0) * TAU + theta_b
+    };
+    o.flights
+        .iter()
+        .rev()
+        .take_while(|f| f.takeoff_cycle as f64 * TAU + f.takeoff_theta >= arc_start)
+        .count()
 }

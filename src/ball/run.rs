@@ -16,9 +16,9 @@ use super::figures::{bifurcation_density, bifurcation_figure, count_samples, map
 use super::locate::locate;
 use super::map::{MAP_COLUMNS, MapOptions, category, map};
 use super::observe::{FlightEvent, TrajectoryObserver};
-use super::orbit::{Attractor, SearchOptions, describe, find_attractor};
+use super::orbit::{Attractor, MAX_REST_CYCLES, SearchOptions, describe, find_attractor};
 use super::params::{BallError, BallParams, check_orbit_cycles, check_restitution, check_root_tol};
-use super::sim::{Ball, Tolerances};
+use super::sim::{Ball, Outcome, Tolerances};
 use super::sweep::{CSV_COLUMNS, CSV_COLUMNS_BASINS, Sample, SweepOptions, stream};
 use super::transitions::{Transition, TransitionOptions, refine};
 use crate::error::ParamError;
@@ -358,6 +358,19 @@ fn orbit_numbers(a: &Attractor) -> Vec<(String, f64)> {
 /// One line describing an attractor: period, flights, rest and multiplier.
 pub fn orbit_summary(a: &Attractor) -> String {
     match a {
+        // A bouncing ball that still comes to rest (after a complete
+        // chattering) but more than `MAX_REST_CYCLES` apart: chaotic flights
+        // between the rests, whose length follows the last bits of Γ.
+        Attractor::Aperiodic(f)
+            if f.iter()
+                .any(|f| matches!(f.outcome, Outcome::Chatter { .. })) =>
+        {
+            format!(
+                "aperiodic: chaotic flights between rests on the plate more than \
+                 {MAX_REST_CYCLES} cycles apart (so long a return to rest changes with the \
+                 last bits of gamma)"
+            )
+        }
         Attractor::Aperiodic(f) => format!(
             "no period up to {} flights (chaotic or very long cycle)",
             f.len() / 2 - 1
