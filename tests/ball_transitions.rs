@@ -212,10 +212,11 @@ fn grazing_from_rest(mut x: Vec<f64>) -> (Vec<f64>, f64) {
                 .max_by(|&i, &k| a[i][c].abs().total_cmp(&a[k][c].abs()))
                 .unwrap();
             a.swap(c, p);
-            for i in c + 1..n + 2 {
-                let f = a[i][c] / a[c][c];
-                for k in c..n + 3 {
-                    a[i][k] -= f * a[c][k];
+            let pivot = a[c].clone();
+            for row in &mut a[c + 1..] {
+                let f = row[c] / pivot[c];
+                for (v, p) in row[c..].iter_mut().zip(&pivot[c..]) {
+                    *v -= f * p;
                 }
             }
         }

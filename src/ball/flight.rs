@@ -313,7 +313,7 @@ pub fn convex_minima(gap: &Gap, arcs: &Arcs, tau: f64, tol: f64) -> Vec<(usize, 
     let (mut s, mut e) = (0.0, first);
     let mut out = Vec::new();
     for arc in 0.. {
-        if s > tau || !(e > s) {
+        if s > tau || e.partial_cmp(&s) != Some(std::cmp::Ordering::Greater) {
             break;
         }
         let ds = if s == 0.0 { gap.w } else { gap.slope(s) };
