@@ -558,8 +558,10 @@ fn print_shallow(r: &shallow::Report) {
         );
     }
     println!(
-        "wavelength and period at the f/2 cases of Figure 1 and the strips (μ = {}; model: fastest \
-         mode at the run's Γ, K̂ calibrated on case b; sat.: its saturated pattern in 1D, over three seeds)",
+        "wavelength and period at the f/2 cases of Figure 1 and the strips (μ = {}; a case is judged on \
+         the strip at its drive where one is bundled, its 100σ square shown beside; model: fastest \
+         mode at the run's Γ, K̂ calibrated on case b's square; sat.: its saturated pattern in 1D, over \
+         three seeds)",
         shallow::MU_ROUGH
     );
     let period = |p: Option<u64>| p.map_or("none".to_string(), |p| format!("f/{p}"));
@@ -573,8 +575,9 @@ fn print_shallow(r: &shallow::Report) {
         }
     };
     println!(
-        "{:<10} {:>9} {:>4} {:>5} {:>7} {:>11} {:>7} {:>7} {:>10} {:>7} {:>7} {:>6} {:>6}  verdict",
+        "{:<10} {:<19} {:>9} {:>4} {:>5} {:>7} {:>11} {:>7} {:>7} {:>19} {:>10} {:>7} {:>7} {:>6} {:>6}  verdict",
         "run",
+        "judged on",
         "box σ",
         "Γ",
         "f*",
@@ -582,6 +585,7 @@ fn print_shallow(r: &shallow::Report) {
         "resolution",
         "model",
         "Δ",
+        "100σ square",
         "sat.",
         "λc/h",
         "law",
@@ -598,8 +602,9 @@ fn print_shallow(r: &shallow::Report) {
             why.push("period");
         }
         println!(
-            "{:<10} {:>9} {:>4} {:>5} {:>7.3} {:>11} {:>7.3} {:>+6.0}% {:>10} {:>7.3} {:>7.3} {:>6} {:>6}  {}",
+            "{:<10} {:<19} {:>9} {:>4} {:>5} {:>7.3} {:>11} {:>7.3} {:>+6.0}% {:>19} {:>10} {:>7.3} {:>7.3} {:>6} {:>6}  {}",
             w.case,
+            w.reference,
             format!("{}x{}", w.box_size[0], w.box_size[1]),
             w.gamma,
             w.f_star,
@@ -607,6 +612,10 @@ fn print_shallow(r: &shallow::Report) {
             format!("{lo:.2}..{hi:.2}"),
             w.model_lambda_over_h,
             100.0 * w.lambda_error,
+            w.square.map_or("-".to_string(), |s| {
+                let [lo, hi] = s.lambda_over_h_range;
+                format!("{:.3} ({lo:.2}..{hi:.2})", s.lambda_over_h)
+            }),
             spread(&w.saturated_lambda_over_h),
             w.model_lambda_c_over_h,
             w.law_lambda_over_h,

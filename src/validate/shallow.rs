@@ -12,13 +12,17 @@
 //! **Wavelengths and periods.** At each f/2 case of Bizon's Figure 1 bundled
 //! in `models/reference/figure1/` ([`CASES`]: a, b, cd; 100σ × 100σ boxes)
 //! and at each strip run bundled in `models/reference/shallow/` (long
-//! periodic strips 12σ wide at Γ = 3 and other f*, where the stripes run
-//! across the strip and the long side holds about ten wavelengths), the
-//! model's fastest Floquet mode at the run's Γ and f* with μ = 0.5 against
-//! the layer's λ/h: PASS when within ±[`LAMBDA_TOLERANCE`] (relative) of the
-//! EDMD value and the model's pattern period is the layer's. The kick's
-//! prefactor K̂ was calibrated on case b ([`crate::shallow`]), so that row
-//! checks the calibration; every other row is a prediction. The law
+//! periodic strips 12σ wide, where the stripes run across the strip and the
+//! long side holds about ten wavelengths), the model's fastest Floquet mode
+//! at the run's Γ and f* with μ = 0.5 against the layer's λ/h: PASS when
+//! within ±[`LAMBDA_TOLERANCE`] (relative) of the EDMD value and the model's
+//! pattern period is the layer's. A Figure-1 case whose drive (Γ, f*) a strip
+//! repeats is judged on that strip, which resolves λ about three times finer
+//! than the square box (three to five wavelengths across 100σ); the square's
+//! value is kept beside it ([`SquareRun`]) and the strip gets no row of its
+//! own. The kick's prefactor K̂ was calibrated on case b's square
+//! ([`crate::shallow`]), so that row checks the calibration; every other row
+//! is a prediction. The law
 //! λ/h = 1 + 1.1 f*^−1.32 is printed beside them, not judged; so is, when
 //! asked for ([`validate`] with `saturated`), the wavelength the direct
 //! simulation saturates at ([`saturated_wavelength`]).
@@ -175,22 +179,36 @@ pub struct OnsetRow {
     pub pass: bool,
 }
 
-/// One bundled EDMD run (a Figure-1 case or a strip) against the model.
+/// A Figure-1 case's own 100σ square, shown beside the strip it is judged on.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct SquareRun {
+    /// The square's λ/h.
+    pub lambda_over_h: f64,
+    /// The square's resolution of it.
+    pub lambda_over_h_range: [f64; 2],
+}
+
+/// One drive against the model: a Figure-1 case (judged on the strip at its
+/// drive where one is bundled, else on its square) or a strip of its own.
 #[derive(Debug, Clone, Serialize)]
 pub struct WavelengthRow {
-    /// The run: the Figure-1 case (`a`, `b`, `cd`) or the strip bundle's name.
+    /// The drive: the Figure-1 case (`a`, `b`, `cd`) or the strip bundle's name.
     pub case: String,
-    /// `figure1` or `strip`.
+    /// The bundle judged: `figure1/CASE` or `shallow/STRIP`.
+    pub reference: String,
+    /// Its geometry: `figure1` (the 100σ square) or `strip`.
     pub source: &'static str,
-    /// The run's box, σ.
+    /// The Figure-1 square at this drive when the row is judged on a strip.
+    pub square: Option<SquareRun>,
+    /// The judged run's box, σ.
     pub box_size: [f64; 2],
     /// Γ.
     pub gamma: f64,
     /// f*.
     pub f_star: f64,
-    /// The layer's λ/h.
+    /// The layer's λ/h in the judged run.
     pub edmd_lambda_over_h: f64,
-    /// The box's resolution of it.
+    /// The judged run's resolution of it.
     pub edmd_lambda_over_h_range: [f64; 2],
     /// The layer's pattern period in cycles.
     pub edmd_period: Option<u32>,
@@ -219,7 +237,7 @@ pub struct Report {
     /// The onsets, four rows (two sweeps × two legs).
     pub onsets: Vec<OnsetRow>,
     /// The wavelength and period at each of [`CASES`], then at each strip
-    /// run in order of f*.
+    /// run no case is judged on, in order of f* then Γ.
     pub wavelengths: Vec<WavelengthRow>,
     /// The earlier case-b spectrum, reported.
     pub spectrum: Comparison,
@@ -291,15 +309,27 @@ pub fn strip_dir() -> PathBuf {
 /// in a band of stable wavelengths, so the noise it grew from matters.
 pub const SATURATED_SEEDS: [u64; 3] = [7, 8, 9];
 
+/// A bundle's summary, `DIR/summary.json`.
+fn summary(dir: &Path) -> Result<BundleSummary, BoxError> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?)
+}
+
+/// The same drive: Γ and f* equal to rounding.
+fn same_drive(a: &BundleSummary, b: &BundleSummary) -> bool {
+    (a.gamma - b.gamma).abs() < 1e-9 && (a.f_star - b.f_star).abs() < 1e-9
+}
+
+/// The row of the run `s` (bundle `reference`), the model at its drive.
 fn row(
     case: String,
+    reference: String,
     source: &'static str,
-    path: &Path,
+    square: Option<SquareRun>,
+    s: &BundleSummary,
     saturated: bool,
 ) -> Result<WavelengthRow, BoxError> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let s: BundleSummary =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let p = ShallowParams {
         gamma: s.gamma,
         f_star: s.f_star,
@@ -310,7 +340,9 @@ fn row(
     let edmd_period = s.pattern.period;
     Ok(WavelengthRow {
         case,
+        reference,
         source,
+        square,
         box_size: s.box_size,
         gamma: s.gamma,
         f_star: s.f_star,
@@ -335,9 +367,10 @@ fn row(
     })
 }
 
-/// The wavelength rows: the Figure-1 [`CASES`] bundled in `figure1_dir`, then
-/// every bundle (a folder with a `summary.json`) in `strip_dir`, in order of
-/// f* (defaults: the bundled ones); with `saturated`, each with the model's
+/// The wavelength rows: the Figure-1 [`CASES`] bundled in `figure1_dir`, each
+/// judged on the strip at its drive if `strip_dir` has one, then every other
+/// bundle (a folder with a `summary.json`) in `strip_dir` in order of f*
+/// (defaults: the bundled ones); with `saturated`, each with the model's
 /// saturated wavelength (a direct simulation per row, seconds each).
 pub fn wavelength_rows(
     figure1_dir: Option<&Path>,
@@ -345,17 +378,6 @@ pub fn wavelength_rows(
     saturated: bool,
 ) -> Result<Vec<WavelengthRow>, BoxError> {
     let fig = figure1_dir.map_or_else(figure1::default_dir, Path::to_path_buf);
-    let mut rows: Vec<WavelengthRow> = CASES
-        .iter()
-        .map(|&case| {
-            row(
-                case.to_string(),
-                "figure1",
-                &fig.join(case).join("summary.json"),
-                saturated,
-            )
-        })
-        .collect::<Result<_, _>>()?;
     let strips = strip_dir.map_or_else(self::strip_dir, Path::to_path_buf);
     let entries = std::fs::read_dir(&strips).map_err(|e| format!("{}: {e}", strips.display()))?;
     let mut names: Vec<String> = Vec::new();
@@ -365,15 +387,55 @@ pub fn wavelength_rows(
             names.push(e.file_name().to_string_lossy().into_owned());
         }
     }
-    let mut strip_rows: Vec<WavelengthRow> = names
-        .into_iter()
-        .map(|n| {
-            let path = strips.join(&n).join("summary.json");
-            row(n, "strip", &path, saturated)
-        })
-        .collect::<Result<_, _>>()?;
-    strip_rows.sort_by(|a, b| a.f_star.total_cmp(&b.f_star));
-    rows.extend(strip_rows);
+    let mut strip_runs = Vec::new();
+    for name in names {
+        let s = summary(&strips.join(&name))?;
+        strip_runs.push((name, s));
+    }
+    strip_runs.sort_by(|a, b| {
+        (a.1.f_star, a.1.gamma)
+            .partial_cmp(&(b.1.f_star, b.1.gamma))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut rows = Vec::new();
+    for case in CASES {
+        let sq = summary(&fig.join(case))?;
+        match strip_runs.iter().position(|(_, s)| same_drive(s, &sq)) {
+            Some(i) => {
+                let (name, s) = strip_runs.remove(i);
+                let square = SquareRun {
+                    lambda_over_h: sq.lambda_over_h,
+                    lambda_over_h_range: sq.lambda_over_h_range,
+                };
+                rows.push(row(
+                    case.to_string(),
+                    format!("shallow/{name}"),
+                    "strip",
+                    Some(square),
+                    &s,
+                    saturated,
+                )?);
+            }
+            None => rows.push(row(
+                case.to_string(),
+                format!("figure1/{case}"),
+                "figure1",
+                None,
+                &sq,
+                saturated,
+            )?),
+        }
+    }
+    for (name, s) in strip_runs {
+        rows.push(row(
+            name.clone(),
+            format!("shallow/{name}"),
+            "strip",
+            None,
+            &s,
+            saturated,
+        )?);
+    }
     Ok(rows)
 }
 
@@ -402,7 +464,9 @@ fn curve_f_stars() -> Vec<f64> {
 /// λ/h against f*: the EDMD runs of `report` with their resolution bars
 /// (Figure-1 cases and strips apart), the model's fastest mode at Γ = 3
 /// (μ = 0.5) as a curve and at each run's own Γ as dots, the saturated
-/// wavelengths where the rows have them, and the law 1 + 1.1 f*^−1.32.
+/// wavelengths where the rows have them, and the law 1 + 1.1 f*^−1.32. The
+/// Figure-1 squares are drawn at every case, also where the case is judged on
+/// a strip.
 pub fn figure(report: &Report) -> Result<Figure, BoxError> {
     let mut fig = Figure::new(
         "Pattern wavelength against f*: EDMD, the shallow model (μ = 0.5) and the law",
@@ -450,25 +514,35 @@ pub fn figure(report: &Report) -> Result<Figure, BoxError> {
             3,
         ));
     }
-    for (source, label, color) in [
-        ("figure1", "EDMD, Figure 1 (100σ box)", 2),
-        ("strip", "EDMD, strips (12σ wide)", 3),
+    // (f*, λ/h, resolution) of the squares and of the strips.
+    let squares: Vec<(f64, f64, [f64; 2])> = w
+        .iter()
+        .filter_map(|r| match (r.source, r.square) {
+            ("figure1", _) => Some((r.f_star, r.edmd_lambda_over_h, r.edmd_lambda_over_h_range)),
+            (_, Some(s)) => Some((r.f_star, s.lambda_over_h, s.lambda_over_h_range)),
+            _ => None,
+        })
+        .collect();
+    let strips: Vec<(f64, f64, [f64; 2])> = w
+        .iter()
+        .filter(|r| r.source == "strip")
+        .map(|r| (r.f_star, r.edmd_lambda_over_h, r.edmd_lambda_over_h_range))
+        .collect();
+    for (runs, label, color) in [
+        (squares, "EDMD, Figure 1 (100σ box)", 2),
+        (strips, "EDMD, strips (12σ wide)", 3),
     ] {
-        let runs: Vec<&WavelengthRow> = w.iter().filter(|r| r.source == source).collect();
         if runs.is_empty() {
             continue;
         }
         fig.push(Series::dots(
             label,
-            runs.iter()
-                .map(|r| (r.f_star, r.edmd_lambda_over_h))
-                .collect(),
+            runs.iter().map(|&(f, l, _)| (f, l)).collect(),
             color,
             5,
         ));
-        for r in runs {
-            let [lo, hi] = r.edmd_lambda_over_h_range;
-            fig.push(Series::line("", vec![(r.f_star, lo), (r.f_star, hi)], color).unlabelled());
+        for (f, _, [lo, hi]) in runs {
+            fig.push(Series::line("", vec![(f, lo), (f, hi)], color).unlabelled());
         }
     }
     Ok(fig)
