@@ -172,13 +172,58 @@ fn validation_verdicts() {
     assert!(!lambda_pass(f64::NAN, 4.183));
 }
 
-/// The bundled strip runs (`models/reference/shallow/`): name, box length,
-/// f*, the layer's λ/h and the model's fastest mode at Γ = 3.
-const STRIPS: [(&str, f64, f64, f64, f64); 4] = [
-    ("strip-f033", 300.0, 0.33, 5.539, 5.709),
-    ("strip-f044", 240.0, 0.44, 4.028, 4.167),
-    ("strip-f055", 200.0, 0.55, 3.692, 3.351),
-    ("strip-f066", 160.0, 0.66, 4.220, 2.823),
+/// A bundled strip run (`models/reference/shallow/`).
+struct Strip {
+    name: &'static str,
+    /// The Figure-1 case at the same drive, judged on this strip.
+    case: Option<&'static str>,
+    gamma: f64,
+    f_star: f64,
+    /// The strip's long side, σ.
+    lx: f64,
+    /// The layer's λ/h.
+    edmd: f64,
+    /// The model's fastest mode.
+    model: f64,
+}
+
+const STRIPS: [Strip; 4] = [
+    Strip {
+        name: "strip-f033",
+        case: None,
+        gamma: 3.0,
+        f_star: 0.33,
+        lx: 300.0,
+        edmd: 5.539,
+        model: 5.709,
+    },
+    Strip {
+        name: "strip-f044",
+        case: Some("b"),
+        gamma: 3.0,
+        f_star: 0.44,
+        lx: 240.0,
+        edmd: 4.028,
+        model: 4.167,
+    },
+    Strip {
+        name: "strip-f055",
+        case: None,
+        gamma: 3.0,
+        f_star: 0.55,
+        lx: 200.0,
+        edmd: 3.692,
+        model: 3.351,
+    },
+    Strip {
+        name: "strip-f066",
+        case: None,
+        gamma: 3.0,
+        f_star: 0.66,
+        lx: 160.0,
+        edmd: 4.220,
+        model: 2.823,
+    },
 ];
 
 #[test]
@@ -193,41 +238,75 @@ fn validate_shallow_reports_rows_and_fails_on_a_fail() {
         assert_eq!(r["pass"].as_bool(), Some(true), "{r}");
     }
     let waves = v["wavelengths"].as_array().unwrap();
-    assert_eq!(waves.len(), 3 + STRIPS.len());
+    let own = STRIPS.iter().filter(|s| s.case.is_none()).count();
+    assert_eq!(waves.len(), 3 + own);
     let num = |r: &serde_json::Value, key: &str| r[key].as_f64().unwrap();
-    // Case b is the calibration of K̂: the model's fastest mode is the layer's.
+    let range = |r: &serde_json::Value| [0, 1].map(|i| r[i].as_f64().unwrap());
+    // The Figure-1 cases first, each judged on the strip at its drive where
+    // one is bundled, with its 100σ square beside.
+    for (r, case) in waves.iter().zip(["a", "b", "cd"]) {
+        assert_eq!(r["case"], case, "{r}");
+        match STRIPS.iter().find(|s| s.case == Some(case)) {
+            Some(s) => {
+                assert_eq!(r["reference"], format!("shallow/{}", s.name));
+                assert_eq!(r["source"], "strip");
+                assert!((num(r, "edmd_lambda_over_h") - s.edmd).abs() < 1e-3, "{r}");
+                let sq = &r["square"];
+                let [lo, hi] = range(&sq["lambda_over_h_range"]);
+                let l = sq["lambda_over_h"].as_f64().unwrap();
+                assert!(lo < l && l < hi, "{r}");
+                // The strip resolves λ more finely than the square.
+                let [slo, shi] = range(&r["edmd_lambda_over_h_range"]);
+                assert!(shi / slo < hi / lo, "{r}");
+            }
+            None => {
+                assert_eq!(r["reference"], format!("figure1/{case}"));
+                assert_eq!(r["source"], "figure1");
+                assert!(r["square"].is_null());
+            }
+        }
+    }
+    // Case b's square is the calibration of K̂: the model's fastest mode is
+    // the square's λ; its strip (same drive, other geometry) lies inside the
+    // square's resolution and the square's value inside the strip's.
     let b = &waves[1];
-    assert_eq!(b["case"], "b");
-    assert!((num(b, "lambda_error")).abs() < 0.01, "{b}");
-    assert_eq!(b["lambda_pass"].as_bool(), Some(true));
-    // The strips, in order of f*: non-square boxes read by the bundle's
-    // pattern measure, and predictions of the model.
-    for (r, &(name, lx, f_star, edmd, model)) in waves[3..].iter().zip(&STRIPS) {
-        assert_eq!(r["case"], name, "{r}");
+    let sq = num(&b["square"], "lambda_over_h");
+    assert!((num(b, "model_lambda_over_h") / sq - 1.0).abs() < 0.01, "{b}");
+    let inside = |r: &serde_json::Value, x: f64| {
+        let [lo, hi] = range(r);
+        lo <= x && x <= hi
+    };
+    assert!(inside(&b["square"]["lambda_over_h_range"], num(b, "edmd_lambda_over_h")));
+    assert!(inside(&b["edmd_lambda_over_h_range"], sq));
+    // Every strip, judged for a case or on its own row (in order of f*, then
+    // Γ): non-square boxes read by the bundle's pattern measure, and
+    // predictions of the model.
+    let mut rest = waves[3..].iter();
+    for s in &STRIPS {
+        let r = match s.case {
+            Some(case) => waves.iter().find(|r| r["case"] == case).unwrap(),
+            None => rest.next().unwrap(),
+        };
+        assert_eq!(r["reference"], format!("shallow/{}", s.name), "{r}");
+        if s.case.is_none() {
+            assert_eq!(r["case"], s.name);
+        }
         assert_eq!(r["source"], "strip");
-        assert_eq!(r["box_size"], serde_json::json!([lx, 12.0]));
-        assert!((num(r, "f_star") - f_star).abs() < 1e-12);
-        assert!((num(r, "edmd_lambda_over_h") - edmd).abs() < 1e-3, "{r}");
-        assert!((num(r, "model_lambda_over_h") - model).abs() < 2e-3, "{r}");
-        let [lo, hi] = [0, 1].map(|i| r["edmd_lambda_over_h_range"][i].as_f64().unwrap());
+        assert_eq!(r["box_size"], serde_json::json!([s.lx, 12.0]));
+        assert!((num(r, "gamma") - s.gamma).abs() < 1e-12);
+        assert!((num(r, "f_star") - s.f_star).abs() < 1e-12);
+        assert!((num(r, "edmd_lambda_over_h") - s.edmd).abs() < 1e-3, "{r}");
+        assert!((num(r, "model_lambda_over_h") - s.model).abs() < 2e-3, "{r}");
+        let [lo, hi] = range(&r["edmd_lambda_over_h_range"]);
         // Seven to eleven wavelengths in the long side: half a shell either
         // way is under 8%.
-        assert!(lo < edmd && edmd < hi && hi / lo < 1.16, "{r}");
+        assert!(lo < s.edmd && s.edmd < hi && hi / lo < 1.16, "{r}");
         assert_eq!(r["edmd_period"].as_u64(), Some(2));
         assert_eq!(
             r["lambda_pass"].as_bool(),
-            Some((model / edmd - 1.0).abs() <= 0.1)
+            Some((s.model / s.edmd - 1.0).abs() <= 0.1)
         );
     }
-    // The strip at case b's drive against the 100σ box: the geometry moves
-    // the layer's λ by less than either box resolves.
-    let strip_b = waves.iter().find(|r| r["case"] == "strip-f044").unwrap();
-    let inside = |r: &serde_json::Value, x: f64| {
-        let [lo, hi] = [0, 1].map(|i| r["edmd_lambda_over_h_range"][i].as_f64().unwrap());
-        lo <= x && x <= hi
-    };
-    assert!(inside(b, num(strip_b, "edmd_lambda_over_h")));
-    assert!(inside(strip_b, num(b, "edmd_lambda_over_h")));
     let all = onsets.iter().all(|r| r["pass"].as_bool() == Some(true))
         && waves.iter().all(|r| {
             r["lambda_pass"].as_bool() == Some(true) && r["period_pass"].as_bool() == Some(true)
