@@ -173,8 +173,14 @@
 //!   where the plate's speed Γ sqrt(h/σ)/(2π f*) falls below the
 //!   grain-mobility speed ≈ 3 sqrt(gσ): at f* = 0.66 (1.7 sqrt(gσ)) its λ/h is
 //!   45% above the law and the model's 33% short. Nothing in the closure knows
-//!   about grain mobility. The model's λ also grows with Γ above onset
-//!   (ν ∝ w̄), by about 14% from onset to Γ = 3 at f* = 0.44.
+//!   about grain mobility, and nothing can without a new length: every speed
+//!   of the closure is a multiple of w̄ and every length of h₀, so λ/h depends
+//!   on Γ and f* only, while mobility is a matter of v_p/sqrt(gσ), which
+//!   needs h/σ. The layer's λ stops shrinking near 20σ there; the closure's
+//!   own terms cannot make that floor (more viscosity lengthens the waves but
+//!   lifts the onset above Γ = 3 first; `docs/shallow-wavelength.md`). The
+//!   model's λ also grows with Γ above onset (ν ∝ w̄), by about 14% from
+//!   onset to Γ = 3 at f* = 0.44.
 //! * The saturated pattern of the direct simulation settles anywhere in a
 //!   band of stable wavelengths around the fastest linear mode, on average a
 //!   little longer (1D boxes of 30.5 fastest wavelengths, three noise seeds:
