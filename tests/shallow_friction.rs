@@ -271,12 +271,18 @@ fn validate_shallow_reports_rows_and_fails_on_a_fail() {
     // square's resolution and the square's value inside the strip's.
     let b = &waves[1];
     let sq = num(&b["square"], "lambda_over_h");
-    assert!((num(b, "model_lambda_over_h") / sq - 1.0).abs() < 0.01, "{b}");
+    assert!(
+        (num(b, "model_lambda_over_h") / sq - 1.0).abs() < 0.01,
+        "{b}"
+    );
     let inside = |r: &serde_json::Value, x: f64| {
         let [lo, hi] = range(r);
         lo <= x && x <= hi
     };
-    assert!(inside(&b["square"]["lambda_over_h_range"], num(b, "edmd_lambda_over_h")));
+    assert!(inside(
+        &b["square"]["lambda_over_h_range"],
+        num(b, "edmd_lambda_over_h")
+    ));
     assert!(inside(&b["edmd_lambda_over_h_range"], sq));
     // Every strip, judged for a case or on its own row (in order of f*, then
     // Γ): non-square boxes read by the bundle's pattern measure, and
@@ -296,7 +302,10 @@ fn validate_shallow_reports_rows_and_fails_on_a_fail() {
         assert!((num(r, "gamma") - s.gamma).abs() < 1e-12);
         assert!((num(r, "f_star") - s.f_star).abs() < 1e-12);
         assert!((num(r, "edmd_lambda_over_h") - s.edmd).abs() < 1e-3, "{r}");
-        assert!((num(r, "model_lambda_over_h") - s.model).abs() < 2e-3, "{r}");
+        assert!(
+            (num(r, "model_lambda_over_h") - s.model).abs() < 2e-3,
+            "{r}"
+        );
         let [lo, hi] = range(&r["edmd_lambda_over_h_range"]);
         // Seven to eleven wavelengths in the long side: half a shell either
         // way is under 8%.
