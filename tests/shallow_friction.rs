@@ -187,7 +187,16 @@ struct Strip {
     model: f64,
 }
 
-const STRIPS: [Strip; 4] = [
+const STRIPS: [Strip; 6] = [
+    Strip {
+        name: "strip-f027",
+        case: Some("a"),
+        gamma: 3.0,
+        f_star: 0.27,
+        lx: 360.0,
+        edmd: 6.646,
+        model: 7.367,
+    },
     Strip {
         name: "strip-f033",
         case: None,
@@ -196,6 +205,15 @@ const STRIPS: [Strip; 4] = [
         lx: 300.0,
         edmd: 5.539,
         model: 5.709,
+    },
+    Strip {
+        name: "strip-f038-g4",
+        case: Some("cd"),
+        gamma: 4.0,
+        f_star: 0.38,
+        lx: 250.0,
+        edmd: 4.196,
+        model: 4.898,
     },
     Strip {
         name: "strip-f044",
