@@ -178,9 +178,11 @@
 //!   on Γ and f* only, while mobility is a matter of v_p/sqrt(gσ), which
 //!   needs h/σ. The layer's λ stops shrinking near 20σ there; the closure's
 //!   own terms cannot make that floor (more viscosity lengthens the waves but
-//!   lifts the onset above Γ = 3 first; `docs/shallow-wavelength.md`). The
-//!   model's λ also grows with Γ above onset (ν ∝ w̄), by about 14% from
-//!   onset to Γ = 3 at f* = 0.44.
+//!   lifts the onset above Γ = 3 first; `docs/shallow-wavelength.md`).
+//! * The model's λ grows with Γ from onset (ν ∝ w̄), by about 14% to Γ = 3
+//!   at f* = 0.44, and then stays: 4.86 and 4.90 at Γ = 3 and 4, f* = 0.38,
+//!   where the EDMD strips fall by one shell (4.62 to 4.20), so the model is
+//!   17% long at Figure-1 case cd.
 //! * The saturated pattern of the direct simulation settles anywhere in a
 //!   band of stable wavelengths around the fastest linear mode, on average a
 //!   little longer (1D boxes of 30.5 fastest wavelengths, three noise seeds:
