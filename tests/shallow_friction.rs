@@ -187,7 +187,7 @@ struct Strip {
     model: f64,
 }
 
-const STRIPS: [Strip; 6] = [
+const STRIPS: [Strip; 8] = [
     Strip {
         name: "strip-f027",
         case: Some("a"),
@@ -205,6 +205,24 @@ const STRIPS: [Strip; 6] = [
         lx: 300.0,
         edmd: 5.539,
         model: 5.709,
+    },
+    Strip {
+        name: "strip-f038-g27",
+        case: None,
+        gamma: 2.7,
+        f_star: 0.38,
+        lx: 250.0,
+        edmd: 5.128,
+        model: 4.626,
+    },
+    Strip {
+        name: "strip-f038",
+        case: None,
+        gamma: 3.0,
+        f_star: 0.38,
+        lx: 250.0,
+        edmd: 4.615,
+        model: 4.861,
     },
     Strip {
         name: "strip-f038-g4",

@@ -4,7 +4,8 @@
 #
 #   models/reference/shallow/run.sh NAME F_STAR LX PARTICLES [GAMMA]
 #   (the bundled ones: strip-f027 0.27 360 25920, strip-f033 0.33 300 21600,
-#    strip-f038 0.38 250 18000, strip-f038-g4 0.38 250 18000 4.0,
+#    strip-f038-g27 0.38 250 18000 2.7, strip-f038 0.38 250 18000,
+#    strip-f038-g4 0.38 250 18000 4.0,
 #    strip-f044 0.44 240 17280, strip-f055 0.55 200 14400,
 #    strip-f066 0.66 160 11520)
 #
