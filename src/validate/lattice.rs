@@ -511,7 +511,7 @@ pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
     defects.sort_by(|a, b| a.0.total_cmp(&b.0));
     fig.y2_label = "fraction of peaks with ≠ 4 neighbours".into();
     fig.push(
-        Series::line("defect fraction (right axis)", defects, 4)
+        Series::line("defect fraction", defects, 4)
             .with_dots(4)
             .on_right(),
     );
