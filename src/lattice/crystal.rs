@@ -234,6 +234,20 @@ fn sites_of(
         .collect()
 }
 
+/// Each site's mean (unwrapped) position.
+fn site_means(sites: &[SiteTrack]) -> Vec<[f64; 2]> {
+    sites
+        .iter()
+        .map(|t| {
+            let c = t.len() as f64;
+            [
+                t.values().map(|p| p[0]).sum::<f64>() / c,
+                t.values().map(|p| p[1]).sum::<f64>() / c,
+            ]
+        })
+        .collect()
+}
+
 /// `⟨|u_m − u_n|²⟩/a²` over the pairs of sites whose mean positions are within
 /// `1.2 a` (minimum image), each pair over the frames where both are seen.
 fn pair_lindemann(sites: &[SiteTrack], means: &[[f64; 2]], l: f64, a: f64) -> Option<f64> {
@@ -273,16 +287,7 @@ pub fn site_lindemann(rows: &[TrackRow], box_side: f64) -> Option<(usize, f64)> 
     if sites.len() < 16 {
         return None;
     }
-    let means: Vec<[f64; 2]> = sites
-        .iter()
-        .map(|t| {
-            let c = t.len() as f64;
-            [
-                t.values().map(|p| p[0]).sum::<f64>() / c,
-                t.values().map(|p| p[1]).sum::<f64>() / c,
-            ]
-        })
-        .collect();
+    let means = site_means(&sites);
     let mut nearest: Vec<f64> = (0..means.len())
         .map(|i| {
             (0..means.len())
@@ -471,16 +476,7 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
             "only {count} sites are seen in at least half of the {frames} frames; need 16"
         )));
     }
-    let means: Vec<[f64; 2]> = sites
-        .iter()
-        .map(|t| {
-            let c = t.len() as f64;
-            [
-                t.values().map(|p| p[0]).sum::<f64>() / c,
-                t.values().map(|p| p[1]).sum::<f64>() / c,
-            ]
-        })
-        .collect();
+    let means = site_means(&sites);
     let sep = |i: usize, j: usize| {
         [
             minimum_image(means[j][0] - means[i][0], l),

@@ -220,10 +220,9 @@ pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refus
     Ok((cases, refused))
 }
 
-/// The friction at which the lasting peaks' Lindemann ratio crosses the
-/// melting value 0.1, interpolating `ln γ` linearly in μ between the two
-/// bundles that bracket it; None if no pair brackets it.
-pub fn melting_mu(cases: &[LatticeCase], refused: &[Refused]) -> Option<f64> {
+/// `(μ, Lindemann ratio)` of every bundle that has one (a crystal's, or the
+/// lasting peaks' where no crystal is left), in order of friction.
+fn lindemann_by_friction(cases: &[LatticeCase], refused: &[Refused]) -> Vec<(f64, f64)> {
     let mut pts: Vec<(f64, f64)> = cases
         .iter()
         .map(|c| (c.mu, c.lindemann_edmd))
@@ -234,11 +233,20 @@ pub fn melting_mu(cases: &[LatticeCase], refused: &[Refused]) -> Option<f64> {
         )
         .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    pts.windows(2).find_map(|w| {
-        let ((m0, g0), (m1, g1)) = (w[0], w[1]);
-        ((g0 - LINDEMANN_MELT) * (g1 - LINDEMANN_MELT) <= 0.0 && g0 != g1)
-            .then(|| m0 + (m1 - m0) * (LINDEMANN_MELT.ln() - g0.ln()) / (g1.ln() - g0.ln()))
-    })
+    pts
+}
+
+/// The friction at which the lasting peaks' Lindemann ratio crosses the
+/// melting value 0.1, interpolating `ln γ` linearly in μ between the two
+/// bundles that bracket it; None if no pair brackets it.
+pub fn melting_mu(cases: &[LatticeCase], refused: &[Refused]) -> Option<f64> {
+    lindemann_by_friction(cases, refused)
+        .windows(2)
+        .find_map(|w| {
+            let ((m0, g0), (m1, g1)) = (w[0], w[1]);
+            ((g0 - LINDEMANN_MELT) * (g1 - LINDEMANN_MELT) <= 0.0 && g0 != g1)
+                .then(|| m0 + (m1 - m0) * (LINDEMANN_MELT.ln() - g0.ln()) / (g1.ln() - g0.ln()))
+        })
 }
 
 /// The box side when the bundle's scene has periodic sides in a square box.
@@ -474,18 +482,9 @@ pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
         "grain friction μ",
         "Lindemann ratio <|u_m - u_n|²>/a²",
     );
-    let pts = cases
-        .iter()
-        .map(|c| (c.mu, c.lindemann_edmd))
-        .chain(
-            refused
-                .iter()
-                .filter_map(|r| r.lindemann_sites.map(|(_, g)| (r.mu, g))),
-        )
-        .collect();
     fig.push(Series::dots(
         "EDMD, lasting peaks (160σ box, Γ = 3, f* = 0.25)",
-        pts,
+        lindemann_by_friction(cases, refused),
         0,
         5,
     ));
