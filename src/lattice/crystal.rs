@@ -133,7 +133,8 @@ pub struct CrystalReport {
     pub frames: usize,
     /// Frame interval.
     pub dt: f64,
-    /// Ids in the input, and how many were merged into or dropped from sites.
+    /// Ids in the input (several may make one site; sites seen in fewer than
+    /// half the frames are dropped).
     pub ids: usize,
     /// Fraction of (site, frame) slots filled by interpolation.
     pub filled_fraction: f64,
@@ -669,6 +670,8 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
         /// Relative standard error of the variance.
         rel: f64,
         series: Vec<Complex64>,
+        /// Normalised autocorrelation of the series, lags up to a quarter of it.
+        autocorrelation: Vec<f64>,
     }
     let branches_at = |ratio: f64| -> Vec<Branch> {
         let mut out = Vec::new();
@@ -689,6 +692,7 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
                     variance,
                     rel: (factor * tau / n).sqrt(),
                     series: q,
+                    autocorrelation: c,
                 });
             }
         }
@@ -741,8 +745,8 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
     let mut measured = Vec::with_capacity(branches.len());
     let mut beta_sum = (0.0, 0usize);
     for b in &branches {
-        let c = autocorrelation(&b.series, b.series.len() / 4);
-        let rate = decay_rate(&c).map(|r| r / dt);
+        let c = &b.autocorrelation;
+        let rate = decay_rate(c).map(|r| r / dt);
         let blocks: Vec<f64> = (0..RATE_BLOCKS)
             .filter_map(|j| {
                 let part = &b.series[j * block_len..(j + 1) * block_len];
