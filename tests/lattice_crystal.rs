@@ -1,7 +1,8 @@
 //! `lattice fit --periodic`: the normal modes of a square crystal tilted in a
-//! periodic box, on tracks whose answer is known — an overdamped harmonic
-//! lattice of central springs (K1, K2) in a white bath, simulated on the
-//! crystal's own sites, with white detection noise added to each position.
+//! periodic box, on tracks whose answer is known — a harmonic lattice of
+//! central springs (K1, K2) in a white bath, overdamped or with inertia,
+//! simulated on the crystal's own sites, with white detection noise added to
+//! each position.
 
 use rand_distr::{Distribution, Normal};
 use shaken::lattice::crystal::crystal_modes;
@@ -70,14 +71,19 @@ struct Crystal {
     k2: f64,
     temperature: f64,
     damping: f64,
+    /// None: overdamped, `damping` the friction coefficient; Some(m): masses
+    /// `m` and `damping` the rate γ of the bath.
+    mass: Option<f64>,
     noise: f64,
     frames: usize,
     frame_dt: f64,
 }
 
-/// Overdamped Langevin dynamics `γ du = F dt + √(2Tγ dt) ξ` of the crystal,
-/// sampled every `frame_dt` with white noise of `noise` (standard deviation)
-/// added to each position.
+/// Langevin dynamics of the crystal, overdamped (`γ du = F dt + √(2Tγ dt) ξ`)
+/// or with inertia (`m dv = F dt − mγ v dt + √(2mγT dt) ξ`, split as kick,
+/// drift, exact Ornstein–Uhlenbeck velocity step, drift, kick), sampled every
+/// `frame_dt` with white noise of `noise` (standard deviation) added to each
+/// position.
 fn tracks(c: &Crystal, seed: u64) -> Vec<TrackRow> {
     let pos = sites(c.cell, c.l);
     let a = c.l / (pos.len() as f64).sqrt();
@@ -87,22 +93,50 @@ fn tracks(c: &Crystal, seed: u64) -> Vec<TrackRow> {
     let sub = 40;
     let h = c.frame_dt / sub as f64;
     let kick = (2.0 * c.temperature * h / c.damping).sqrt();
+    let forces = |u: &[[f64; 2]]| {
+        let mut f = vec![[0.0; 2]; u.len()];
+        for &(i, j, e, k) in &bonds {
+            let s = e[0] * (u[j][0] - u[i][0]) + e[1] * (u[j][1] - u[i][1]);
+            for q in 0..2 {
+                f[i][q] += k * s * e[q];
+                f[j][q] -= k * s * e[q];
+            }
+        }
+        f
+    };
     let mut u = vec![[0.0; 2]; pos.len()];
+    let mut v = vec![[0.0; 2]; pos.len()];
     let mut rows = Vec::new();
     let warm = 200;
     for frame in 0..warm + c.frames {
         for _ in 0..sub {
-            let mut f = vec![[0.0; 2]; pos.len()];
-            for &(i, j, e, k) in &bonds {
-                let s = e[0] * (u[j][0] - u[i][0]) + e[1] * (u[j][1] - u[i][1]);
-                for q in 0..2 {
-                    f[i][q] += k * s * e[q];
-                    f[j][q] -= k * s * e[q];
+            match c.mass {
+                None => {
+                    let f = forces(&u);
+                    for (ui, fi) in u.iter_mut().zip(&f) {
+                        for q in 0..2 {
+                            ui[q] += h * fi[q] / c.damping + kick * normal.sample(&mut g);
+                        }
+                    }
                 }
-            }
-            for (ui, fi) in u.iter_mut().zip(&f) {
-                for q in 0..2 {
-                    ui[q] += h * fi[q] / c.damping + kick * normal.sample(&mut g);
+                Some(m) => {
+                    let decay = (-c.damping * h).exp();
+                    let spread = (c.temperature / m * (1.0 - decay * decay)).sqrt();
+                    let f = forces(&u);
+                    for i in 0..u.len() {
+                        for q in 0..2 {
+                            v[i][q] += 0.5 * h * f[i][q] / m;
+                            u[i][q] += 0.5 * h * v[i][q];
+                            v[i][q] = decay * v[i][q] + spread * normal.sample(&mut g);
+                            u[i][q] += 0.5 * h * v[i][q];
+                        }
+                    }
+                    let f = forces(&u);
+                    for i in 0..u.len() {
+                        for q in 0..2 {
+                            v[i][q] += 0.5 * h * f[i][q] / m;
+                        }
+                    }
                 }
             }
         }
@@ -128,6 +162,7 @@ fn tilted() -> Crystal {
         k2: 0.4,
         temperature: 0.02,
         damping: 4.0,
+        mass: None,
         noise: 0.03,
         frames: 600,
         frame_dt: 1.0,
@@ -163,24 +198,21 @@ fn a_tilted_harmonic_crystal_gives_back_its_springs_noise_and_rates() {
         c.noise * c.noise
     );
     assert!(r.chi2_dof < 2.0, "variance chi2/dof {}", r.chi2_dof);
-    // Dynamics: overdamped springs relax at r = κ/γ, so c = K1/γ.
-    let springs = r.springs.expect("rates");
+    // Dynamics: overdamped springs relax at r = κ/γ, so only Ω²/γ = K1/γ is
+    // seen, and the oscillator law must find it.
+    let d = r.dynamics.expect("dynamics");
+    assert!(d.chi2_dof < 1.5, "dynamics chi2/dof {}", d.chi2_dof);
+    let rate = d.omega * d.omega / d.damping;
     assert!(
-        springs.chi2_dof < 2.0,
-        "springs chi2/dof {}",
-        springs.chi2_dof
-    );
-    assert!(
-        (springs.value / (c.k1 / c.damping) - 1.0).abs() < 0.1,
-        "c {} against {}",
-        springs.value,
+        (rate / (c.k1 / c.damping) - 1.0).abs() < 0.1,
+        "K1/γ {rate} against {}",
         c.k1 / c.damping
     );
-    let common = r.common.expect("rates");
     assert!(
-        common.chi2_dof > 5.0,
-        "a common rate fits: {}",
-        common.chi2_dof
+        d.omega < 0.5 * d.damping,
+        "overdamped: Ω {} γ {}",
+        d.omega,
+        d.damping
     );
     // Lindemann ratio: the fitted springs reproduce the measured one.
     assert!(
@@ -188,6 +220,83 @@ fn a_tilted_harmonic_crystal_gives_back_its_springs_noise_and_rates() {
         "Lindemann {} model {}",
         r.lindemann,
         r.lindemann_model
+    );
+}
+
+#[test]
+fn an_underdamped_crystal_gives_back_its_frequency_damping_and_dispersion() {
+    // Ω = √(K1/m) = 1 and γ = 0.5 per unit time: the soft modes oscillate a
+    // few times before they decay, the stiffest (ω₀ ≈ 2.5) stays below the
+    // frames' Nyquist frequency π/0.5.
+    let c = Crystal {
+        damping: 0.5,
+        mass: Some(1.0),
+        frame_dt: 0.5,
+        ..tilted()
+    };
+    let omega = (c.k1 / c.mass.expect("mass")).sqrt();
+    let mut omegas = Vec::new();
+    for seed in 21..25 {
+        let r = crystal_modes(&tracks(&c, seed), c.l).expect("a crystal");
+        let d = r.dynamics.expect("dynamics");
+        assert!(d.chi2_dof < 1.5, "seed {seed}: chi2/dof {}", d.chi2_dof);
+        assert!(
+            (d.omega / omega - 1.0).abs() < 0.03,
+            "seed {seed}: Ω {} ± {} against {omega}",
+            d.omega,
+            d.omega_err
+        );
+        assert!(
+            (d.damping / c.damping - 1.0).abs() < 0.1,
+            "seed {seed}: γ {} ± {} against {}",
+            d.damping,
+            d.damping_err,
+            c.damping
+        );
+        assert!(
+            (d.k2_over_k1 / (c.k2 / c.k1) - 1.0).abs() < 0.1,
+            "seed {seed}: K2/K1 {} ± {} against {}",
+            d.k2_over_k1,
+            d.k2_over_k1_err,
+            c.k2 / c.k1
+        );
+        assert_eq!(d.above_nyquist, 0);
+        omegas.push((d.omega, d.omega_err));
+        // Each branch's own frequency against the true ω₀ = Ω √(κ/K1): the
+        // pulls are of order one.
+        let pulls: Vec<f64> = r
+            .modes
+            .iter()
+            .filter_map(|m| {
+                let (f, e) = (m.frequency?, m.frequency_err?);
+                Some((f - omega * m.stiffness.sqrt()) / e)
+            })
+            .collect();
+        assert!(
+            pulls.len() >= 50,
+            "seed {seed}: {} branches fitted",
+            pulls.len()
+        );
+        let within = pulls.iter().filter(|p| p.abs() < 3.0).count();
+        assert!(
+            within as f64 >= 0.9 * pulls.len() as f64,
+            "seed {seed}: {within} of {} own frequencies within 3 errors",
+            pulls.len()
+        );
+    }
+    // No bias: the seeds' mean Ω within three of its standard errors, and the
+    // jackknife's errors of the size of the seeds' scatter (within a factor 3).
+    let n = omegas.len() as f64;
+    let mean = omegas.iter().map(|o| o.0).sum::<f64>() / n;
+    let scatter = (omegas.iter().map(|o| (o.0 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let reported = omegas.iter().map(|o| o.1).sum::<f64>() / n;
+    assert!(
+        (mean - omega).abs() < 3.0 * scatter / n.sqrt(),
+        "mean Ω {mean} against {omega}, scatter {scatter}"
+    );
+    assert!(
+        (scatter / reported) > 1.0 / 3.0 && (scatter / reported) < 3.0,
+        "scatter {scatter} against the reported {reported}"
     );
 }
 

@@ -116,11 +116,13 @@ fn an_underdamped_lattice_passes_and_white_jitter_fails() {
 }
 
 /// The bundled EDMD references as measured, each a periodic box analysed as
-/// one crystal: at μ = 0.5 a square crystal of peaks, few defects, whose
-/// fitted springs give its Lindemann ratio; at μ = 0.2 defects (the peak count
-/// is no sum of two squares: not one crystal) and at μ = 0 no lasting peaks,
-/// with the defect fraction of the frames rising and their four-fold order
-/// falling as friction goes: melting measured by defects.
+/// one crystal: at μ = 0.5 and 0.35 a square crystal of peaks without
+/// defects, whose fitted springs give its Lindemann ratio and whose modes
+/// relax as damped oscillators of those springs in one bath; at μ = 0.2
+/// defects (the peak count is no sum of two squares: not one crystal), at
+/// μ = 0.1 and 0 no lasting lattice, with the defect fraction of the frames
+/// rising and their four-fold order falling as friction goes: melting
+/// measured by defects.
 #[test]
 fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
     let (cases, refused) = validate(None).expect("bundled lattice references");
@@ -129,8 +131,19 @@ fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
     assert!(rough.square && rough.psi4 > 0.95, "{rough:?}");
     assert_eq!(rough.lindemann, Some(true), "{rough:?}");
     assert!(rough.lindemann_edmd < 0.1, "{rough:?}");
+    assert!(rough.dispersion, "the springs misfit: {rough:?}");
+    assert_eq!(rough.bath, Some(true), "{rough:?}");
     let crystal = rough.crystal.as_ref().expect("crystal");
     assert_eq!(crystal.cell, [7, 3]);
+    let dynamics = crystal.dynamics.expect("dynamics");
+    // Overdamped at the scale of K1: the peaks hardly ring.
+    assert!(dynamics.omega < 0.5 * dynamics.damping, "{dynamics:?}");
+    assert!(rough.f_bz_over_f.is_some());
+    let mid = cases
+        .iter()
+        .find(|c| c.mu == 0.35)
+        .expect("μ = 0.35 bundled");
+    assert!(mid.square && mid.lindemann == Some(true), "{mid:?}");
     let order = |mu: f64| {
         cases
             .iter()
@@ -139,9 +152,11 @@ fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
             .or_else(|| refused.iter().find(|r| r.mu == mu).and_then(|r| r.order))
             .expect("order")
     };
-    let (o5, o2, o0) = (order(0.5), order(0.2), order(0.0));
-    assert!(o5.defect_fraction < 0.1 && o5.psi4 > 0.8, "{o5:?}");
-    assert!(o2.defect_fraction > 2.0 * o5.defect_fraction, "{o2:?}");
+    let (o5, o35, o2, o1, o0) = (order(0.5), order(0.35), order(0.2), order(0.1), order(0.0));
+    assert!(o5.defect_fraction < 0.01 && o5.psi4 > 0.9, "{o5:?}");
+    assert!(o35.defect_fraction < 0.01 && o35.psi4 > 0.9, "{o35:?}");
+    assert!(o2.defect_fraction > 0.1, "{o2:?}");
+    assert!(o1.defect_fraction > o2.defect_fraction, "{o1:?}");
     assert!(o0.defect_fraction > 0.5 && o0.psi4 < 0.3, "{o0:?}");
     let defects = refused
         .iter()
@@ -149,4 +164,5 @@ fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
         .expect("μ = 0.2 refused");
     assert!(defects.reason.contains("cannot tile"), "{}", defects.reason);
     assert!(refused.iter().any(|r| r.mu == 0.0), "μ = 0 is no crystal");
+    assert!(refused.iter().any(|r| r.mu == 0.1), "μ = 0.1 is no crystal");
 }

@@ -76,9 +76,10 @@ pub enum Cmd {
     /// branch's f_BZ. With --periodic SIDE they come from a periodic SIDE × SIDE
     /// box (a simulation), whose peaks tile it as one tilted square crystal: the
     /// crystal's own normal modes are analysed instead — each mode's variance
-    /// against the harmonic springs K1, K2 (with white detection noise), each
-    /// mode's decay rate against springs in a uniform bath and against a common
-    /// rate, and the Lindemann ratio measured and from the fitted springs.
+    /// against the harmonic springs K1, K2 (with white detection noise), every
+    /// mode's autocorrelation against damped oscillators of those springs in one
+    /// bath (√(K1/m), damping, K2/K1; f_BZ = √(K1/m)/π) with each mode's own
+    /// frequency, and the Lindemann ratio measured and from the fitted springs.
     Fit {
         /// The peak tracks.
         peaks: PathBuf,

@@ -516,25 +516,33 @@ fn print_lattice(
                 x.lindemann_intrinsic,
                 lattice::LINDEMANN_MELT
             );
-            let law = |l: Option<lattice::RateLaw>| {
-                l.map_or("too few rates".to_string(), |l| {
-                    format!(
-                        "{:.4} ± {:.4}/cycle, χ²/dof {:.2} over {} modes",
-                        l.value, l.err, l.chi2_dof, l.points
-                    )
-                })
-            };
-            println!(
-                "  {}  bath       decay rates ∝ stiffness (springs in a uniform bath): {}",
-                verdict(c.bath.unwrap_or(false)),
-                law(x.springs_rate)
-            );
-            println!(
-                "        reported   one rate for all modes: {}; least autocorrelation {:+.2}; f_BZ/f not resolved (experiments about {})",
-                law(x.common_rate),
-                x.autocorrelation_min,
-                lattice::F_BZ_EXPERIMENT
-            );
+            match x.dynamics {
+                Some(d) => {
+                    println!(
+                        "  {}  bath       damped oscillators of the springs in one bath: χ²/dof {:.2} ≤ {} over {} lags of every mode; √(K1/m) {:.4} ± {:.4} rad/cycle, damping {:.4} ± {:.4}/cycle",
+                        verdict(c.bath.unwrap_or(false)),
+                        d.chi2_dof,
+                        lattice::CHI2_MAX,
+                        d.points,
+                        d.omega,
+                        d.omega_err,
+                        d.damping,
+                        d.damping_err
+                    );
+                    println!(
+                        "        reported   f_BZ/f {:.4} ± {:.4} (experiments about {}); quality factor √(K1/m)/damping {:.2}; least autocorrelation {:+.2}",
+                        d.f_bz,
+                        d.f_bz_err,
+                        lattice::F_BZ_EXPERIMENT,
+                        d.omega / d.damping,
+                        x.autocorrelation_min
+                    );
+                }
+                None => println!(
+                    "  {}  bath       too few frames for the oscillator fit",
+                    verdict(false)
+                ),
+            }
         } else {
             println!(
                 "  {}  [11] T     f_BZ/f {} with χ²/dof {} over {} points, {} within a bin of Nyquist ({:.3} f); Lindemann {:.5}; relaxation 1/e {} cycles, min C(t) {:+.2}",
@@ -575,7 +583,7 @@ fn print_lattice(
     println!(
         "criteria: a crystal (periodic box) is square (ψ4 > {}), its mode variances follow springs \
          K1, K2 with white detection noise (χ²/dof ≤ {}), the fitted springs give the measured \
-         Lindemann ratio within ±{}%, and its modes' decay rates follow springs in a uniform bath \
+         Lindemann ratio within ±{}%, and its modes' autocorrelations follow damped oscillators of the springs in one bath \
          (χ²/dof ≤ {}); an open patch is square and its [11] transverse branch is resolved and \
          follows f_BZ |sin(ka/(2√2))| (χ²/dof ≤ {})",
         lattice::PSI4_MIN,
@@ -880,16 +888,17 @@ pub fn run_all(json: bool) -> Result<()> {
             let line: Vec<String> = cases
                 .iter()
                 .map(|c| {
+                    let fits = |ok: bool| if ok { "fit" } else { "misfit" };
+                    let law = match (c.crystal.is_some(), c.bath) {
+                        (true, Some(bath)) => {
+                            format!("springs {}, oscillators {}", fits(c.dispersion), fits(bath))
+                        }
+                        _ if c.dispersion => "[11] branch fitted".to_string(),
+                        _ => "[11] branch not resolved".to_string(),
+                    };
                     format!(
-                        "μ = {}: ψ4 {:.2}, {}, Lindemann {:.3}",
-                        c.mu,
-                        c.psi4,
-                        if c.dispersion {
-                            "[11] branch fitted"
-                        } else {
-                            "[11] branch not resolved"
-                        },
-                        c.lindemann_edmd
+                        "μ = {}: ψ4 {:.2}, {law}, Lindemann {:.4}",
+                        c.mu, c.psi4, c.lindemann_edmd
                     )
                 })
                 .chain(

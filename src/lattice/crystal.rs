@@ -35,17 +35,11 @@
 //! (`τ = ½ + Σ_{t≥1} |C(t)|²` summed to the window `W ≥ 5τ`), twice that for
 //! a real one (the modes at `k ≡ −k`).
 //!
-//! **Dynamics.** Each branch's normalised autocorrelation `C(t)` over the lags
-//! after the first frame (lag 0 holds the detection noise) is fitted with
-//! `A e^{−r t}` down to `C = 0.3`. A rate measured over a record of length `S`
-//! has a relative variance `β/(r S)` (it counts `r S` correlation times), one
-//! `β` for all modes, estimated from the scatter of the same fit over four
-//! consecutive blocks of frames pooled over the modes (a per-mode scatter of
-//! four blocks is itself too uncertain to weigh a χ²). Two laws are compared: springs in
-//! a uniform bath relax each mode overdamped at a rate proportional to its
-//! stiffness, `r = c κ_s(k)`; a rate common to all modes, `r = r0`, is what an
-//! underdamped bath's envelope or a relaxation independent of the springs
-//! would give.
+//! **Dynamics.** Each branch's autocorrelation over the lags after the first
+//! frame (lag 0 holds the detection noise) is fitted with damped oscillators in
+//! one bath, `ω₀² = (K1/m) κ_s/K1` and a common damping rate `γ`, each branch
+//! weighted by the share of its variance that the statics give the lattice; each
+//! branch's own frequency is fitted beside the law ([`super::oscillator`]).
 //!
 //! **Lindemann ratio.** Over nearest-neighbour pairs seen together,
 //! `γ = ⟨|u_m − u_n|²⟩/a²`; the model's is the same average from the fitted
@@ -62,16 +56,13 @@ use super::LatticeError;
 use super::LatticeParams;
 use super::dispersion::dynamical_matrix;
 use super::fit::{TrackRow, TrackSet, check_jumps};
+use super::oscillator::{BranchRecord, OscillatorLaw, fit_dynamics};
 use crate::analysis::fit::{CurveModel, Weights, fit_curve};
 
 /// Largest angle between the bonds' orientation and the commensurate crystal's.
 const MAX_TILT_ERROR_DEG: f64 = 5.0;
 /// Largest distance of a site's mean position from its ideal one, in `a`.
 const MAX_SITE_OFFSET: f64 = 0.3;
-/// Blocks of frames for the rates' errors.
-const RATE_BLOCKS: usize = 4;
-/// The autocorrelation level down to which a decay rate is fitted.
-const RATE_FLOOR: f64 = 0.3;
 
 /// One branch of one mode.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -91,25 +82,15 @@ pub struct ModeBranch {
     pub variance_err: f64,
     /// The fitted law's variance `T/κ_s + σ_n²`.
     pub variance_model: f64,
-    /// Decay rate of the autocorrelation per unit time (None: not measurable).
-    pub rate: Option<f64>,
-    /// Its standard error, `√(β r/S)`.
-    pub rate_err: Option<f64>,
+    /// The branch's own angular frequency `ω₀` per unit time, at the common
+    /// damping (None: not fitted).
+    pub frequency: Option<f64>,
+    /// Its jackknife error.
+    pub frequency_err: Option<f64>,
+    /// The law's, `Ω √(κ_s/K1)` at the dynamics' own `K2/K1`.
+    pub frequency_model: Option<f64>,
     /// Least autocorrelation over the window (negative only if the mode swings back).
     pub autocorrelation_min: f64,
-}
-
-/// A law fitted to the decay rates.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct RateLaw {
-    /// Its parameter: `c` of `r = c κ_s/K1` (per unit time), or `r0`.
-    pub value: f64,
-    /// Its standard error.
-    pub err: f64,
-    /// χ²/dof over the branches with a measured rate.
-    pub chi2_dof: f64,
-    /// Branches used.
-    pub points: usize,
 }
 
 /// What the crystal analysis finds.
@@ -160,10 +141,8 @@ pub struct CrystalReport {
     pub lindemann_model: f64,
     /// The same without the detection noise: the peaks' own.
     pub lindemann_intrinsic: f64,
-    /// Rates in proportion to stiffness (springs in a uniform bath).
-    pub springs: Option<RateLaw>,
-    /// One rate for every mode.
-    pub common: Option<RateLaw>,
+    /// Damped oscillators in one bath fitted to the modes' autocorrelations.
+    pub dynamics: Option<OscillatorLaw>,
     /// Every branch.
     pub modes: Vec<ModeBranch>,
 }
@@ -388,29 +367,6 @@ fn integrated_time(c: &[f64]) -> f64 {
     tau
 }
 
-/// `A e^{−r t}` fitted to `ln C` over lags `1..` down to [`RATE_FLOOR`]; the rate
-/// per frame, or None with fewer than two lags above the floor.
-fn decay_rate(c: &[f64]) -> Option<f64> {
-    let lags: Vec<(f64, f64)> = c
-        .iter()
-        .enumerate()
-        .skip(1)
-        .take_while(|(_, v)| **v > RATE_FLOOR)
-        .map(|(l, v)| (l as f64, v.ln()))
-        .collect();
-    if lags.len() < 2 {
-        return None;
-    }
-    let n = lags.len() as f64;
-    let (mx, my) = (
-        lags.iter().map(|p| p.0).sum::<f64>() / n,
-        lags.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = lags.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = lags.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    Some(-sxy / sxx)
-}
-
 /// The variance law `T/κ_s + σ_n²` over branches indexed by `x`, with the
 /// branches' `(M1, M2)` projections; parameters `K1/T`, `K2/T`, `σ_n²`.
 struct VarianceLaw {
@@ -432,31 +388,6 @@ impl CurveModel for VarianceLaw {
         g[1] = -m2 / (kappa * kappa);
         g[2] = 1.0;
     }
-}
-
-/// A law through the origin `r = c s` (a common rate when every `s` is 1) over
-/// `(s, r)`, each rate's variance `β r/span` taken at the law's own rate: a
-/// decay rate is measured from `span · r` correlation times, so its relative
-/// variance is `β/(r · span)` with one `β` for all modes. Then the weighted least
-/// squares has the closed form `c = Σ r / Σ s`, `Var c = β c/(span Σ s)`.
-fn proportional(points: &[(f64, f64)], beta: f64, span: f64) -> Option<RateLaw> {
-    if points.len() < 2 || beta.is_nan() || beta <= 0.0 {
-        return None;
-    }
-    let (sr, ss) = points
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (s, r)| (a + r, b + s));
-    let c = sr / ss;
-    let chi2: f64 = points
-        .iter()
-        .map(|(s, r)| (r - c * s).powi(2) * span / (beta * c * s))
-        .sum();
-    Some(RateLaw {
-        value: c,
-        err: (beta * c / (span * ss)).sqrt(),
-        chi2_dof: chi2 / (points.len() - 1) as f64,
-        points: points.len(),
-    })
 }
 
 /// Analyse tracks from a periodic `box_side × box_side` box (see the module docs).
@@ -739,44 +670,28 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
     let [k1t, k2t, noise] = [fit.params[0], fit.params[1], fit.params[2]];
     let branches = branches_at(ratio);
 
-    // Rates, with the pooled error model of [`proportional`].
-    let block_len = frames / RATE_BLOCKS;
-    let span = frames as f64 * dt;
-    let mut measured = Vec::with_capacity(branches.len());
-    let mut beta_sum = (0.0, 0usize);
-    for b in &branches {
-        let c = &b.autocorrelation;
-        let rate = decay_rate(c).map(|r| r / dt);
-        let blocks: Vec<f64> = (0..RATE_BLOCKS)
-            .filter_map(|j| {
-                let part = &b.series[j * block_len..(j + 1) * block_len];
-                decay_rate(&autocorrelation(part, part.len() / 4)).map(|r| r / dt)
-            })
-            .collect();
-        if let Some(r) = rate.filter(|r| *r > 0.0 && blocks.len() == RATE_BLOCKS) {
-            let m = blocks.iter().sum::<f64>() / RATE_BLOCKS as f64;
-            let var =
-                blocks.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (RATE_BLOCKS - 1) as f64;
-            // A block spans a quarter of the frames: its rate's variance is four
-            // times the whole record's, the mean's a quarter of a block's.
-            beta_sum.0 += var / RATE_BLOCKS as f64 * span / r;
-            beta_sum.1 += 1;
-        }
-        measured.push((
-            rate.filter(|r| *r > 0.0),
-            c.iter().copied().fold(f64::INFINITY, f64::min),
-        ));
-    }
-    let beta = beta_sum.0 / beta_sum.1.max(1) as f64;
+    // Dynamics: each branch weighted by the lattice's share of its variance.
+    let share = |b: &Branch| {
+        let lattice = 1.0 / (k1t * b.proj[0] + k2t * b.proj[1]);
+        (lattice / (lattice + noise.max(0.0))).clamp(0.0, 1.0)
+    };
+    let stiffness_of = |b: &Branch| b.proj[0] + ratio * b.proj[1];
+    let records: Vec<BranchRecord> = branches
+        .iter()
+        .enumerate()
+        .map(|(i, b)| BranchRecord {
+            series: &b.series,
+            real: modes[i / 2].1,
+            projections: b.proj,
+            amplitude: share(b),
+        })
+        .collect();
+    let dynamics = fit_dynamics(&records, dt, ratio);
     let mut report_modes = Vec::with_capacity(branches.len());
-    let (mut spring_pts, mut common_pts) = (Vec::new(), Vec::new());
-    for (i, (b, (rate, least))) in branches.iter().zip(&measured).enumerate() {
+    for (i, b) in branches.iter().enumerate() {
         let (k, _, _) = &modes[i / 2];
-        let stiffness = b.proj[0] + ratio * b.proj[1];
-        if let Some(r) = rate {
-            spring_pts.push((stiffness, *r));
-            common_pts.push((1.0, *r));
-        }
+        let stiffness = stiffness_of(b);
+        let own = dynamics.as_ref().and_then(|d| d.frequencies[i]);
         let variance_model = 1.0 / (k1t * b.proj[0] + k2t * b.proj[1]) + noise;
         report_modes.push(ModeBranch {
             k: *k,
@@ -786,9 +701,16 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
             variance: b.variance,
             variance_err: b.rel * variance_model,
             variance_model,
-            rate: *rate,
-            rate_err: rate.map(|r| (beta * r / span).sqrt()),
-            autocorrelation_min: *least,
+            frequency: own.map(|f| f.0),
+            frequency_err: own.map(|f| f.1),
+            frequency_model: dynamics
+                .as_ref()
+                .map(|d| d.law.omega * (b.proj[0] + d.law.k2_over_k1 * b.proj[1]).sqrt()),
+            autocorrelation_min: b
+                .autocorrelation
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min),
         });
     }
 
@@ -829,8 +751,7 @@ pub fn crystal_modes(rows: &[TrackRow], box_side: f64) -> Result<CrystalReport, 
         lindemann,
         lindemann_model: with_noise * scale,
         lindemann_intrinsic: intrinsic * scale,
-        springs: proportional(&spring_pts, beta, span),
-        common: proportional(&common_pts, beta, span),
+        dynamics: dynamics.map(|d| d.law),
         modes: report_modes,
     })
 }
@@ -878,19 +799,31 @@ impl CrystalReport {
             self.chi2_dof,
             self.dof
         );
-        for (name, law) in [
-            ("springs in a uniform bath, r = c κ/K1", self.springs),
-            ("one rate for every mode, r = r0", self.common),
-        ] {
-            match law {
-                Some(l) => {
+        match self.dynamics {
+            Some(d) => {
+                out += &format!(
+                    "dynamics, damped oscillators in one bath: sqrt(K1/m) = {:.5} ± {:.5} rad per time unit \
+                     (f_BZ = {:.5} ± {:.5}), damping {:.5} ± {:.5}, K2/K1 = {:.3} ± {:.3}; chi2/dof {:.2} \
+                     over {} lags of every branch\n",
+                    d.omega,
+                    d.omega_err,
+                    d.f_bz,
+                    d.f_bz_err,
+                    d.damping,
+                    d.damping_err,
+                    d.k2_over_k1,
+                    d.k2_over_k1_err,
+                    d.chi2_dof,
+                    d.points
+                );
+                if d.above_nyquist > 0 {
                     out += &format!(
-                        "decay rates, {name}: {:.5} ± {:.5} per time unit, chi2/dof {:.2} over {} modes\n",
-                        l.value, l.err, l.chi2_dof, l.points
-                    )
+                        "  {} branches lie above the frames' Nyquist frequency\n",
+                        d.above_nyquist
+                    );
                 }
-                None => out += &format!("decay rates, {name}: too few measured rates\n"),
             }
+            None => out += "dynamics: too few frames for the oscillator fit\n",
         }
         let least = self
             .modes

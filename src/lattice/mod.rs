@@ -74,6 +74,7 @@ pub mod fit;
 pub mod melt;
 pub mod model;
 pub mod observe;
+pub mod oscillator;
 pub mod params;
 pub mod run;
 pub mod scene;

@@ -17,9 +17,9 @@
 //!   K1, K2 with white detection noise, `χ²/dof ≤ 2`;
 //! - *Lindemann*: the fitted springs' Lindemann ratio within 20% of the
 //!   measured one;
-//! - *bath*: the modes' decay rates follow springs in a uniform bath (rates in
-//!   proportion to stiffness), `χ²/dof ≤ 2`; a common rate for all modes is
-//!   fitted and reported beside it.
+//! - *bath*: the modes' autocorrelations follow damped oscillators of the
+//!   fitted springs in one bath (`ω₀² = (K1/m) κ/K1`, one damping rate),
+//!   `χ²/dof ≤ 2`; its `√(K1/m)/π` is the crystal's `f_BZ/f`.
 //!
 //! For an open patch:
 //! - *square* as above;
@@ -36,10 +36,11 @@
 //! Lindemann ratio `γ = ⟨|u_m − u_n|²⟩/a²` against the 0.1 at which
 //! two-dimensional solids melt.
 
+pub use crate::lattice::crystal::FrameOrder;
 use crate::lattice::crystal::{CrystalReport, crystal_modes, frame_order, site_lindemann};
-pub use crate::lattice::crystal::{FrameOrder, RateLaw};
 use crate::lattice::dispersion::Direction;
 use crate::lattice::fit::{FitReport, TrackRow, fit_tracks, parse_tracks};
+pub use crate::lattice::oscillator::OscillatorLaw;
 use crate::output::plot::{Figure, Marker, Series};
 use crate::scene::BoxError;
 use serde::Serialize;
@@ -66,10 +67,8 @@ pub struct CrystalCase {
     pub k1_over_t: f64,
     /// Detection-noise variance per component (σ²).
     pub noise_variance: f64,
-    /// Decay rates against springs in a uniform bath (`r = c κ/K1`, per cycle).
-    pub springs_rate: Option<RateLaw>,
-    /// Decay rates against one common rate (per cycle).
-    pub common_rate: Option<RateLaw>,
+    /// Damped oscillators in one bath fitted to the modes (per cycle).
+    pub dynamics: Option<OscillatorLaw>,
     /// The fitted springs' Lindemann ratio without the detection noise.
     pub lindemann_intrinsic: f64,
     /// The least autocorrelation of any mode.
@@ -98,7 +97,7 @@ pub struct LatticeCase {
     /// How the tracks were analysed: "crystal" (periodic box) or "open patch".
     pub analysis: &'static str,
     /// Zone-edge frequency of the \[11\] transverse branch over the drive's
-    /// (open patch only: a crystal whose modes do not oscillate has none).
+    /// (a crystal: `√(K1/m)/π` of its oscillator fit).
     pub f_bz_over_f: Option<f64>,
     /// Its standard error.
     pub f_bz_err: Option<f64>,
@@ -115,8 +114,9 @@ pub struct LatticeCase {
     pub nyquist: f64,
     /// The EDMD Lindemann ratio.
     pub lindemann_edmd: f64,
-    /// Cycles over which the displacement autocorrelation falls to 1/e (None:
-    /// not within the lags measured).
+    /// Cycles over which the displacement autocorrelation (a crystal: the
+    /// envelope of its modes, `2/γ`) falls to 1/e (None: not within the lags
+    /// measured).
     pub relaxation_cycles: Option<f64>,
     /// The least displacement autocorrelation over the lags measured.
     pub autocorrelation_min: f64,
@@ -133,7 +133,7 @@ pub struct LatticeCase {
     pub dispersion: bool,
     /// Crystal: the model's Lindemann ratio within 20%.
     pub lindemann: Option<bool>,
-    /// Crystal: the decay rates follow springs in a uniform bath.
+    /// Crystal: the modes follow damped oscillators of the springs in one bath.
     pub bath: Option<bool>,
     /// All verdicts.
     pub pass: bool,
@@ -285,7 +285,7 @@ fn judge_crystal(
     let square = r.psi4 > PSI4_MIN;
     let dispersion = r.chi2_dof <= CHI2_MAX;
     let lindemann = (r.lindemann_model / r.lindemann - 1.0).abs() <= LINDEMANN_TOLERANCE;
-    let bath = r.springs.is_some_and(|s| s.chi2_dof <= CHI2_MAX);
+    let bath = r.dynamics.is_some_and(|d| d.chi2_dof <= CHI2_MAX);
     let least = r
         .modes
         .iter()
@@ -301,23 +301,22 @@ fn judge_crystal(
         psi4: r.psi4,
         psi6: r.psi6,
         lattice_constant: r.lattice_constant,
-        f_bz_over_f: None,
-        f_bz_err: None,
+        f_bz_over_f: r.dynamics.map(|d| d.f_bz),
+        f_bz_err: r.dynamics.map(|d| d.f_bz_err),
         k2_over_k1: Some(r.k2_over_k1),
         chi2_dof: Some(r.chi2_dof),
         points: 0,
         at_nyquist: 0,
         nyquist: 0.5 / r.dt,
         lindemann_edmd: r.lindemann,
-        relaxation_cycles: r.common.map(|c| 1.0 / c.value),
+        relaxation_cycles: r.dynamics.map(|d| 2.0 / d.damping),
         autocorrelation_min: least,
         lindemann_model: Some(r.lindemann_model),
         crystal: Some(CrystalCase {
             cell: r.cell,
             k1_over_t: r.k1_over_t,
             noise_variance: r.noise_variance,
-            springs_rate: r.springs,
-            common_rate: r.common,
+            dynamics: r.dynamics,
             lindemann_intrinsic: r.lindemann_intrinsic,
             autocorrelation_min: least,
         }),

@@ -8,13 +8,17 @@
 #
 #   models/reference/lattice/run.sh MU [CYCLES [FROM [INITIAL]]]
 #
-# MU is the grain friction (0.5, 0.2, 0; 0 means smooth spheres without
-# rotation), CYCLES the length (default 400: the lattice's slow modes sit near
-# f/20), FROM the first cycle measured (default 200: the peaks order into a
-# square crystal over the first 200 cycles, their global four-fold order
-# rising from 0.2 at cycle 30 to 0.74 at cycle 230). INITIAL, if given, is a
-# run directory whose final particles start this run (a friction sweep from
-# the ordered μ = 0.5 lattice). The run goes to $RUNS/lattice/mu-MU (default
+# MU is the grain friction (0.5, 0.35, 0.2, 0.1, 0; 0 means smooth spheres
+# without rotation), CYCLES the length (default 600: the lattice's slow modes
+# sit near f/20), FROM the first cycle measured (default 300: from a fresh
+# layer the peaks order into a square crystal over the first 200 cycles,
+# their global four-fold order rising from 0.2 at cycle 30 to 0.74 at cycle
+# 230, and the crystal anneals until about cycle 300: the sites' variance is
+# 7.6σ² over cycles 200–300 and 1.2–1.35σ² in each later 100 cycles).
+# INITIAL, if given, is a run directory whose final particles start this run
+# (a friction sweep from the ordered μ = 0.5 lattice: the bundled μ = 0.35
+# and 0.1 ran 520 and 420 cycles measured from cycles 120 and 100, μ = 0.2
+# 250 from 80). The run goes to $RUNS/lattice/mu-MU (default
 # RUNS=runs), resuming the state found there; the bundle (scene, provenance,
 # pattern metrics and spectrum, the tracks of the peaks from cycle FROM on,
 # their crystal's normal modes by `shaken lattice fit --periodic 160`) is written to
@@ -23,8 +27,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 mu=${1:?usage: $0 MU [CYCLES [FROM [INITIAL]]]}
-cycles=${2:-400}
-from=${3:-200}
+cycles=${2:-600}
+from=${3:-300}
 initial=${4:-}
 shaken=${SHAKEN:-target/release/shaken}
 dir=${RUNS:-runs}/lattice/mu-$mu
