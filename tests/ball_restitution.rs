@@ -327,3 +327,42 @@ fn end_of_complete_chattering_is_confirmed_bounce_by_bounce() {
         assert_eq!(rested, expect, "bounce by bounce at {dg}");
     }
 }
+
+/// Point `i` of the default 500-point grid over 1 < Γ < 11 at e > 0.
+fn default_grid_point(i: usize) -> f64 {
+    let lo = 1.0 + 1e-6;
+    lo + (11.0 - lo) * i as f64 / 499.0
+}
+
+/// At e = 0.5 the orbit P6 (5 flights) lives from a saddle-node at
+/// Γ = 3.1164757938369 to its period doubling at 3.1223541198270 (both from
+/// `docs/ball-oracles/e05-p6-window.py`: the 5-flight map in 50 digits,
+/// fixed point and det(J ∓ I) = 0 solved together). No point of the default
+/// grid falls in that window: the grid sees its doubled orbit P12 (10
+/// flights) at 3.1242, which, continued down, collapses onto it. Both ends are
+/// found from there, to 1e-9. (Newton from the grid point, 5e-3 away, fails
+/// at 3.1192392650, inside the window; the bisection once took that failure
+/// for the end of an orbit and reported an `attractor_change`.)
+#[test]
+fn the_p6_window_seen_through_its_doubled_orbit_matches_the_oracle() {
+    let (sn, pd) = (3.116_475_793_836_915, 3.122_354_119_826_974);
+    let found = transitions(default_grid_point(100), default_grid_point(112), 13, 0.5);
+    let at = |g: f64, kind: &str| {
+        found
+            .iter()
+            .find(|t| t.kind == kind && (t.gamma - g).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no {kind} at {g} in {found:#?}"))
+    };
+    assert_eq!(at(sn, "window_start").above, "P6 (5 flights)");
+    let d = at(pd, "period_doubling");
+    assert_eq!(
+        (d.below.as_str(), d.above.as_str()),
+        ("P6 (5 flights)", "P12 (10 flights)")
+    );
+    assert!(
+        found
+            .iter()
+            .all(|t| t.kind != "attractor_change" && (t.gamma - 3.119_239_265).abs() > 1e-6),
+        "{found:#?}"
+    );
+}

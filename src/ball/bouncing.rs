@@ -18,7 +18,8 @@ use super::orbit::{Attractor, Orbit, find_attractor_from};
 use super::params::{BallError, BallParams};
 use super::sim::Tolerances;
 use super::transitions::{
-    Axis, Transition, TransitionOptions, describe, end_of_orbit, merge, transition,
+    Axis, Transition, TransitionOptions, describe, end_of_orbit, half_period_parent, merge,
+    transition,
 };
 use crate::output::Progress;
 use rayon::prelude::*;
@@ -86,8 +87,6 @@ pub fn locate(
     opts.validate()?;
     let (gammas, scans) = scan_grid(opts, tol, progress)?;
     let n = gammas.len();
-    let (lo, hi) = (gammas[0], gammas[n - 1]);
-    let h = (hi - lo) / (n - 1) as f64;
     let mut ends: Vec<(usize, &Orbit, bool)> = Vec::new();
     for i in 0..n {
         for b in &scans[i] {
@@ -103,56 +102,105 @@ pub fn locate(
             }
         }
     }
+    let grid = Grid {
+        gammas: &gammas,
+        scans: &scans,
+        opts,
+        tol,
+    };
     let found: Vec<Transition> = ends
         .par_iter()
-        .filter_map(|&(i, o, upward)| {
-            let step = if upward { h } else { -h };
-            let (g, end, bad) = end_of_orbit(
-                o,
-                Axis::Gamma,
-                gammas[i],
-                step,
-                (lo, hi),
-                opts.precision,
-                tol,
-            )?;
-            let j = gammas.partition_point(|&x| x < g);
-            let beyond: Vec<usize> = if upward {
-                (j.min(n - 1)..n).take(5).collect()
-            } else {
-                (0..j).rev().take(5).collect()
-            };
-            let start = if end.rests() {
-                None
-            } else {
-                Some((end.flights[0].takeoff_theta, end.flights[0].launch_speed))
-            };
-            // Next to a period doubling the ball settles slowly: the first grid
-            // point beyond where it settles names the other side.
-            // From rest the grid's own scan already knows the answer.
-            let other = beyond
-                .iter()
-                .filter_map(|&k| match start {
-                    None => scans[k]
-                        .iter()
-                        .find(|b| b.start.is_none())
-                        .map(|b| b.attractor.clone()),
-                    Some(_) => {
-                        let params = BallParams {
-                            gamma: gammas[k],
-                            restitution: opts.restitution,
-                        };
-                        find_attractor_from(params, tol, opts.search, start).ok()
-                    }
-                })
-                .find(|a| matches!(a, Attractor::Periodic(_)))
-                .map_or("aperiodic".to_string(), |a| describe(&a));
-            Some(transition(&end, other, upward, g, bad, tol))
-        })
+        .flat_map_iter(|&(i, o, upward)| grid.follow(o, gammas[i], upward))
         .collect();
     Ok(Located {
         transitions: merge(found, opts.precision),
         gammas,
         scans,
     })
+}
+
+/// The scanned grid an orbit is continued over.
+struct Grid<'a> {
+    gammas: &'a [f64],
+    scans: &'a [Vec<Basin>],
+    opts: &'a TransitionOptions,
+    tol: Tolerances,
+}
+
+impl Grid<'_> {
+    /// The transitions that end `o` (valid at `from`) going up or down in Γ:
+    /// its own end, or, for a doubled orbit that ends where it was born, the
+    /// ends of its parent ([`half_period_parent`]): continued back, the parent
+    /// reaches `λ = −1` where the doubled orbit ended (the doubling, located on
+    /// the parent, whose multiplier crosses −1 transversally, where the doubled
+    /// orbit's touches +1); continued on, its own other end.
+    fn follow(&self, o: &Orbit, from: f64, upward: bool) -> Vec<Transition> {
+        let (gammas, n) = (self.gammas, self.gammas.len());
+        let (lo, hi) = (gammas[0], gammas[n - 1]);
+        let h = (hi - lo) / (n - 1) as f64;
+        let step = if upward { h } else { -h };
+        let end_of = |o: &Orbit, from: f64, step: f64| {
+            end_of_orbit(
+                o,
+                Axis::Gamma,
+                from,
+                step,
+                (lo, hi),
+                self.opts.precision,
+                self.tol,
+            )
+        };
+        let Some((g, end, bad)) = end_of(o, from, step) else {
+            return Vec::new();
+        };
+        let Some(parent) = half_period_parent(&end, Axis::Gamma.at(end.params, bad), self.tol)
+        else {
+            let other = self.other_side(&end, g, upward);
+            return vec![transition(&end, other, upward, g, bad, self.tol)];
+        };
+        let child = describe(&Attractor::Periodic(end.clone()));
+        let mut out = match end_of(&parent, bad, -step) {
+            Some((g2, p_end, bad2)) => vec![transition(&p_end, child, !upward, g2, bad2, self.tol)],
+            None => Vec::new(),
+        };
+        out.extend(self.follow(&parent, bad, upward));
+        out
+    }
+
+    /// Where the ball goes when the orbit `end` (ended at `g`) is gone: the
+    /// attractor reached from the orbit's own start (from rest: the grid's
+    /// scan) at the first of the next five grid points beyond where it settles
+    /// on a periodic orbit. Next to a period doubling the ball settles slowly,
+    /// hence the five.
+    fn other_side(&self, end: &Orbit, g: f64, upward: bool) -> String {
+        let (gammas, n) = (self.gammas, self.gammas.len());
+        let j = gammas.partition_point(|&x| x < g);
+        let beyond: Vec<usize> = if upward {
+            (j.min(n - 1)..n).take(5).collect()
+        } else {
+            (0..j).rev().take(5).collect()
+        };
+        let start = if end.rests() {
+            None
+        } else {
+            Some((end.flights[0].takeoff_theta, end.flights[0].launch_speed))
+        };
+        beyond
+            .iter()
+            .filter_map(|&k| match start {
+                None => self.scans[k]
+                    .iter()
+                    .find(|b| b.start.is_none())
+                    .map(|b| b.attractor.clone()),
+                Some(_) => {
+                    let params = BallParams {
+                        gamma: gammas[k],
+                        restitution: self.opts.restitution,
+                    };
+                    find_attractor_from(params, self.tol, self.opts.search, start).ok()
+                }
+            })
+            .find(|a| matches!(a, Attractor::Periodic(_)))
+            .map_or("aperiodic".to_string(), |a| describe(&a))
+    }
 }

@@ -221,8 +221,9 @@ pub(super) fn continue_orbit(
 }
 
 /// `e > 0`: an orbit through rest while the ball still rests with the same
-/// period; one without rest while Newton converges with both multipliers inside
-/// the unit circle.
+/// period; one without rest while Newton converges, to an orbit of as many
+/// flights (not its half-period parent, [`half_period_parent`]), with both
+/// multipliers inside the unit circle.
 fn continue_bouncing(reference: &Orbit, params: BallParams, tol: Tolerances) -> Option<Orbit> {
     if reference.rests() {
         return rest_orbit(params, tol, reference.period_cycles)
@@ -230,15 +231,41 @@ fn continue_bouncing(reference: &Orbit, params: BallParams, tol: Tolerances) -> 
             .flatten()
             .filter(|o| o.period_cycles == reference.period_cycles);
     }
+    let o = newton_from(reference, params, tol)?;
+    (o.flights.len() == reference.flights.len()).then_some(())?;
+    o.floquet.filter(|m| m[0].norm() < 1.0).map(|_| o)
+}
+
+/// Newton on the impact map for an orbit like `reference` (its flights and
+/// cycles), from its first launch, at `params`; [`bouncing`] reports an orbit
+/// that repeats a shorter one as the shorter one.
+fn newton_from(reference: &Orbit, params: BallParams, tol: Tolerances) -> Option<Orbit> {
     let f0 = reference.flights[0];
-    let o = bouncing(
+    bouncing(
         params,
         tol,
         (f0.takeoff_theta, f0.launch_speed),
         reference.flights.len(),
         reference.period_cycles,
-    )?;
-    o.floquet.filter(|m| m[0].norm() < 1.0).map(|_| o)
+    )
+}
+
+/// `e > 0`: the stable orbit of half the flights and cycles that the orbit
+/// `end` (no rest) has collapsed onto at `params`, past its end. Newton from
+/// the doubled orbit converges to its parent twice over beyond the period
+/// doubling that gave birth to it (the two halves of the doubled orbit meet
+/// there, and its multiplier, the square of the parent's, is +1).
+pub(super) fn half_period_parent(
+    end: &Orbit,
+    params: BallParams,
+    tol: Tolerances,
+) -> Option<Orbit> {
+    if end.rests() || params.restitution == 0.0 {
+        return None;
+    }
+    let o = newton_from(end, params, tol)?;
+    let half = 2 * o.flights.len() == end.flights.len() && 2 * o.period_cycles == end.period_cycles;
+    (half && o.floquet.is_some_and(|m| m[0].norm() < 1.0)).then_some(o)
 }
 
 /// Flights just past the end of `end`'s validity, at `params`: from rest, or
@@ -377,7 +404,10 @@ fn classify_bouncing(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static s
 
 /// Continues `orbit` (valid at `from`) along `axis` in steps of `step` (signed)
 /// until it stops being valid or leaves `[lo, hi]`, then bisects where it ends;
-/// `None` if it is valid over the whole range in that direction.
+/// `None` if it is valid over the whole range in that direction. Each test
+/// starts Newton from the orbit at the nearest valid point; a loss that the
+/// orbit a precision away does not confirm was Newton's, not the orbit's, and
+/// the continuation goes on from there with half the step.
 pub(super) fn end_of_orbit(
     orbit: &Orbit,
     axis: Axis,
@@ -389,30 +419,43 @@ pub(super) fn end_of_orbit(
 ) -> Option<(f64, Orbit, f64)> {
     let mut good = from;
     let mut last = orbit.clone();
-    let mut bad = loop {
-        let next = good + step;
-        if next < lo || next > hi {
-            return None;
-        }
-        match continue_orbit(&last, axis.at(last.params, next), tol) {
-            Some(o) => {
-                good = next;
-                last = o;
+    let mut step = step;
+    loop {
+        let mut bad = loop {
+            let next = good + step;
+            if next < lo || next > hi {
+                return None;
             }
-            None => break next,
-        }
-    };
-    while (bad - good).abs() > precision {
-        let mid = 0.5 * (good + bad);
-        match continue_orbit(&last, axis.at(last.params, mid), tol) {
-            Some(o) => {
-                good = mid;
-                last = o;
+            match continue_orbit(&last, axis.at(last.params, next), tol) {
+                Some(o) => {
+                    good = next;
+                    last = o;
+                }
+                None => break next,
             }
-            None => bad = mid,
+        };
+        while (bad - good).abs() > precision {
+            let mid = 0.5 * (good + bad);
+            match continue_orbit(&last, axis.at(last.params, mid), tol) {
+                Some(o) => {
+                    good = mid;
+                    last = o;
+                }
+                None => bad = mid,
+            }
+        }
+        // `bad` may have failed from an orbit far from it (Newton started
+        // outside its basin while the orbit goes on): the end is only where
+        // the orbit is lost from a precision away.
+        match continue_orbit(&last, axis.at(last.params, bad), tol) {
+            None => return Some((0.5 * (good + bad), last, bad)),
+            Some(o) => {
+                good = bad;
+                last = o;
+                step *= 0.5;
+            }
         }
     }
-    Some((0.5 * (good + bad), last, bad))
 }
 
 /// Locates every transition of the `e = 0` attractor in the range (the
@@ -499,8 +542,8 @@ pub fn refine(
     merge(found, precision)
 }
 
-/// Distance in Γ, inside the orbit's range, of the second point through
-/// which [`grazing_ends`] follows the gap's minima.
+/// Largest distance in Γ, inside the orbit's range, of the second point
+/// through which [`grazing_ends`] follows the gap's minima.
 const GRAZING_SECANT_STEP: f64 = 1e-7;
 
 /// Whether a grazing ends `end` (valid at its Γ, lost at `bad`): the minimum
@@ -514,8 +557,13 @@ const GRAZING_SECANT_STEP: f64 = 1e-7;
 fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
     let good = end.params.gamma;
     let bracket = (bad - good).abs();
-    let inside = good - GRAZING_SECANT_STEP * (bad - good).signum();
-    let Some(other) = continue_orbit(end, Axis::Gamma.at(end.params, inside), tol) else {
+    // The second point: the farthest of 1e-7, 1e-8, … inside where the orbit
+    // still holds (behind long chains of flights its range can be shorter).
+    let Some((inside, other)) = (0..4)
+        .map(|k| good - GRAZING_SECANT_STEP * 0.1f64.powi(k) * (bad - good).signum())
+        .take_while(|&x| (x - good).abs() > 4.0 * bracket)
+        .find_map(|x| continue_orbit(end, Axis::Gamma.at(end.params, x), tol).map(|o| (x, o)))
+    else {
         return false;
     };
     let minima = |o: &Orbit, f: &Flight| {
@@ -523,15 +571,30 @@ fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
         let gap = super::flight::Gap::new(f.takeoff_theta, f.launch_speed, o.params.gamma);
         super::flight::convex_minima(&gap, &arcs, f.tau, tol.root)
     };
-    end.flights.iter().zip(&other.flights).any(|(f, g)| {
+    let vanishes = |at_end: f64, at_inside: f64| {
+        let zero = good + at_end * (good - inside) / (at_inside - at_end);
+        (zero - good).abs() <= 2.0 * bracket
+    };
+    let tangency = end.flights.iter().zip(&other.flights).any(|(f, g)| {
         let near = minima(&other, g);
         minima(end, f).iter().any(|&(arc, _, at_end)| {
-            near.iter().any(|&(arc2, _, at_inside)| {
-                let zero = good + at_end * (good - inside) / (at_inside - at_end);
-                arc == arc2 && (zero - good).abs() <= 2.0 * bracket
-            })
+            near.iter()
+                .any(|&(arc2, _, at_inside)| arc == arc2 && vanishes(at_end, at_inside))
         })
-    })
+    });
+    // `e > 0`, seen from the other side: the orbit whose flight is cut in two
+    // by the new contact ends where that contact's speed `u` vanishes, on a
+    // convex arc (at `θb` it is the soft landing), as `u² ∝ Γ − Γg`.
+    let convex =
+        |o: &Orbit, f: &Flight| f.landing_theta.sin() - 1.0 / o.params.gamma > GRAZING_CURVATURE;
+    let touch = end.params.restitution > 0.0
+        && !end.rests()
+        && end.flights.iter().zip(&other.flights).any(|(f, g)| {
+            convex(end, f)
+                && f.impact_speed < 1e-2
+                && vanishes(f.impact_speed.powi(2), g.impact_speed.powi(2))
+        });
+    tangency || touch
 }
 
 /// The transition where the continued orbit `end` ends at `gamma` (first
@@ -546,13 +609,21 @@ pub(super) fn transition(
 ) -> Transition {
     let this = describe(&Attractor::Periodic(end.clone()));
     let (below, above) = if upward { (this, other) } else { (other, this) };
-    let kind = match classify(
-        end,
-        &probe(end, Axis::Gamma.at(end.params, bad), tol),
-        upward,
-    ) {
-        "attractor_change" if grazing_ends(end, bad, tol) => "grazing",
-        kind => kind,
+    // For a bouncing orbit (e > 0, no rest) the defining conditions of a
+    // grazing come first: the contact that appears there can also start a
+    // chattering. (In a chattering the soft bounces near θa are many, and
+    // its accumulation point reaching θa is what ends the orbit.)
+    let kind = if end.params.restitution > 0.0 && !end.rests() && grazing_ends(end, bad, tol) {
+        "grazing"
+    } else {
+        match classify(
+            end,
+            &probe(end, Axis::Gamma.at(end.params, bad), tol),
+            upward,
+        ) {
+            "attractor_change" if grazing_ends(end, bad, tol) => "grazing",
+            kind => kind,
+        }
     };
     Transition {
         kind,
