@@ -366,3 +366,29 @@ fn the_p6_window_seen_through_its_doubled_orbit_matches_the_oracle() {
         "{found:#?}"
     );
 }
+
+/// The grazing where the period-1 orbit becomes physical at small e: its
+/// flight's gap touches zero at a minimum on the convex arc,
+/// `G(m) = G'(m) = 0`. Located by `ball transitions` as the lower end of
+/// `P1 (1 flight)`, against `docs/ball-oracles/p1-grazing.py` (the
+/// closed-form orbit and the two conditions solved by Newton in (m, Γ), 50
+/// digits), to 1e-9.
+#[test]
+fn grazings_of_the_period_one_orbit_match_the_tangency_condition() {
+    for (e, gamma_g, lo, hi, grid) in [
+        (1e-2, 3.093_050_921_219_054, 3.0, 3.4, 40),
+        (1e-3, 3.228_904_089_215_195, 3.0, 3.4, 40),
+        (1e-4, 3.275_059_382_291_398, 3.2, 3.35, 30),
+    ] {
+        let found = transitions(lo, hi, grid, e);
+        let t = found
+            .iter()
+            .find(|t| (t.gamma - gamma_g).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("e = {e}: nothing at {gamma_g} in {found:#?}"));
+        assert_eq!(
+            (t.kind, t.above.as_str()),
+            ("grazing", "P1 (1 flight)"),
+            "{t:?}"
+        );
+    }
+}

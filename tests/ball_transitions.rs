@@ -328,3 +328,82 @@ fn grazings_after_eight_relaunches_match_the_tangency_condition() {
         );
     }
 }
+
+/// Point `i` of the default 2000-point grid over 1 < Γ < 11.
+fn default_grid_point(i: usize) -> f64 {
+    let lo = 1.0 + 1e-6;
+    lo + (11.0 - lo) * i as f64 / 1999.0
+}
+
+/// Near Γ = 10.6 the orbit through rest runs through windows of long
+/// itineraries. Grid point 1920 (Γ = 10.60480244) lies in the 7.4e-8 wide
+/// window of P24 rest (11 flights): nine flights relaunched at once, a
+/// tenth that lands softly and relaunches, an eleventh that rests. Going
+/// down, the tenth flight's contact speed vanishes as the square root of the
+/// distance (its gap's minimum past the contact rises to zero): a grazing,
+/// once named `attractor_change` because the orbit does not last the 1e-7
+/// of the secant's second point. Checked against [`grazing_from_rest`] (the
+/// nine flights, then the tangency of the next), to 1e-9; the window's upper
+/// end, 7.4e-8 above, is a landing that reaches the take-off phase
+/// (`rest_ends`).
+#[test]
+fn grazing_at_the_edge_of_a_narrow_window_matches_the_tangency_condition() {
+    let tau = 2.0 * PI;
+    let guess = [
+        3.210936, 0.848442, 3.006714, 2.973685, 3.095445, 1.990076, 2.089677, 0.829396, 3.075759,
+        2.2281,
+    ];
+    let x: Vec<f64> = std::iter::once(10.6048024153)
+        .chain(guess.iter().map(|p| p * tau))
+        .collect();
+    let (x, theta) = grazing_from_rest(x);
+    let gamma_g = x[0];
+    assert!(
+        theta.sin() - 1.0 / gamma_g > 0.05,
+        "curvature at the tangency"
+    );
+    let found = transitions(default_grid_point(1913), default_grid_point(1922), 10);
+    let t = near(&found, gamma_g);
+    assert_eq!(t.kind, "grazing", "{t:?}");
+    assert_eq!(t.above, "P24 rest (11 flights)");
+    assert!(
+        (t.gamma - gamma_g).abs() < 1e-9,
+        "located {} vs tangency {gamma_g}",
+        t.gamma
+    );
+    let upper = near(&found, gamma_g + 7.4e-8);
+    assert_eq!(upper.kind, "rest_ends", "{upper:?}");
+    assert!(
+        found.iter().all(|t| t.kind != "attractor_change"),
+        "{found:#?}"
+    );
+}
+
+/// The relaunch orbit P4 (2 flights) at e = 0 is born in a saddle-node at
+/// Γ = 10.6647886 and lasts until its landing reaches the take-off phase
+/// (rest begins) at 10.6660712. An `attractor_change` at 10.6654577623, an
+/// eighth of a grid step above grid point 1932, was a Newton failure from
+/// that point mistaken for the orbit's end. Brute force on either side of
+/// it: long runs from rest settle on the same two-flight orbit without rest.
+#[test]
+fn no_transition_inside_the_p4_relaunch_window() {
+    let found = transitions(default_grid_point(1928), default_grid_point(1936), 9);
+    let inside: Vec<&Transition> = found
+        .iter()
+        .filter(|t| t.gamma > 10.6648 && t.gamma < 10.6660)
+        .collect();
+    assert!(inside.is_empty(), "{inside:#?}");
+    let sn = near(&found, 10.6647886);
+    assert_eq!(
+        (sn.kind, sn.above.as_str()),
+        ("window_start", "P4 (2 flights)")
+    );
+    let rest = near(&found, 10.6660712);
+    assert_eq!(
+        (rest.kind, rest.below.as_str()),
+        ("rest_begins", "P4 (2 flights)")
+    );
+    for g in [10.665_457_762_3 - 1e-6, 10.665_457_762_3 + 1e-6] {
+        assert_eq!(period(&attractor(g)), Some((2, 4, false)), "at {g}");
+    }
+}

@@ -12,6 +12,8 @@
 //! description of the other side is where the ball goes when the orbit is gone:
 //! the attractor reached from the orbit's own start at the first of the next five
 //! grid points beyond where it settles on a periodic orbit (`aperiodic` if none).
+//! A doubled orbit that ends by collapsing onto its parent hands over to the
+//! parent, which is continued both ways ([`super::transitions`]).
 
 use super::basins::{Basin, scan};
 use super::orbit::{Attractor, Orbit, find_attractor_from};

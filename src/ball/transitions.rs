@@ -32,10 +32,21 @@
 //! `G(m)` itself is smooth in Γ, so the secant of `G(m)` through the end and
 //! a second point of the orbit's range finds the tangency in the bracket.
 //!
+//! Behind a long chain of flights an orbit through rest can hold its itinerary
+//! over less than the requested precision (near Γ = 10.65 a landing moves by
+//! 1e-4 rad per 1e-14 in Γ). An end that none of the above names is bisected on
+//! to one floating-point step, where a landing that crosses `θa` between the
+//! two sides names a rest beginning or ending, and a minimum that reaches zero
+//! a grazing.
+//!
 //! Bisection on the validity of a superstable rest orbit is exact (no transient),
 //! and relaunch orbits are continued by Newton, so neither suffers the critical
-//! slowing down that defeats locating bifurcations by simulation. Windows
-//! narrower than the coarse grid spacing are not seen.
+//! slowing down that defeats locating bifurcations by simulation. Every test of
+//! validity starts Newton from the orbit at the nearest valid point, and an end
+//! counts only if the orbit is lost a precision away from it: Newton started
+//! far off can fail where the orbit goes on. Windows narrower than the coarse
+//! grid spacing are not seen, unless a doubled orbit seen on the grid leads to
+//! its parent (below).
 //!
 //! For `0 < e < 1` ([`super::bouncing`]) every attractor found from a grid of
 //! initial conditions is continued the same way: an orbit through rest (complete
@@ -47,7 +58,25 @@
 //! |---|---|
 //! | the chattering's accumulation point reaches the take-off phase | `chattering_ends` / `chattering_begins` |
 //! | a bounce of a bouncing orbit starts a complete chattering | `chattering_begins` / `chattering_ends` |
-//! | a flight's first contact jumps (an earlier tangency), or an impact speed → 0 | `grazing` |
+//! | a flight's gap minimum on a convex arc reaches 0, or an impact speed on a convex arc → 0 | `grazing` |
+//!
+//! A grazing of a bouncing orbit is where one of its flights touches the plate
+//! tangentially, `G(m) = G'(m) = 0` with `G''(m) > 0`: beyond it the flight
+//! ends at the new contact and the orbit is gone. Its validity is the sign of
+//! `G(m)`, so the bisection locates the zero, and the secant of `G(m)` (or,
+//! seen from the orbit that has the contact, of `u²`, which vanishes linearly)
+//! through the end and a second point of the orbit confirms it within the
+//! bracket; this test comes before the others, since the new contact can also
+//! start a chattering. (At small e the period-1 orbit becomes physical at such
+//! a grazing: checked to 1e-9 against the tangency of its closed form.)
+//!
+//! A doubled orbit continued back towards the period doubling that gave birth
+//! to it collapses onto its parent: Newton on its map converges to the parent
+//! twice over. That is the doubled orbit's end; the parent, found there, is
+//! continued both ways — back to `λ = −1`, which locates the doubling on the
+//! orbit whose multiplier crosses −1 transversally, and on to its own other
+//! end — so a parent whose whole range falls between two grid points is
+//! still found.
 
 use super::basins::BasinOptions;
 use super::impact::Multiplier;
@@ -557,9 +586,10 @@ const GRAZING_SECANT_STEP: f64 = 1e-7;
 fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
     let good = end.params.gamma;
     let bracket = (bad - good).abs();
-    // The second point: the farthest of 1e-7, 1e-8, … inside where the orbit
-    // still holds (behind long chains of flights its range can be shorter).
-    let Some((inside, other)) = (0..4)
+    // The second point: the farthest of 1e-7, 1e-8, … 1e-12 inside where the
+    // orbit still holds (behind long chains of flights its range can be
+    // shorter).
+    let Some((inside, other)) = (0..6)
         .map(|k| good - GRAZING_SECANT_STEP * 0.1f64.powi(k) * (bad - good).signum())
         .take_while(|&x| (x - good).abs() > 4.0 * bracket)
         .find_map(|x| continue_orbit(end, Axis::Gamma.at(end.params, x), tol).map(|o| (x, o)))
@@ -613,15 +643,23 @@ pub(super) fn transition(
     // grazing come first: the contact that appears there can also start a
     // chattering. (In a chattering the soft bounces near θa are many, and
     // its accumulation point reaching θa is what ends the orbit.)
-    let kind = if end.params.restitution > 0.0 && !end.rests() && grazing_ends(end, bad, tol) {
+    let (mut gamma, mut end) = (gamma, end.clone());
+    let kind = if end.params.restitution > 0.0 && !end.rests() && grazing_ends(&end, bad, tol) {
         "grazing"
     } else {
         match classify(
-            end,
-            &probe(end, Axis::Gamma.at(end.params, bad), tol),
+            &end,
+            &probe(&end, Axis::Gamma.at(end.params, bad), tol),
             upward,
         ) {
-            "attractor_change" if grazing_ends(end, bad, tol) => "grazing",
+            "attractor_change" if grazing_ends(&end, bad, tol) => "grazing",
+            "attractor_change" if end.params.restitution == 0.0 && end.rests() => {
+                let (fine, fine_bad) = refine_exact(&end, bad, tol);
+                let kind = crossing_kind(&fine, fine_bad, upward, tol);
+                gamma = 0.5 * (fine.params.gamma + fine_bad);
+                end = fine;
+                kind
+            }
             kind => kind,
         }
     };
@@ -636,6 +674,55 @@ pub(super) fn transition(
     }
 }
 
+/// An `e = 0` orbit through rest (exact, no Newton) bisected from `end` towards
+/// `bad` until the bracket is one floating-point step: the orbit at the last
+/// valid Γ and the first lost Γ. Behind a long chain of flights a landing can
+/// move by 1e-4 rad per 1e-14 in Γ, and windows of an itinerary narrower than
+/// the requested precision are bounded by events that only this shows.
+fn refine_exact(end: &Orbit, mut bad: f64, tol: Tolerances) -> (Orbit, f64) {
+    let mut good = end.clone();
+    loop {
+        let mid = 0.5 * (good.params.gamma + bad);
+        if mid == good.params.gamma || mid == bad {
+            return (good, bad);
+        }
+        match continue_orbit(&good, Axis::Gamma.at(good.params, mid), tol) {
+            Some(o) => good = o,
+            None => bad = mid,
+        }
+    }
+}
+
+/// What ends the `e = 0` orbit through rest `end` at a floating-point bracket
+/// (`bad` the first lost Γ): a landing that crosses the take-off phase `θa`
+/// between the two (the same flight on the plate on one side, relaunched on
+/// the other: rest begins or ends), or a grazing ([`grazing_ends`]); else
+/// `attractor_change`.
+fn crossing_kind(end: &Orbit, bad: f64, upward: bool, tol: Tolerances) -> &'static str {
+    let beyond = probe(end, Axis::Gamma.at(end.params, bad), tol);
+    let theta_a = |g: f64| super::flight::Arcs::new(g).theta_a;
+    // Signed distance of a landing from θa, in (−π, π].
+    let from_a = |f: &Flight, g: f64| {
+        let d = (f.landing_theta - theta_a(g)).rem_euclid(TAU);
+        if d > std::f64::consts::PI { d - TAU } else { d }
+    };
+    let crosses = end.flights.iter().zip(&beyond).any(|(f, b)| {
+        let (x, y) = (from_a(f, end.params.gamma), from_a(b, bad));
+        x * y <= 0.0 && x.abs() < 1e-2 && y.abs() < 1e-2 && f.outcome != b.outcome
+    });
+    if crosses {
+        match (end.rests() == upward, end.flights.len()) {
+            (true, 1) => "whole_period_flight",
+            (true, _) => "rest_ends",
+            (false, _) => "rest_begins",
+        }
+    } else if grazing_ends(end, bad, tol) {
+        "grazing"
+    } else {
+        "attractor_change"
+    }
+}
+
 /// The same bifurcation reached from several grid points, or from both sides, is
 /// reported once, under its most specific name.
 pub(super) fn merge(mut found: Vec<Transition>, precision: f64) -> Vec<Transition> {
@@ -644,7 +731,7 @@ pub(super) fn merge(mut found: Vec<Transition>, precision: f64) -> Vec<Transitio
     let mut merged: Vec<Transition> = Vec::with_capacity(found.len());
     for t in found {
         match merged.last_mut() {
-            Some(prev) if (prev.gamma - t.gamma).abs() < 1e3 * precision => {
+            Some(prev) if (prev.gamma - t.gamma).abs() < 10.0 * precision => {
                 if rank(t.kind) < rank(prev.kind) {
                     *prev = t;
                 }
