@@ -327,3 +327,68 @@ fn end_of_complete_chattering_is_confirmed_bounce_by_bounce() {
         assert_eq!(rested, expect, "bounce by bounce at {dg}");
     }
 }
+
+/// Point `i` of the default 500-point grid over 1 < Γ < 11 at e > 0.
+fn default_grid_point(i: usize) -> f64 {
+    let lo = 1.0 + 1e-6;
+    lo + (11.0 - lo) * i as f64 / 499.0
+}
+
+/// At e = 0.5 the orbit P6 (5 flights) lives from a saddle-node at
+/// Γ = 3.1164757938369 to its period doubling at 3.1223541198270 (both from
+/// `docs/ball-oracles/e05-p6-window.py`: the 5-flight map in 50 digits,
+/// fixed point and det(J ∓ I) = 0 solved together). No point of the default
+/// grid falls in that window: the grid sees its doubled orbit P12 (10
+/// flights) at 3.1242, which, continued down, collapses onto it. Both ends are
+/// found from there, to 1e-9. (Newton from the grid point, 5e-3 away, fails
+/// at 3.1192392650, inside the window; the bisection once took that failure
+/// for the end of an orbit and reported an `attractor_change`.)
+#[test]
+fn the_p6_window_seen_through_its_doubled_orbit_matches_the_oracle() {
+    let (sn, pd) = (3.116_475_793_836_915, 3.122_354_119_826_974);
+    let found = transitions(default_grid_point(100), default_grid_point(112), 13, 0.5);
+    let at = |g: f64, kind: &str| {
+        found
+            .iter()
+            .find(|t| t.kind == kind && (t.gamma - g).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no {kind} at {g} in {found:#?}"))
+    };
+    assert_eq!(at(sn, "window_start").above, "P6 (5 flights)");
+    let d = at(pd, "period_doubling");
+    assert_eq!(
+        (d.below.as_str(), d.above.as_str()),
+        ("P6 (5 flights)", "P12 (10 flights)")
+    );
+    assert!(
+        found
+            .iter()
+            .all(|t| t.kind != "attractor_change" && (t.gamma - 3.119_239_265).abs() > 1e-6),
+        "{found:#?}"
+    );
+}
+
+/// The grazing where the period-1 orbit becomes physical at small e: its
+/// flight's gap touches zero at a minimum on the convex arc,
+/// `G(m) = G'(m) = 0`. Located by `ball transitions` as the lower end of
+/// `P1 (1 flight)`, against `docs/ball-oracles/p1-grazing.py` (the
+/// closed-form orbit and the two conditions solved by Newton in (m, Γ), 50
+/// digits), to 1e-9.
+#[test]
+fn grazings_of_the_period_one_orbit_match_the_tangency_condition() {
+    for (e, gamma_g, lo, hi, grid) in [
+        (1e-2, 3.093_050_921_219_054, 3.0, 3.4, 40),
+        (1e-3, 3.228_904_089_215_195, 3.0, 3.4, 40),
+        (1e-4, 3.275_059_382_291_398, 3.2, 3.35, 30),
+    ] {
+        let found = transitions(lo, hi, grid, e);
+        let t = found
+            .iter()
+            .find(|t| (t.gamma - gamma_g).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("e = {e}: nothing at {gamma_g} in {found:#?}"));
+        assert_eq!(
+            (t.kind, t.above.as_str()),
+            ("grazing", "P1 (1 flight)"),
+            "{t:?}"
+        );
+    }
+}

@@ -32,10 +32,21 @@
 //! `G(m)` itself is smooth in Γ, so the secant of `G(m)` through the end and
 //! a second point of the orbit's range finds the tangency in the bracket.
 //!
+//! Behind a long chain of flights an orbit through rest can hold its itinerary
+//! over less than the requested precision (near Γ = 10.65 a landing moves by
+//! 1e-4 rad per 1e-14 in Γ). An end that none of the above names is bisected on
+//! to one floating-point step, where a landing that crosses `θa` between the
+//! two sides names a rest beginning or ending, and a minimum that reaches zero
+//! a grazing.
+//!
 //! Bisection on the validity of a superstable rest orbit is exact (no transient),
 //! and relaunch orbits are continued by Newton, so neither suffers the critical
-//! slowing down that defeats locating bifurcations by simulation. Windows
-//! narrower than the coarse grid spacing are not seen.
+//! slowing down that defeats locating bifurcations by simulation. Every test of
+//! validity starts Newton from the orbit at the nearest valid point, and an end
+//! counts only if the orbit is lost a precision away from it: Newton started
+//! far off can fail where the orbit goes on. Windows narrower than the coarse
+//! grid spacing are not seen, unless a doubled orbit seen on the grid leads to
+//! its parent (below).
 //!
 //! For `0 < e < 1` ([`super::bouncing`]) every attractor found from a grid of
 //! initial conditions is continued the same way: an orbit through rest (complete
@@ -47,7 +58,25 @@
 //! |---|---|
 //! | the chattering's accumulation point reaches the take-off phase | `chattering_ends` / `chattering_begins` |
 //! | a bounce of a bouncing orbit starts a complete chattering | `chattering_begins` / `chattering_ends` |
-//! | a flight's first contact jumps (an earlier tangency), or an impact speed → 0 | `grazing` |
+//! | a flight's gap minimum on a convex arc reaches 0, or an impact speed on a convex arc → 0 | `grazing` |
+//!
+//! A grazing of a bouncing orbit is where one of its flights touches the plate
+//! tangentially, `G(m) = G'(m) = 0` with `G''(m) > 0`: beyond it the flight
+//! ends at the new contact and the orbit is gone. Its validity is the sign of
+//! `G(m)`, so the bisection locates the zero, and the secant of `G(m)` (or,
+//! seen from the orbit that has the contact, of `u²`, which vanishes linearly)
+//! through the end and a second point of the orbit confirms it within the
+//! bracket; this test comes before the others, since the new contact can also
+//! start a chattering. (At small e the period-1 orbit becomes physical at such
+//! a grazing: checked to 1e-9 against the tangency of its closed form.)
+//!
+//! A doubled orbit continued back towards the period doubling that gave birth
+//! to it collapses onto its parent: Newton on its map converges to the parent
+//! twice over. That is the doubled orbit's end; the parent, found there, is
+//! continued both ways — back to `λ = −1`, which locates the doubling on the
+//! orbit whose multiplier crosses −1 transversally, and on to its own other
+//! end — so a parent whose whole range falls between two grid points is
+//! still found.
 
 use super::basins::BasinOptions;
 use super::impact::Multiplier;
@@ -221,8 +250,9 @@ pub(super) fn continue_orbit(
 }
 
 /// `e > 0`: an orbit through rest while the ball still rests with the same
-/// period; one without rest while Newton converges with both multipliers inside
-/// the unit circle.
+/// period; one without rest while Newton converges, to an orbit of as many
+/// flights (not its half-period parent, [`half_period_parent`]), with both
+/// multipliers inside the unit circle.
 fn continue_bouncing(reference: &Orbit, params: BallParams, tol: Tolerances) -> Option<Orbit> {
     if reference.rests() {
         return rest_orbit(params, tol, reference.period_cycles)
@@ -230,15 +260,41 @@ fn continue_bouncing(reference: &Orbit, params: BallParams, tol: Tolerances) -> 
             .flatten()
             .filter(|o| o.period_cycles == reference.period_cycles);
     }
+    let o = newton_from(reference, params, tol)?;
+    (o.flights.len() == reference.flights.len()).then_some(())?;
+    o.floquet.filter(|m| m[0].norm() < 1.0).map(|_| o)
+}
+
+/// Newton on the impact map for an orbit like `reference` (its flights and
+/// cycles), from its first launch, at `params`; [`bouncing`] reports an orbit
+/// that repeats a shorter one as the shorter one.
+fn newton_from(reference: &Orbit, params: BallParams, tol: Tolerances) -> Option<Orbit> {
     let f0 = reference.flights[0];
-    let o = bouncing(
+    bouncing(
         params,
         tol,
         (f0.takeoff_theta, f0.launch_speed),
         reference.flights.len(),
         reference.period_cycles,
-    )?;
-    o.floquet.filter(|m| m[0].norm() < 1.0).map(|_| o)
+    )
+}
+
+/// `e > 0`: the stable orbit of half the flights and cycles that the orbit
+/// `end` (no rest) has collapsed onto at `params`, past its end. Newton from
+/// the doubled orbit converges to its parent twice over beyond the period
+/// doubling that gave birth to it (the two halves of the doubled orbit meet
+/// there, and its multiplier, the square of the parent's, is +1).
+pub(super) fn half_period_parent(
+    end: &Orbit,
+    params: BallParams,
+    tol: Tolerances,
+) -> Option<Orbit> {
+    if end.rests() || params.restitution == 0.0 {
+        return None;
+    }
+    let o = newton_from(end, params, tol)?;
+    let half = 2 * o.flights.len() == end.flights.len() && 2 * o.period_cycles == end.period_cycles;
+    (half && o.floquet.is_some_and(|m| m[0].norm() < 1.0)).then_some(o)
 }
 
 /// Flights just past the end of `end`'s validity, at `params`: from rest, or
@@ -377,7 +433,10 @@ fn classify_bouncing(end: &Orbit, beyond: &[Flight], upward: bool) -> &'static s
 
 /// Continues `orbit` (valid at `from`) along `axis` in steps of `step` (signed)
 /// until it stops being valid or leaves `[lo, hi]`, then bisects where it ends;
-/// `None` if it is valid over the whole range in that direction.
+/// `None` if it is valid over the whole range in that direction. Each test
+/// starts Newton from the orbit at the nearest valid point; a loss that the
+/// orbit a precision away does not confirm was Newton's, not the orbit's, and
+/// the continuation goes on from there with half the step.
 pub(super) fn end_of_orbit(
     orbit: &Orbit,
     axis: Axis,
@@ -389,30 +448,43 @@ pub(super) fn end_of_orbit(
 ) -> Option<(f64, Orbit, f64)> {
     let mut good = from;
     let mut last = orbit.clone();
-    let mut bad = loop {
-        let next = good + step;
-        if next < lo || next > hi {
-            return None;
-        }
-        match continue_orbit(&last, axis.at(last.params, next), tol) {
-            Some(o) => {
-                good = next;
-                last = o;
+    let mut step = step;
+    loop {
+        let mut bad = loop {
+            let next = good + step;
+            if next < lo || next > hi {
+                return None;
             }
-            None => break next,
-        }
-    };
-    while (bad - good).abs() > precision {
-        let mid = 0.5 * (good + bad);
-        match continue_orbit(&last, axis.at(last.params, mid), tol) {
-            Some(o) => {
-                good = mid;
-                last = o;
+            match continue_orbit(&last, axis.at(last.params, next), tol) {
+                Some(o) => {
+                    good = next;
+                    last = o;
+                }
+                None => break next,
             }
-            None => bad = mid,
+        };
+        while (bad - good).abs() > precision {
+            let mid = 0.5 * (good + bad);
+            match continue_orbit(&last, axis.at(last.params, mid), tol) {
+                Some(o) => {
+                    good = mid;
+                    last = o;
+                }
+                None => bad = mid,
+            }
+        }
+        // `bad` may have failed from an orbit far from it (Newton started
+        // outside its basin while the orbit goes on): the end is only where
+        // the orbit is lost from a precision away.
+        match continue_orbit(&last, axis.at(last.params, bad), tol) {
+            None => return Some((0.5 * (good + bad), last, bad)),
+            Some(o) => {
+                good = bad;
+                last = o;
+                step *= 0.5;
+            }
         }
     }
-    Some((0.5 * (good + bad), last, bad))
 }
 
 /// Locates every transition of the `e = 0` attractor in the range (the
@@ -499,8 +571,8 @@ pub fn refine(
     merge(found, precision)
 }
 
-/// Distance in Γ, inside the orbit's range, of the second point through
-/// which [`grazing_ends`] follows the gap's minima.
+/// Largest distance in Γ, inside the orbit's range, of the second point
+/// through which [`grazing_ends`] follows the gap's minima.
 const GRAZING_SECANT_STEP: f64 = 1e-7;
 
 /// Whether a grazing ends `end` (valid at its Γ, lost at `bad`): the minimum
@@ -514,8 +586,14 @@ const GRAZING_SECANT_STEP: f64 = 1e-7;
 fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
     let good = end.params.gamma;
     let bracket = (bad - good).abs();
-    let inside = good - GRAZING_SECANT_STEP * (bad - good).signum();
-    let Some(other) = continue_orbit(end, Axis::Gamma.at(end.params, inside), tol) else {
+    // The second point: the farthest of 1e-7, 1e-8, … 1e-12 inside where the
+    // orbit still holds (behind long chains of flights its range can be
+    // shorter).
+    let Some((inside, other)) = (0..6)
+        .map(|k| good - GRAZING_SECANT_STEP * 0.1f64.powi(k) * (bad - good).signum())
+        .take_while(|&x| (x - good).abs() > 4.0 * bracket)
+        .find_map(|x| continue_orbit(end, Axis::Gamma.at(end.params, x), tol).map(|o| (x, o)))
+    else {
         return false;
     };
     let minima = |o: &Orbit, f: &Flight| {
@@ -523,15 +601,30 @@ fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
         let gap = super::flight::Gap::new(f.takeoff_theta, f.launch_speed, o.params.gamma);
         super::flight::convex_minima(&gap, &arcs, f.tau, tol.root)
     };
-    end.flights.iter().zip(&other.flights).any(|(f, g)| {
+    let vanishes = |at_end: f64, at_inside: f64| {
+        let zero = good + at_end * (good - inside) / (at_inside - at_end);
+        (zero - good).abs() <= 2.0 * bracket
+    };
+    let tangency = end.flights.iter().zip(&other.flights).any(|(f, g)| {
         let near = minima(&other, g);
         minima(end, f).iter().any(|&(arc, _, at_end)| {
-            near.iter().any(|&(arc2, _, at_inside)| {
-                let zero = good + at_end * (good - inside) / (at_inside - at_end);
-                arc == arc2 && (zero - good).abs() <= 2.0 * bracket
-            })
+            near.iter()
+                .any(|&(arc2, _, at_inside)| arc == arc2 && vanishes(at_end, at_inside))
         })
-    })
+    });
+    // `e > 0`, seen from the other side: the orbit whose flight is cut in two
+    // by the new contact ends where that contact's speed `u` vanishes, on a
+    // convex arc (at `θb` it is the soft landing), as `u² ∝ Γ − Γg`.
+    let convex =
+        |o: &Orbit, f: &Flight| f.landing_theta.sin() - 1.0 / o.params.gamma > GRAZING_CURVATURE;
+    let touch = end.params.restitution > 0.0
+        && !end.rests()
+        && end.flights.iter().zip(&other.flights).any(|(f, g)| {
+            convex(end, f)
+                && f.impact_speed < 1e-2
+                && vanishes(f.impact_speed.powi(2), g.impact_speed.powi(2))
+        });
+    tangency || touch
 }
 
 /// The transition where the continued orbit `end` ends at `gamma` (first
@@ -546,13 +639,29 @@ pub(super) fn transition(
 ) -> Transition {
     let this = describe(&Attractor::Periodic(end.clone()));
     let (below, above) = if upward { (this, other) } else { (other, this) };
-    let kind = match classify(
-        end,
-        &probe(end, Axis::Gamma.at(end.params, bad), tol),
-        upward,
-    ) {
-        "attractor_change" if grazing_ends(end, bad, tol) => "grazing",
-        kind => kind,
+    // For a bouncing orbit (e > 0, no rest) the defining conditions of a
+    // grazing come first: the contact that appears there can also start a
+    // chattering. (In a chattering the soft bounces near θa are many, and
+    // its accumulation point reaching θa is what ends the orbit.)
+    let (mut gamma, mut end) = (gamma, end.clone());
+    let kind = if end.params.restitution > 0.0 && !end.rests() && grazing_ends(&end, bad, tol) {
+        "grazing"
+    } else {
+        match classify(
+            &end,
+            &probe(&end, Axis::Gamma.at(end.params, bad), tol),
+            upward,
+        ) {
+            "attractor_change" if grazing_ends(&end, bad, tol) => "grazing",
+            "attractor_change" if end.params.restitution == 0.0 && end.rests() => {
+                let (fine, fine_bad) = refine_exact(&end, bad, tol);
+                let kind = crossing_kind(&fine, fine_bad, upward, tol);
+                gamma = 0.5 * (fine.params.gamma + fine_bad);
+                end = fine;
+                kind
+            }
+            kind => kind,
+        }
     };
     Transition {
         kind,
@@ -565,6 +674,55 @@ pub(super) fn transition(
     }
 }
 
+/// An `e = 0` orbit through rest (exact, no Newton) bisected from `end` towards
+/// `bad` until the bracket is one floating-point step: the orbit at the last
+/// valid Γ and the first lost Γ. Behind a long chain of flights a landing can
+/// move by 1e-4 rad per 1e-14 in Γ, and windows of an itinerary narrower than
+/// the requested precision are bounded by events that only this shows.
+fn refine_exact(end: &Orbit, mut bad: f64, tol: Tolerances) -> (Orbit, f64) {
+    let mut good = end.clone();
+    loop {
+        let mid = 0.5 * (good.params.gamma + bad);
+        if mid == good.params.gamma || mid == bad {
+            return (good, bad);
+        }
+        match continue_orbit(&good, Axis::Gamma.at(good.params, mid), tol) {
+            Some(o) => good = o,
+            None => bad = mid,
+        }
+    }
+}
+
+/// What ends the `e = 0` orbit through rest `end` at a floating-point bracket
+/// (`bad` the first lost Γ): a landing that crosses the take-off phase `θa`
+/// between the two (the same flight on the plate on one side, relaunched on
+/// the other: rest begins or ends), or a grazing ([`grazing_ends`]); else
+/// `attractor_change`.
+fn crossing_kind(end: &Orbit, bad: f64, upward: bool, tol: Tolerances) -> &'static str {
+    let beyond = probe(end, Axis::Gamma.at(end.params, bad), tol);
+    let theta_a = |g: f64| super::flight::Arcs::new(g).theta_a;
+    // Signed distance of a landing from θa, in (−π, π].
+    let from_a = |f: &Flight, g: f64| {
+        let d = (f.landing_theta - theta_a(g)).rem_euclid(TAU);
+        if d > std::f64::consts::PI { d - TAU } else { d }
+    };
+    let crosses = end.flights.iter().zip(&beyond).any(|(f, b)| {
+        let (x, y) = (from_a(f, end.params.gamma), from_a(b, bad));
+        x * y <= 0.0 && x.abs() < 1e-2 && y.abs() < 1e-2 && f.outcome != b.outcome
+    });
+    if crosses {
+        match (end.rests() == upward, end.flights.len()) {
+            (true, 1) => "whole_period_flight",
+            (true, _) => "rest_ends",
+            (false, _) => "rest_begins",
+        }
+    } else if grazing_ends(end, bad, tol) {
+        "grazing"
+    } else {
+        "attractor_change"
+    }
+}
+
 /// The same bifurcation reached from several grid points, or from both sides, is
 /// reported once, under its most specific name.
 pub(super) fn merge(mut found: Vec<Transition>, precision: f64) -> Vec<Transition> {
@@ -573,7 +731,7 @@ pub(super) fn merge(mut found: Vec<Transition>, precision: f64) -> Vec<Transitio
     let mut merged: Vec<Transition> = Vec::with_capacity(found.len());
     for t in found {
         match merged.last_mut() {
-            Some(prev) if (prev.gamma - t.gamma).abs() < 1e3 * precision => {
+            Some(prev) if (prev.gamma - t.gamma).abs() < 10.0 * precision => {
                 if rank(t.kind) < rank(prev.kind) {
                     *prev = t;
                 }
