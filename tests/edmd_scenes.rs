@@ -335,3 +335,111 @@ fn the_rest_floor_changes_nothing_when_fast_and_elasticises_slow_impacts() {
     let (frac, frac0) = (high.1 as f64 / high.0 as f64, base.1 as f64 / base.0 as f64);
     assert!(frac < frac0, "{high:?} against {base:?}");
 }
+
+#[test]
+fn impact_speeds_are_observed_without_changing_the_run_and_add_up_across_a_resume() {
+    // The layer of SMALL with impact histograms in windows of 2 cycles and
+    // log-spaced ones: the same state, byte for byte, as without them; a run of
+    // 4 cycles broken after 3 (inside a window) writes windows whose counts add
+    // up to the unbroken run's; the counts per window are the collisions the
+    // run reports; and the histograms hold every pair and plate collision.
+    let with = |w: &str| {
+        SMALL.replace(
+            "[observe]\n",
+            &format!("[observe]\nimpacts = {{ bins = 20, max = 2.0, {w} }}\n"),
+        )
+    };
+    let base = std::env::temp_dir().join(format!("shaken-edmd-impacts-{}", std::process::id()));
+    let (plain, full, half, log) = (
+        base.join("plain"),
+        base.join("full"),
+        base.join("half"),
+        base.join("log"),
+    );
+    scene(SMALL)
+        .expect("scene")
+        .run_cycles(4, &plain, None, true)
+        .expect("plain run");
+    let sc = scene(&with("every = 2")).expect("scene");
+    let report = sc.run_cycles(4, &full, None, true).expect("observed run");
+    sc.run_cycles(3, &half, None, true).expect("first part");
+    sc.run_cycles(1, &half, Some(&half), true).expect("resume");
+    scene(&with("per_decade = 2"))
+        .expect("scene")
+        .run_cycles(4, &log, None, true)
+        .expect("log run");
+    let state = |d: &Path| std::fs::read(d.join(STATE_FILE)).expect("state");
+    for d in [&full, &half, &log] {
+        assert!(
+            state(d) == state(&plain),
+            "{}: the observed run differs",
+            d.display()
+        );
+    }
+    let read = |p: &Path| {
+        shaken::output::Table::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    };
+    let col = |t: &shaken::output::Table, name: &str| -> Vec<f64> {
+        let k = t.column(name).expect(name);
+        t.rows.iter().map(|r| r[k]).collect()
+    };
+    let means = read(&full.join("impact_means.csv"));
+    assert_eq!(col(&means, "cycle_from"), [0.0, 2.0]);
+    assert_eq!(col(&means, "cycle_to"), [2.0, 4.0]);
+    let counted: f64 = col(&means, "pair")
+        .iter()
+        .chain(&col(&means, "plate"))
+        .sum();
+    let reported = report
+        .numbers
+        .iter()
+        .find(|(k, _)| k == "collisions")
+        .expect("collisions")
+        .1;
+    assert_eq!(
+        counted, reported,
+        "every collision is in a histogram (no walls or lid here)"
+    );
+    let hist = read(&full.join("impacts.csv"));
+    assert_eq!(hist.rows.len(), 2 * 21);
+    let binned: f64 = col(&hist, "pair").iter().chain(&col(&hist, "plate")).sum();
+    assert_eq!(binned, counted);
+    assert!(col(&means, "pair_dissipative").iter().all(|&d| d > 0.0));
+    // The broken run: windows [0, 2), [2, 3) and, resumed, [3, 4).
+    let first = read(&half.join("impact_means.csv"));
+    let second = read(&half.join("impact_means-from-000003.csv"));
+    assert_eq!(col(&first, "cycle_to"), [2.0, 3.0]);
+    assert_eq!(col(&second, "cycle_from"), [3.0]);
+    for name in ["pair", "plate", "pair_dissipative", "plate_dissipative"] {
+        let (a, b, c) = (col(&means, name), col(&first, name), col(&second, name));
+        assert_eq!(a[0], b[0], "{name}");
+        assert_eq!(a[1], b[1] + c[0], "{name}");
+    }
+    // Log-spaced windows end at cycles 1 and 3 (round(10^(1/2)) = 3), then 4.
+    let logged = read(&log.join("impact_means.csv"));
+    assert_eq!(col(&logged, "cycle_to"), [1.0, 3.0, 4.0]);
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn impact_speed_options_are_checked() {
+    let with = |o: &str| SMALL.replace("[observe]\n", &format!("[observe]\nimpacts = {{ {o} }}\n"));
+    for (o, key) in [
+        ("bins = 1, max = 1.0, every = 1", "observe.impacts.bins"),
+        ("bins = 10, max = 0.0, every = 1", "observe.impacts.max"),
+        ("bins = 10, max = 1.0, every = 0", "observe.impacts.every"),
+        (
+            "bins = 10, max = 1.0, per_decade = 0",
+            "observe.impacts.per_decade",
+        ),
+        ("bins = 10, max = 1.0", "observe.impacts.every"),
+        (
+            "bins = 10, max = 1.0, every = 1, per_decade = 3",
+            "observe.impacts.per_decade",
+        ),
+    ] {
+        let err = scene(&with(o)).expect_err(o).to_string();
+        assert!(err.contains(key), "{o}: {err}");
+    }
+    assert!(scene(&with("bins = 10, max = 1.0, per_decade = 3")).is_ok());
+}

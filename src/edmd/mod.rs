@@ -49,6 +49,7 @@ pub mod engine;
 pub mod figures;
 pub mod fluctuations;
 pub mod fresh;
+pub mod impacts;
 pub mod init;
 pub mod metrics;
 pub mod observe;

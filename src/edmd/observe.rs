@@ -26,10 +26,21 @@
 //!   summed over cycles.
 //! - **Energies.** Kinetic, rotational and potential energy (relative to the
 //!   plate) at phase 0 of each cycle.
+//! - **Impact speeds.** Histograms of the normal impact speed of pair and
+//!   plate collisions (see [`super::impacts`]), one per window of cycles:
+//!   windows of `every` cycles, or log-spaced ones ending at the cycles
+//!   `round(10^(j/per_decade))`, for a layer whose rates change on a log
+//!   scale. `impacts.csv` has a row per window and bin (the last bin, up to
+//!   `inf`, holds the impacts at `max` or faster), `impact_means.csv` a row per
+//!   window: counts, exact `⟨u⟩`, `⟨u²⟩` and the dissipative count per kind.
+//!   A window still open when a run stops is written as far as it went; a
+//!   resumed run starts a new one, so the two files' rows add up to the
+//!   windows of one long run.
 //! - **Snapshots.** The whole state (positions, velocities, spins, diameters,
 //!   plate) at phase 0 every `every` cycles, one NPZ each.
 
 use super::figures::height_map;
+use super::impacts::ImpactSpeeds;
 use super::rules::Spin;
 use super::state::{Phase, Track};
 use super::{Engine, Event, EventKind, Vertical};
@@ -346,6 +357,175 @@ impl<S: Spin> Observer<Engine<S>, PhasedEvent> for CollisionsObs {
     }
 }
 
+/// How the impact-speed histograms cut the run into windows of cycles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ImpactWindows {
+    /// Windows of this many cycles, ending at its multiples.
+    Every(u64),
+    /// Log-spaced windows ending at the cycles `round(10^(j/k))`, `k` per decade.
+    PerDecade(u32),
+}
+
+impl ImpactWindows {
+    /// Whether a window ends where cycle `c` begins (`c ≥ 1`).
+    fn ends_at(self, c: u64) -> bool {
+        match self {
+            ImpactWindows::Every(n) => c.is_multiple_of(n),
+            ImpactWindows::PerDecade(k) => {
+                let edge = |j: i64| (10f64.powf(j as f64 / k as f64)).round() as u64;
+                let j = (k as f64 * (c as f64).log10()).round() as i64;
+                (j - 1..=j + 1).any(|j| j >= 0 && edge(j) == c)
+            }
+        }
+    }
+}
+
+/// Normal impact speeds of pair and plate collisions, a histogram per window.
+pub struct ImpactsObs {
+    windows: ImpactWindows,
+    period: f64,
+    open: ImpactSpeeds,
+    /// The open window's first cycle and the cycle after the last one done.
+    from: u64,
+    done: u64,
+    closed: Vec<(u64, u64, ImpactSpeeds)>,
+}
+
+impl ImpactsObs {
+    /// `bins` bins on `[0, max)` per kind, windows as `windows`, for a run of
+    /// drive period `period` starting at cycle `start`.
+    pub(super) fn new(
+        bins: usize,
+        max: f64,
+        windows: ImpactWindows,
+        period: f64,
+        start: u64,
+    ) -> Self {
+        ImpactsObs {
+            windows,
+            period,
+            open: ImpactSpeeds::new(bins, max),
+            from: start,
+            done: start,
+            closed: Vec::new(),
+        }
+    }
+
+    /// The closed windows and the open one if it has any cycles.
+    fn all(&self) -> impl Iterator<Item = (u64, u64, &ImpactSpeeds)> {
+        let open = (self.done > self.from).then_some((self.from, self.done, &self.open));
+        self.closed.iter().map(|(a, b, s)| (*a, *b, s)).chain(open)
+    }
+}
+
+impl<S: Spin> Observer<Engine<S>, PhasedEvent> for ImpactsObs {
+    /// Each cycle's end, where a window may close.
+    fn moments(&self, _: u64) -> Vec<f64> {
+        vec![1.0]
+    }
+
+    fn sample(&mut self, _: &Engine<S>, at: At) -> Result<(), BoxError> {
+        self.done = at.interval + 1;
+        if self.windows.ends_at(self.done) {
+            let full = self.open.clone();
+            self.open.clear();
+            self.closed.push((self.from, self.done, full));
+            self.from = self.done;
+        }
+        Ok(())
+    }
+
+    fn wants_events(&self) -> bool {
+        true
+    }
+
+    fn event(&mut self, e: &PhasedEvent) {
+        self.open.record(&e.event);
+    }
+
+    fn write(&self, sink: &Sink<'_>) -> Result<Vec<PathBuf>, BoxError> {
+        let mut hist = Csv::new(&[
+            "cycle_from",
+            "cycle_to",
+            "speed_lo",
+            "speed_hi",
+            "pair",
+            "plate",
+        ]);
+        let mut means = Csv::new(&[
+            "cycle_from",
+            "cycle_to",
+            "time_from",
+            "time_to",
+            "pair",
+            "pair_mean_speed",
+            "pair_mean_square_speed",
+            "pair_dissipative",
+            "plate",
+            "plate_mean_speed",
+            "plate_mean_square_speed",
+            "plate_dissipative",
+        ]);
+        for (a, b, s) in self.all() {
+            let (c0, c1) = (a as f64, b as f64);
+            let w = s.pair.width();
+            let bins = s.pair.counts().iter().zip(s.plate.counts()).enumerate();
+            for (k, (&p, &q)) in bins {
+                hist.push(&[c0, c1, k as f64 * w, (k + 1) as f64 * w, p as f64, q as f64]);
+            }
+            let top = s.pair.counts().len() as f64 * w;
+            hist.push(&[
+                c0,
+                c1,
+                top,
+                f64::INFINITY,
+                s.pair.overflow() as f64,
+                s.plate.overflow() as f64,
+            ]);
+            let kind = |h: &super::impacts::SpeedHistogram| {
+                [
+                    h.count() as f64,
+                    h.mean(),
+                    h.mean_square(),
+                    h.dissipative() as f64,
+                ]
+            };
+            let mut row = vec![c0, c1, c0 * self.period, c1 * self.period];
+            row.extend(kind(&s.pair));
+            row.extend(kind(&s.plate));
+            means.push(&row);
+        }
+        let mut files = put(
+            sink,
+            "impacts",
+            &hist,
+            "EDMD normal impact speeds (sqrt(g sigma)) of pair and plate collisions per window of cycles: counts per bin",
+        )?;
+        files.extend(put(
+            sink,
+            "impact_means",
+            &means,
+            "EDMD normal impact speeds per window of cycles: counts, mean and mean square speed, dissipative impacts",
+        )?);
+        Ok(files)
+    }
+
+    fn report(&self) -> Vec<String> {
+        let Some((a, b, s)) = self.all().last() else {
+            return Vec::new();
+        };
+        vec![format!(
+            "impact speeds, cycles {a}..{b}: {} pair impacts, <u> = {:.4e}, T = <u^2>/4 = {:.4e}; {} plate impacts, <u> = {:.4e}, T = <u^2>/2 = {:.4e}",
+            s.pair.count(),
+            s.pair.mean(),
+            s.pair.temperature(EventKind::Pair),
+            s.plate.count(),
+            s.plate.mean(),
+            s.plate.temperature(EventKind::Plate),
+        )]
+    }
+}
+
 /// Sums over one height slab: `[Σ volume, Σ m, Σ m vz, Σ m v², count]`.
 type Slab = [f64; 5];
 
@@ -625,7 +805,27 @@ impl<S: Spin> Observer<Engine<S>, PhasedEvent> for SnapshotsObs {
 
 #[cfg(test)]
 mod tests {
-    use super::{FlightObs, Phase, Track};
+    use super::{FlightObs, ImpactWindows, Phase, Track};
+
+    #[test]
+    fn impact_windows_end_at_multiples_or_log_spaced_cycles() {
+        let ends = |w: ImpactWindows| (1..=120).filter(|&c| w.ends_at(c)).collect::<Vec<u64>>();
+        assert_eq!(ends(ImpactWindows::Every(40)), [40, 80, 120]);
+        assert_eq!(ends(ImpactWindows::PerDecade(1)), [1, 10, 100]);
+        // round(10^(j/5)): 1, 1.58, 2.51, 3.98, 6.31, 10, 15.8, 25.1, 39.8, 63.1, 100.
+        assert_eq!(
+            ends(ImpactWindows::PerDecade(5)),
+            [1, 2, 3, 4, 6, 10, 16, 25, 40, 63, 100]
+        );
+        // Edges that round to the same cycle are one edge.
+        assert_eq!(
+            ends(ImpactWindows::PerDecade(20)),
+            [
+                1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14, 16, 18, 20, 22, 25, 28, 32, 35, 40, 45,
+                50, 56, 63, 71, 79, 89, 100, 112
+            ]
+        );
+    }
 
     /// A detector with `bins` bins per cycle fed one cycle of contact flags.
     fn detector(bins: usize) -> FlightObs {

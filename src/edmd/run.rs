@@ -192,7 +192,7 @@ impl EdmdScene {
             write_atomic(&f, self.text.as_bytes())?;
             files.push(f);
         }
-        let mut obs = self.observers::<S>(track, out);
+        let mut obs = self.observers::<S>(track, out, start);
         let progress = Progress::new(cycles, "edmd cycles", opts.quiet);
         let clock = Instant::now();
         let c0 = eng.stats().collisions();

@@ -35,6 +35,8 @@
 //! profiles = { phases = [0.0, 0.5], dz = 0.5 }   # φ(z), T(z) above the plate
 //! height_field = { phases = [0.0], cell = 1.0 }  # top surface per grid cell
 //! snapshots = { every = 100 }  # NPZ of the full state at phase 0
+//! impacts = { bins = 100, max = 1.0, every = 10 }  # normal impact speeds per window
+//!                              # (or per_decade = 5: log-spaced windows)
 //! ```
 //!
 //! Each observable is described with its observer in [`super::observe`]; the
@@ -42,8 +44,8 @@
 
 use super::init::layer;
 use super::observe::{
-    CollisionsObs, ComObs, EdmdObservers, EnergiesObs, FieldObs, FlightObs, PhasedEvent,
-    ProfilesObs, SnapshotsObs,
+    CollisionsObs, ComObs, EdmdObservers, EnergiesObs, FieldObs, FlightObs, ImpactWindows,
+    ImpactsObs, PhasedEvent, ProfilesObs, SnapshotsObs,
 };
 use super::rules::{Friction, Restitution, Spin};
 use super::state::Track;
@@ -185,6 +187,7 @@ struct ObserveSpec {
     profiles: Option<ProfileSpec>,
     height_field: Option<FieldSpec>,
     snapshots: Option<SnapSpec>,
+    impacts: Option<ImpactsSpec>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -213,6 +216,15 @@ struct SnapSpec {
     every: u64,
 }
 
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImpactsSpec {
+    bins: usize,
+    max: f64,
+    every: Option<u64>,
+    per_decade: Option<u32>,
+}
+
 /// Default relative tolerance of the plate root finder.
 pub const DEFAULT_PLATE_TOL: f64 = 1e-12;
 
@@ -232,6 +244,8 @@ pub struct EdmdScene {
     pub depth: f64,
     /// Drive period in engine time units.
     pub period: f64,
+    /// The impact-speed histograms asked for: bins, top speed, windows.
+    impacts: Option<(usize, f64, ImpactWindows)>,
 }
 
 fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
@@ -528,6 +542,64 @@ impl EdmdScene {
                 ));
             }
         }
+        let impact_windows = match &o.impacts {
+            None => None,
+            Some(im) => {
+                if !(2..=100_000).contains(&im.bins) {
+                    return Err(p(
+                        file,
+                        ParamError::OutOfRange {
+                            key: "observe.impacts.bins".into(),
+                            value: im.bins.to_string(),
+                            allowed: "2 ≤ bins ≤ 100000".into(),
+                        },
+                    ));
+                }
+                require(
+                    "observe.impacts.max",
+                    im.max,
+                    "0 < max ≤ 100 (normal impact speed, units of sqrt(gσ))",
+                    im.max > 0.0 && im.max <= 100.0,
+                )
+                .map_err(|x| p(file, x))?;
+                let w = match (im.every, im.per_decade) {
+                    (Some(n), None) if n >= 1 => ImpactWindows::Every(n),
+                    (None, Some(k)) if (1..=100).contains(&k) => ImpactWindows::PerDecade(k),
+                    (Some(n), None) => {
+                        return Err(p(
+                            file,
+                            ParamError::OutOfRange {
+                                key: "observe.impacts.every".into(),
+                                value: n.to_string(),
+                                allowed: "≥ 1 (cycles)".into(),
+                            },
+                        ));
+                    }
+                    (None, Some(k)) => {
+                        return Err(p(
+                            file,
+                            ParamError::OutOfRange {
+                                key: "observe.impacts.per_decade".into(),
+                                value: k.to_string(),
+                                allowed: "1 ≤ per_decade ≤ 100 (windows per decade of cycles)"
+                                    .into(),
+                            },
+                        ));
+                    }
+                    _ => {
+                        return Err(p(
+                            file,
+                            ParamError::Inconsistent(
+                                "give exactly one of `observe.impacts.every` and \
+                                 `observe.impacts.per_decade`"
+                                    .into(),
+                            ),
+                        ));
+                    }
+                };
+                Some((im.bins, im.max, w))
+            }
+        };
         let config = EdmdConfig {
             size: l.size,
             sides: match l.sides {
@@ -575,6 +647,15 @@ impl EdmdScene {
             let per = (l.size[0] / h.cell).floor().max(1.0) * (l.size[1] / h.cell).floor().max(1.0);
             per * h.phases.len() as f64 * run.cycles as f64
         });
+        // Impact histograms: two counts per bin per window, and the window's
+        // rows when written (about 60 bytes a bin).
+        let impacts = impact_windows.map_or(0.0, |(bins, _, w)| {
+            let windows = match w {
+                ImpactWindows::Every(n) => run.cycles.div_ceil(n) as f64,
+                ImpactWindows::PerDecade(k) => k as f64 * (run.cycles as f64).log10() + 2.0,
+            };
+            windows * (bins as f64 + 1.0) * (16.0 + 60.0)
+        });
         require_memory(
             &format!(
                 "an EDMD run of {n} particles in {cells:.2e} cells ({:.0} sigma high){}",
@@ -585,8 +666,8 @@ impl EdmdScene {
                     String::new()
                 }
             ),
-            cells * 20.0 + n as f64 * 220.0 + fields * 8.0,
-            "lower gamma or raise f_star (the plate amplitude A = gamma/omega^2 sets the grid's height), use a smaller box or fewer particles, or record fewer height fields",
+            cells * 20.0 + n as f64 * 220.0 + fields * 8.0 + impacts,
+            "lower gamma or raise f_star (the plate amplitude A = gamma/omega^2 sets the grid's height), use a smaller box or fewer particles, or record fewer height fields or impact windows",
         )
         .map_err(|x| p(file, x))?;
         Ok(EdmdScene {
@@ -596,6 +677,7 @@ impl EdmdScene {
             particles: n,
             depth,
             period: drive.period_grain_units(depth),
+            impacts: impact_windows,
             spec,
         })
     }
@@ -644,8 +726,14 @@ impl EdmdScene {
     }
 
     /// The observers the scene's `[observe]` table asks for, and no other:
-    /// the flight detector resumes from `track`, snapshots go to `out`.
-    pub(super) fn observers<S: Spin>(&self, track: Track, out: &Path) -> EdmdObservers<S> {
+    /// the flight detector resumes from `track`, snapshots go to `out`, the
+    /// impact windows start at cycle `start`.
+    pub(super) fn observers<S: Spin>(
+        &self,
+        track: Track,
+        out: &Path,
+        start: u64,
+    ) -> EdmdObservers<S> {
         type Boxed<S> = Box<dyn Observer<Engine<S>, PhasedEvent>>;
         fn boxed<S: Spin, T: Observer<Engine<S>, PhasedEvent>>(o: T) -> Boxed<S> {
             Box::new(o)
@@ -682,6 +770,10 @@ impl EdmdScene {
             o.snapshots
                 .as_ref()
                 .map(|sn| boxed(SnapshotsObs::new(sn.every, out.to_path_buf()))),
+        );
+        obs.add(
+            self.impacts
+                .map(|(bins, max, w)| boxed(ImpactsObs::new(bins, max, w, self.period, start))),
         );
         obs
     }
