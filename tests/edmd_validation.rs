@@ -1,6 +1,7 @@
 //! Validation of the EDMD engine against closed forms, conservation laws and an
 //! independent solver. Each test states its tolerance.
 
+use shaken::edmd::impacts::ImpactSpeeds;
 use shaken::edmd::init::{cubic_gas, layer};
 use shaken::edmd::rules::{Body, K_SPHERE, collide, cross};
 use shaken::edmd::{
@@ -781,4 +782,368 @@ fn two_hundred_cycles_at_gamma_three_complete() {
         s.collisions() as f64 / (n as f64 * 200.0)
     );
     assert!(e.min_separation() > -1e-9);
+}
+
+/// What a layer on a still plate did over one window of time.
+#[derive(Clone, Debug)]
+struct RestWindow {
+    /// The window, `[t0, t1)`.
+    t: (f64, f64),
+    /// Collisions (pair and plate) per particle per unit time.
+    rate: f64,
+    /// Translational temperature `⟨|v − v̄|²⟩/3`, averaged over `TEMP_SAMPLES`
+    /// instants spread over the window.
+    temp: f64,
+    /// Normal impact speeds of the window's pair and plate collisions.
+    speeds: ImpactSpeeds,
+    /// Plate impulse / (weight × duration).
+    load: f64,
+    /// Pair virial `Σ J n_z² σ` / (weight × (z̄ − R) × duration).
+    moment: f64,
+}
+
+impl RestWindow {
+    /// The window's geometric middle.
+    fn mid(&self) -> f64 {
+        (self.t.0 * self.t.1).sqrt()
+    }
+}
+
+/// The exact balances over a whole run: `(ΔE + D)/D` (energy: on a still plate
+/// the collisions' losses D are all that changes E) and
+/// `(ΔP_z − J_plate + M g Δt)/(M g Δt)` (vertical momentum).
+#[derive(Clone, Copy, Debug)]
+struct Balances {
+    energy: f64,
+    momentum: f64,
+}
+
+/// Instants per window at which the temperature is read.
+const TEMP_SAMPLES: usize = 100;
+
+/// Runs the rough layer `e` (unit spheres) on a still plate from its clock
+/// through the windows between consecutive `edges`, checking on every
+/// collision that none slower than the floor dissipated.
+fn still_plate_windows(e: &mut Engine<Omega>, edges: &[f64]) -> (Vec<RestWindow>, Balances) {
+    let n = e.len() as f64;
+    let g = e.config().gravity;
+    let floor = e.config().elastic_below;
+    let energy =
+        |e: &Engine<Omega>| e.kinetic_energy() + e.rotational_energy() + e.potential_energy();
+    let (e_start, p_start, t_start) = (energy(e), e.momentum()[2], e.time());
+    let (mut dissipated, mut plate_impulse) = (0.0, 0.0);
+    let mut windows = Vec::new();
+    for w in edges.windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        let c0 = e.stats().pair + e.stats().plate;
+        let mut speeds = ImpactSpeeds::new(100, 4.0 * floor);
+        let (mut load, mut vir, mut temp) = (0.0, 0.0, 0.0);
+        for k in 1..=TEMP_SAMPLES {
+            let at = t0 + (t1 - t0) * k as f64 / TEMP_SAMPLES as f64;
+            e.run_until(at, |e, ev| {
+                let Some(o) = ev.outcome else { return };
+                let mstar = if ev.kind == EventKind::Pair { 0.5 } else { 1.0 };
+                assert!(
+                    (o.e == 1.0 && o.beta == -1.0) || o.vn.abs() >= floor,
+                    "a collision at {} slower than the floor dissipated",
+                    ev.t
+                );
+                dissipated += 0.5 * mstar * (1.0 - o.e * o.e) * o.vn * o.vn;
+                if o.beta > -1.0 {
+                    dissipated += 0.5 * mstar * K_SPHERE / (1.0 + K_SPHERE)
+                        * (1.0 - o.beta * o.beta)
+                        * o.slip
+                        * o.slip;
+                }
+                speeds.record(ev);
+                match ev.kind {
+                    EventKind::Plate => load += o.jn,
+                    EventKind::Pair => {
+                        let dz = e.state_at(ev.j, ev.t).0[2] - e.state_at(ev.i, ev.t).0[2];
+                        vir += o.jn * dz * dz;
+                    }
+                    _ => {}
+                }
+            });
+            temp += temperature(e) / TEMP_SAMPLES as f64;
+        }
+        plate_impulse += load;
+        let dt = t1 - t0;
+        windows.push(RestWindow {
+            t: (t0, t1),
+            rate: (e.stats().pair + e.stats().plate - c0) as f64 / (n * dt),
+            temp,
+            speeds,
+            load: load / (n * g * dt),
+            moment: vir / (n * g * (mean_height(e) - 0.5) * dt),
+        });
+    }
+    let dt = e.time() - t_start;
+    let balances = Balances {
+        energy: (energy(e) - e_start + dissipated) / dissipated,
+        momentum: (e.momentum()[2] - p_start - plate_impulse + n * g * dt) / (n * g * dt),
+    };
+    (windows, balances)
+}
+
+/// `x` on the branch `x > 5/2` of `x − (5/2) ln x = ln(t/t0)` (the cooling law
+/// of `docs/edmd-rest.md` with its next term), for `ln(t/t0) > 0.21`.
+fn rest_x(t: f64, t0: f64) -> f64 {
+    let l = (t / t0).ln();
+    let mut x = l + 2.5 * (l + 2.5).ln();
+    for _ in 0..50 {
+        x -= (x - 2.5 * x.ln() - l) / (1.0 - 2.5 / x);
+    }
+    x
+}
+
+/// Least squares of `y` on `a x + b` (`b = 0` when `through_origin`): `(a, b,
+/// s)`, `s` the residuals' standard deviation (divided by the degrees of
+/// freedom).
+fn line_fit(x: &[f64], y: &[f64], through_origin: bool) -> (f64, f64, f64) {
+    let n = x.len() as f64;
+    let (a, b) = if through_origin {
+        let sxy: f64 = x.iter().zip(y).map(|(x, y)| x * y).sum();
+        (sxy / x.iter().map(|x| x * x).sum::<f64>(), 0.0)
+    } else {
+        let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+        let sxy: f64 = x.iter().zip(y).map(|(x, y)| (x - mx) * (y - my)).sum();
+        let sxx: f64 = x.iter().map(|x| (x - mx) * (x - mx)).sum();
+        (sxy / sxx, my - sxy / sxx * mx)
+    };
+    let dof = n - if through_origin { 1.0 } else { 2.0 };
+    let ss: f64 = x.iter().zip(y).map(|(x, y)| (y - a * x - b).powi(2)).sum();
+    (a, b, (ss / dof).sqrt())
+}
+
+/// The still-plate law fitted to windows: `ω² = β x(t)`, `x` from
+/// [`rest_x`], `t0` by golden section on the relative residuals. Returns
+/// `(β, t0, s)`, `s` the relative residuals' standard deviation.
+fn fit_rest_law(t: &[f64], w2: &[f64]) -> (f64, f64, f64) {
+    let cost = |lt0: f64| {
+        let x: Vec<f64> = t.iter().map(|&t| rest_x(t, lt0.exp())).collect();
+        // Relative residuals: fit 1 = β x/ω².
+        let xr: Vec<f64> = x.iter().zip(w2).map(|(x, w)| x / w).collect();
+        let (b, _, s) = line_fit(&xr, &vec![1.0; t.len()], true);
+        (s, b)
+    };
+    // ln t0 well below the first window (x(t_1) between about 3 and 40).
+    let (mut lo, mut hi) = (t[0].ln() - 30.0, t[0].ln() - 1.0);
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..100 {
+        let (a, b) = (hi - r * (hi - lo), lo + r * (hi - lo));
+        if cost(a).0 < cost(b).0 {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    let lt0 = 0.5 * (lo + hi);
+    let (s, beta) = cost(lt0);
+    (beta, lt0.exp(), s)
+}
+
+/// The still-plate law on one run of `n` rough grains in an `l × l` box, floor
+/// `v`, seed `seed` (see `a_layer_at_rest_cools_logarithmically_with_an_elastic_floor`):
+/// prints the windows and fits; returns each criterion's verdict, `Err` naming
+/// what failed.
+fn still_plate_law(n: usize, l: f64, seed: u64, v: f64) -> Vec<Result<String, String>> {
+    let mut e = layer_engine(n, l, 0.0, 0.4, 3.0, seed, (0.0, v));
+    // Settled by t = 100; then 12 windows, 8 a decade, to t = 10^3.5.
+    let edges: Vec<f64> = (0..=12).map(|j| 10f64.powf(2.0 + j as f64 / 8.0)).collect();
+    e.run_until(edges[0], |_, _| {});
+    let (ws, bal) = still_plate_windows(&mut e, &edges);
+    let t: Vec<f64> = ws.iter().map(RestWindow::mid).collect();
+    let w2: Vec<f64> = ws.iter().map(|w| w.rate * w.rate).collect();
+    let tu: Vec<f64> = ws
+        .iter()
+        .map(|w| w.speeds.pair.temperature(EventKind::Pair))
+        .collect();
+    let diss: Vec<f64> = ws
+        .iter()
+        .map(|w| (w.speeds.pair.dissipative() + w.speeds.plate.dissipative()) as f64)
+        .collect();
+    let mut out = Vec::new();
+    let mut check = |ok: bool, what: String| out.push(if ok { Ok(what) } else { Err(what) });
+    println!("seed {seed}: {n} grains, box {l}, v = {v}");
+    println!(
+        "   t_mid   rate  T_kin     ω√T_kin ⟨u⟩pair/√(πT) ⟨u⟩plate/√(πT/2) shape pair plate  T_u       dissipative"
+    );
+    for (k, w) in ws.iter().enumerate() {
+        let (p, q) = (&w.speeds.pair, &w.speeds.plate);
+        let shape = |h: &shaken::edmd::impacts::SpeedHistogram| {
+            h.mean_square() / (h.mean() * h.mean()) * PI / 4.0
+        };
+        println!(
+            "  {:7.1} {:6.2} {:.3e} {:.4}  {:.4}        {:.4}           {:.4} {:.4}  {:.3e} {}",
+            t[k],
+            w.rate,
+            w.temp,
+            w.rate * w.temp.sqrt(),
+            p.mean() / (PI * w.temp).sqrt(),
+            q.mean() / (PI * w.temp / 2.0).sqrt(),
+            shape(p),
+            shape(q),
+            tu[k],
+            diss[k]
+        );
+    }
+    // A. Balances: exact over the run, static in every window.
+    check(
+        bal.energy.abs() < 1e-6 && bal.momentum.abs() < 1e-9,
+        format!(
+            "(ΔE + D)/D = {:.1e}, momentum {:.1e}",
+            bal.energy, bal.momentum
+        ),
+    );
+    let worst = ws
+        .iter()
+        .map(|w| (w.load - 1.0).abs().max((w.moment - 1.0).abs()))
+        .fold(0.0, f64::max);
+    check(
+        worst < 0.01,
+        format!("plate load and pair moment within {worst:.4} of 1"),
+    );
+    // B. Flux-weighted Maxwellian impacts at the kinetic temperature.
+    let mut dev: f64 = 0.0;
+    let mut dev_shape: f64 = 0.0;
+    for w in &ws {
+        let (p, q) = (&w.speeds.pair, &w.speeds.plate);
+        dev = dev.max((p.mean() / (PI * w.temp).sqrt() - 1.0).abs());
+        dev = dev.max((q.mean() / (PI * w.temp / 2.0).sqrt() - 1.0).abs());
+        for h in [p, q] {
+            dev_shape =
+                dev_shape.max((h.mean_square() / (h.mean() * h.mean()) * PI / 4.0 - 1.0).abs());
+        }
+    }
+    check(
+        dev < 0.03,
+        format!("⟨u⟩ within {:.2}% of √(πT), √(πT/2)", 100.0 * dev),
+    );
+    check(
+        dev_shape < 0.02,
+        format!("π⟨u²⟩/4⟨u⟩² within {:.2}% of 1", 100.0 * dev_shape),
+    );
+    // C. The tail above the floor: e^{−v²/4T} of the pair impacts.
+    let seen: f64 = ws.iter().map(|w| w.speeds.pair.at_least(v) as f64).sum();
+    let expected: f64 = ws
+        .iter()
+        .zip(&tu)
+        .map(|(w, t)| w.speeds.pair.count() as f64 * (-v * v / (4.0 * t)).exp())
+        .sum();
+    let xbar = tu.iter().map(|t| v * v / (4.0 * t)).sum::<f64>() / tu.len() as f64;
+    let tol = 3.0 * (1.0 / expected + (0.01 * xbar).powi(2)).sqrt();
+    check(
+        (seen / expected - 1.0).abs() < tol,
+        format!(
+            "pair impacts above v: {seen} against e^(-v²/4T) {expected:.1} (tolerance {:.0}%)",
+            100.0 * tol
+        ),
+    );
+    // D. The rate: the leading law fitted to the first 6 windows bounds the
+    // last 6, the law with its next term predicts them.
+    let fit = 0..6;
+    let lt: Vec<f64> = t.iter().map(|t| t.ln()).collect();
+    let (b_lead, a_lead, s_abs) = line_fit(&lt[fit.clone()], &w2[fit.clone()], false);
+    let t0_lead = (-a_lead / b_lead).exp();
+    let s = s_abs / (w2[fit.clone()].iter().sum::<f64>() / 6.0);
+    let (beta, t0, s_next) = fit_rest_law(&t[fit.clone()], &w2[fit.clone()]);
+    let lbar = lt[fit.clone()].iter().sum::<f64>() / 6.0;
+    let sll: f64 = lt[fit.clone()].iter().map(|l| (l - lbar).powi(2)).sum();
+    println!(
+        "  ω² = β ln(t/t0) on windows 1–6: β = {b_lead:.4e}, t0 = {t0_lead:.4e}, relative residuals s = {s:.2e}"
+    );
+    println!(
+        "  ω² = β x, x − (5/2) ln x = ln(t/t0): β = {beta:.4e}, t0 = {t0:.4e}, s = {s_next:.2e}"
+    );
+    println!("  window  prediction/measured − 1: leading  next term   σ (fit, discreteness)");
+    let mut lead_ok = true;
+    let mut next_ok = true;
+    for k in 6..12 {
+        let r_lead = b_lead * (t[k] / t0_lead).ln() / w2[k] - 1.0;
+        let r_next = beta * rest_x(t[k], t0) / w2[k] - 1.0;
+        let sig_fit = s * (1.0 + 1.0 / 6.0 + (lt[k] - lbar).powi(2) / sll).sqrt();
+        let events: f64 = diss[6..=k].iter().sum();
+        let sig_disc = (ws[5].temp / ws[k].temp - 1.0) / events.max(1.0).sqrt();
+        let sig = sig_fit.hypot(sig_disc);
+        lead_ok &= r_lead >= -3.0 * sig;
+        next_ok &= r_next.abs() <= 3.0 * sig;
+        println!(
+            "  {:7.1}  {:+.2}%  {:+.2}%   {:.2}% ({:.2}%, {:.2}%)",
+            t[k],
+            100.0 * r_lead,
+            100.0 * r_next,
+            100.0 * sig,
+            100.0 * sig_fit,
+            100.0 * sig_disc
+        );
+    }
+    check(
+        lead_ok,
+        "windows 7–12 below the leading-law envelope + 3σ".into(),
+    );
+    check(
+        next_ok,
+        "windows 7–12 within 3σ of the law with its next term".into(),
+    );
+    // E. T(t): x = v²/4T_u grows with ln t at the derived slope 1/(1 − 5/2x).
+    let xs: Vec<f64> = tu.iter().map(|t| v * v / (4.0 * t)).collect();
+    let (bx, _, _) = line_fit(&lt, &xs, false);
+    let n_diss: f64 = diss.iter().sum();
+    let ratio = bx * (1.0 - 2.5 / xbar);
+    check(
+        (ratio - 1.0).abs() <= 3.0 / n_diss.max(1.0).sqrt(),
+        format!(
+            "dx/dln t = {bx:.3} against 1/(1 − 5/(2 x̄)) = {:.3} at x̄ = {xbar:.2}: ratio {ratio:.3} (tolerance ±{:.3}, {n_diss} dissipative impacts)",
+            1.0 / (1.0 - 2.5 / xbar),
+            3.0 / n_diss.max(1.0).sqrt()
+        ),
+    );
+    out
+}
+
+#[test]
+#[ignore = "six seeds, about a minute"]
+fn still_plate_seeds() {
+    for seed in 1..=6 {
+        let clock = std::time::Instant::now();
+        let r = still_plate_law(60, 5.3, seed, 0.2);
+        println!("  {:.1} s", clock.elapsed().as_secs_f64());
+        for x in r {
+            println!("  {x:?}");
+        }
+    }
+}
+
+#[test]
+fn a_layer_at_rest_cools_logarithmically_with_an_elastic_floor() {
+    // 60 rough grains (Bizon's law, μ = 0.5) in a 5.3σ periodic box on a still
+    // plate with the floor v = 0.2 √(gσ) and no contact time, settled by t = 100,
+    // then 12 log-spaced windows to t = 10^3.5 (`docs/edmd-rest.md` derives the
+    // law and tabulates seeds 1–6; `still_plate_seeds` reruns them). Asserted
+    // (`still_plate_law`), each able to fail:
+    // A. no impact slower than v dissipates; ΔE = −D within 1e-6 of D and
+    //    ΔP_z = J_plate − M g Δt within 1e-9 of M g Δt over the run; the plate
+    //    carries the weight and the pair virial its moment within 1% in every
+    //    window;
+    // B. the impacts are those of a Maxwellian at the kinetic temperature:
+    //    ⟨u⟩ = √(πT) for pairs and √(πT/2) at the plate within 3% (six times
+    //    the sampling error of T from 100 readings of 60 grains), and the
+    //    Rayleigh shape π⟨u²⟩/4⟨u⟩² = 1 within 2%;
+    // C. the impacts above v number e^{−v²/4T} of the pair impacts, within 3σ
+    //    of Poisson counting and of a 1% error in T (amplified x = v²/4T times);
+    // D. ω² = β ln(t/t0) fitted to windows 1–6 bounds windows 7–12 (the next
+    //    term makes x concave in ln t: measured never more than 3σ above it),
+    //    and ω² = β x with x − (5/2) ln x = ln(t/t0) predicts them within 3σ,
+    //    σ the fit's prediction error from its residuals combined with the
+    //    discreteness of the cooling: (T(t₆)/T(t) − 1)/√(dissipative impacts
+    //    since t₆), each of them a step of about 2% in T;
+    // E. x = v²/4T, T from the pair impacts' ⟨u²⟩/4, grows with ln t at the
+    //    derived slope 1/(1 − 5/(2x)) within 3/√(dissipative impacts).
+    let verdicts = still_plate_law(60, 5.3, 1, 0.2);
+    for v in &verdicts {
+        println!("{v:?}");
+    }
+    let failed: Vec<&String> = verdicts.iter().filter_map(|v| v.as_ref().err()).collect();
+    assert!(failed.is_empty(), "{failed:?}");
 }
