@@ -49,7 +49,7 @@ use crate::analysis::fit::{CurveModel, Weights, fit_curve};
 /// Blocks of frames for the jackknife.
 pub const BLOCKS: usize = 8;
 /// Most lags fitted per branch (a quarter of the frames up to this).
-pub const MAX_LAGS: usize = 128;
+pub const MAX_LAGS: usize = 256;
 
 /// One branch's record: its amplitude per frame and what the statics know.
 #[derive(Debug, Clone, Copy)]
@@ -153,14 +153,17 @@ struct Branch {
     errors: Vec<f64>,
 }
 
-impl Branch {}
-
 /// Largest variance of the mean, in units of the variance, that the
 /// first-order bias correction is trusted with: a law whose modes hardly
 /// decay within the record is refused rather than fitted.
 const MAX_MEAN_VARIANCE: f64 = 0.25;
 
 impl Branch {
+    /// Stiffness in units of `K1` at the ratio `K2/K1`.
+    fn stiffness(&self, ratio: f64) -> f64 {
+        self.projections[0] + ratio * self.projections[1]
+    }
+
     /// χ² over the lags at `ω₀² = w0sq`, `γ = g` per lag; None where the
     /// mean's bias is too large to correct.
     fn chi2(&self, w0sq: f64, g: f64) -> Option<f64> {
@@ -209,13 +212,6 @@ fn mean_variance(w0sq: f64, g: f64, amplitude: f64, frames: usize) -> f64 {
             .sum()
     };
     (1.0 + 2.0 * amplitude * sum) / n
-}
-
-impl Branch {
-    /// Stiffness in units of `K1` at the ratio `K2/K1`.
-    fn stiffness(&self, ratio: f64) -> f64 {
-        self.projections[0] + ratio * self.projections[1]
-    }
 }
 
 /// The common law's χ² over all branches at `(ln(Ω²/γ), ln γ, K2/K1)`, rates
