@@ -34,6 +34,9 @@
 //! χ² summed over them keeps its mean (one per point), which a verdict can use,
 //! but not its spread. The parameters' errors therefore come from a
 //! delete-one-block jackknife over [`BLOCKS`] consecutive blocks of frames.
+//! The jackknife holds the statics (each branch's `A` and polarisation)
+//! fixed: on synthetic underdamped crystals the estimates scatter from seed
+//! to seed about 1.4 times the errors it reports.
 //!
 //! **Per branch.** With `γ` held at the common value, each branch's own `ω₀` is
 //! fitted alone, its error from the same jackknife: the measured dispersion, to
