@@ -139,11 +139,38 @@ fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
     // Overdamped at the scale of K1: the peaks hardly ring.
     assert!(dynamics.omega < 0.5 * dynamics.damping, "{dynamics:?}");
     assert!(rough.f_bz_over_f.is_some());
+    // The lattice model with these springs and this bath, measured alike,
+    // predicts the Lindemann ratio within 20% and √(K1/m) within 5%.
+    assert_eq!(rough.predicted, Some(true), "{rough:?}");
+    let model = crystal.model.as_ref().expect("model run");
+    assert!(
+        (model.lindemann / rough.lindemann_edmd - 1.0).abs() < 0.2,
+        "{model:?}"
+    );
+    let rate = |d: &shaken::validate::lattice::OscillatorLaw| d.omega * d.omega / d.damping;
+    let model_law = model.dynamics.expect("model dynamics");
+    assert!(
+        (model_law.omega / dynamics.omega - 1.0).abs() < 0.05,
+        "{model:?}"
+    );
     let mid = cases
         .iter()
         .find(|c| c.mu == 0.35)
         .expect("μ = 0.35 bundled");
     assert!(mid.square && mid.lindemann == Some(true), "{mid:?}");
+    // Ten times overdamped, the model's own fit does not pin √(K1/m) to 5%,
+    // but its Lindemann ratio and its relaxation rate K1/(mγ) are the EDMD's.
+    let mid_crystal = mid.crystal.as_ref().expect("crystal");
+    let (mid_model, mid_law) = (
+        mid_crystal.model.as_ref().expect("model run"),
+        mid_crystal.dynamics.expect("dynamics"),
+    );
+    assert!(
+        (mid_model.lindemann / mid.lindemann_edmd - 1.0).abs() < 0.2,
+        "{mid_model:?}"
+    );
+    let mid_rate = rate(&mid_model.dynamics.expect("model dynamics")) / rate(&mid_law);
+    assert!((mid_rate - 1.0).abs() < 0.1, "rate ratio {mid_rate}");
     let order = |mu: f64| {
         cases
             .iter()

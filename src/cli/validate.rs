@@ -52,14 +52,22 @@ pub enum Cmd {
         svg: super::SvgArg,
     },
     /// The oscillon lattice against the bundled EDMD square patterns (160σ
-    /// box, Γ = 3, f* = 0.25, one run per grain friction): `lattice fit` of the
-    /// peak tracks, PASS or FAIL per friction; exits non-zero on a FAIL.
+    /// box, Γ = 3, f* = 0.25, one run per grain friction): each periodic
+    /// bundle's peak tracks analysed as one crystal in its box, PASS or FAIL
+    /// per friction; exits non-zero on a FAIL.
     ///
-    /// Criteria: the peaks' four-fold bond order ψ4 > 0.8 (square), and the
-    /// [11] transverse branch resolved (every point more than a frequency bin
-    /// below Nyquist) and following f_BZ |sin(ka/(2√2))| with χ²/dof ≤ 2 (one
-    /// bin as each point's error). Reported: f_BZ/f beside the experiments'
-    /// f/20, K2/K1, and the Lindemann ratio against the 0.1 of melting.
+    /// Criteria for a crystal: the peaks' four-fold bond order ψ4 > 0.8
+    /// (square); the modes' variances follow springs K1, K2 with white
+    /// detection noise (χ²/dof ≤ 2); the fitted springs give the measured
+    /// Lindemann ratio within ±20%; the modes' autocorrelations follow damped
+    /// oscillators of the springs in one bath (χ²/dof ≤ 2); and the lattice
+    /// model run with those springs and that bath (temperature from the mode
+    /// variances, damping from the autocorrelations, the detection noise
+    /// added), measured the same way, gives the Lindemann ratio within ±20%
+    /// and √(K1/m) within ±5%. Bundles that are no single crystal are
+    /// reported by their defects and the Lindemann ratio of their lasting
+    /// peaks. Reported: f_BZ/f beside the experiments' f/20, K2/K1, and where
+    /// the Lindemann ratio reaches the 0.1 of melting.
     #[command(verbatim_doc_comment)]
     Lattice {
         /// One JSON object per friction, one per line.
@@ -543,6 +551,35 @@ fn print_lattice(
                     verdict(false)
                 ),
             }
+            if let (Some(m), Some(d)) = (&x.model, x.dynamics) {
+                let (omega, omega_err, rate) =
+                    m.dynamics.map_or((f64::NAN, f64::NAN, f64::NAN), |md| {
+                        (md.omega, md.omega_err, md.omega * md.omega / md.damping)
+                    });
+                println!(
+                    "  {}  model      the lattice model with these springs and this bath ({} sites, {} frames, \
+                     damping {:.4}/cycle, T = K1/(K1/T)), measured alike: Lindemann {:.5} ({:+.1}% of EDMD, within ±{}%), \
+                     √(K1/m) {:.4} ± {:.4} ({:+.1}%, within ±{}%); its springs χ²/dof {:.2}, bath χ²/dof {}\n\
+                     \x20       reported   the overdamped rate K1/(mγ): model {:.4}, EDMD {:.4}/cycle ({:+.1}%)",
+                    verdict(c.predicted.unwrap_or(false)),
+                    m.sites,
+                    m.frames,
+                    m.damping,
+                    m.lindemann,
+                    100.0 * (m.lindemann / c.lindemann_edmd - 1.0),
+                    100.0 * lattice::LINDEMANN_TOLERANCE,
+                    omega,
+                    omega_err,
+                    100.0 * (omega / d.omega - 1.0),
+                    100.0 * lattice::FREQUENCY_TOLERANCE,
+                    m.chi2_dof,
+                    m.dynamics
+                        .map_or("-".into(), |md| format!("{:.2}", md.chi2_dof)),
+                    rate,
+                    d.omega * d.omega / d.damping,
+                    100.0 * (rate * d.damping / (d.omega * d.omega) - 1.0)
+                );
+            }
         } else {
             println!(
                 "  {}  [11] T     f_BZ/f {} with χ²/dof {} over {} points, {} within a bin of Nyquist ({:.3} f); Lindemann {:.5}; relaxation 1/e {} cycles, min C(t) {:+.2}",
@@ -583,13 +620,16 @@ fn print_lattice(
     println!(
         "criteria: a crystal (periodic box) is square (ψ4 > {}), its mode variances follow springs \
          K1, K2 with white detection noise (χ²/dof ≤ {}), the fitted springs give the measured \
-         Lindemann ratio within ±{}%, and its modes' autocorrelations follow damped oscillators of the springs in one bath \
-         (χ²/dof ≤ {}); an open patch is square and its [11] transverse branch is resolved and \
+         Lindemann ratio within ±{}%, its modes' autocorrelations follow damped oscillators of the springs in one bath \
+         (χ²/dof ≤ {}), and the lattice model with those springs and that bath, measured alike, gives the Lindemann \
+         ratio within ±{}% and √(K1/m) within ±{}%; an open patch is square and its [11] transverse branch is resolved and \
          follows f_BZ |sin(ka/(2√2))| (χ²/dof ≤ {})",
         lattice::PSI4_MIN,
         lattice::CHI2_MAX,
         100.0 * lattice::LINDEMANN_TOLERANCE,
         lattice::CHI2_MAX,
+        100.0 * lattice::LINDEMANN_TOLERANCE,
+        100.0 * lattice::FREQUENCY_TOLERANCE,
         lattice::CHI2_MAX
     );
     Ok(())

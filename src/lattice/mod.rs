@@ -76,6 +76,7 @@ pub mod model;
 pub mod observe;
 pub mod oscillator;
 pub mod params;
+pub mod predict;
 pub mod run;
 pub mod scene;
 pub mod spectrum;

@@ -19,7 +19,13 @@
 //!   measured one;
 //! - *bath*: the modes' autocorrelations follow damped oscillators of the
 //!   fitted springs in one bath (`ω₀² = (K1/m) κ/K1`, one damping rate),
-//!   `χ²/dof ≤ 2`; its `√(K1/m)/π` is the crystal's `f_BZ/f`.
+//!   `χ²/dof ≤ 2`; its `√(K1/m)/π` is the crystal's `f_BZ/f`;
+//! - *model*: the lattice model with those springs and that bath
+//!   ([`predict`]: temperature from the mode variances, damping from the
+//!   autocorrelations, the detection noise added), run for [`MODEL_FRAMES`]
+//!   frames and analysed the same way, gives the measured Lindemann ratio
+//!   within 20% and `√(K1/m)` within 5%. Reported beside it: the rate
+//!   `K1/(mγ)`, all that an overdamped record pins down.
 //!
 //! For an open patch:
 //! - *square* as above;
@@ -36,11 +42,13 @@
 //! Lindemann ratio `γ = ⟨|u_m − u_n|²⟩/a²` against the 0.1 at which
 //! two-dimensional solids melt.
 
+use crate::lattice::LatticeError;
 pub use crate::lattice::crystal::FrameOrder;
 use crate::lattice::crystal::{CrystalReport, crystal_modes, frame_order, site_lindemann};
 use crate::lattice::dispersion::Direction;
 use crate::lattice::fit::{FitReport, TrackRow, fit_tracks, parse_tracks};
 pub use crate::lattice::oscillator::OscillatorLaw;
+use crate::lattice::predict::predict;
 use crate::output::plot::{Figure, Marker, Series};
 use crate::scene::BoxError;
 use serde::Serialize;
@@ -57,6 +65,33 @@ pub const F_BZ_EXPERIMENT: f64 = 0.05;
 pub const LINDEMANN_MELT: f64 = 0.1;
 /// Largest relative difference of the model's Lindemann ratio from EDMD's.
 pub const LINDEMANN_TOLERANCE: f64 = 0.2;
+/// Largest relative difference of the model's frequencies from EDMD's.
+pub const FREQUENCY_TOLERANCE: f64 = 0.05;
+/// Frames of the model run that predicts a crystal (four times the bundles'
+/// 150, so that its own statistical error is half theirs).
+pub const MODEL_FRAMES: usize = 600;
+/// The model run's random stream.
+pub const MODEL_SEED: u64 = 2003;
+
+/// The lattice model run with a crystal's springs and bath, measured as the
+/// crystal was ([`predict`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelCase {
+    /// Sites of the model's `n × n` lattice.
+    pub sites: usize,
+    /// Frames it ran.
+    pub frames: usize,
+    /// The bath's damping (per cycle) and temperature (K1 σ² units of `m = 1`).
+    pub damping: f64,
+    /// The bath's temperature `K1/(K1/T)`.
+    pub temperature: f64,
+    /// Its Lindemann ratio, with the detection noise, as measured.
+    pub lindemann: f64,
+    /// Its oscillator law, as measured.
+    pub dynamics: Option<OscillatorLaw>,
+    /// Its springs' χ²/dof.
+    pub chi2_dof: f64,
+}
 
 /// What the crystal analysis adds to a case.
 #[derive(Debug, Clone, Serialize)]
@@ -69,6 +104,8 @@ pub struct CrystalCase {
     pub noise_variance: f64,
     /// Damped oscillators in one bath fitted to the modes (per cycle).
     pub dynamics: Option<OscillatorLaw>,
+    /// The model run with these springs and this bath (None: no dynamics).
+    pub model: Option<ModelCase>,
     /// The fitted springs' Lindemann ratio without the detection noise.
     pub lindemann_intrinsic: f64,
     /// The least autocorrelation of any mode.
@@ -135,6 +172,9 @@ pub struct LatticeCase {
     pub lindemann: Option<bool>,
     /// Crystal: the modes follow damped oscillators of the springs in one bath.
     pub bath: Option<bool>,
+    /// Crystal: the model run with the fitted springs and bath gives the
+    /// measured Lindemann ratio within 20% and `√(K1/m)` within 5%.
+    pub predicted: Option<bool>,
     /// All verdicts.
     pub pass: bool,
 }
@@ -200,7 +240,9 @@ pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refus
         let side = periodic_side(&dir)?;
         let order = side.map(|l| frame_order(&rows, l));
         let judged = match side {
-            Some(l) => crystal_modes(&rows, l).map(|r| judge_crystal(mu, dir.clone(), &r, order)),
+            Some(l) => {
+                crystal_modes(&rows, l).and_then(|r| judge_crystal(mu, dir.clone(), &r, order))
+            }
             None => fit_tracks(&rows).map(|report| {
                 let auto = autocorrelation(&rows, MAX_LAG.min(report.frames / 4));
                 judge(mu, dir.clone(), &report, &auto)
@@ -281,7 +323,30 @@ fn judge_crystal(
     dir: PathBuf,
     r: &CrystalReport,
     order: Option<FrameOrder>,
-) -> LatticeCase {
+) -> Result<LatticeCase, LatticeError> {
+    let model = match r.dynamics {
+        Some(_) => {
+            let p = predict(r, MODEL_FRAMES, MODEL_SEED)?;
+            Some(ModelCase {
+                sites: p.report.sites,
+                frames: p.report.frames,
+                damping: p.bath.gamma,
+                temperature: p.bath.temperature,
+                lindemann: p.report.lindemann,
+                dynamics: p.report.dynamics,
+                chi2_dof: p.report.chi2_dof,
+            })
+        }
+        None => None,
+    };
+    let predicted = match (&model, r.dynamics) {
+        (Some(m), Some(d)) => Some(
+            (m.lindemann / r.lindemann - 1.0).abs() <= LINDEMANN_TOLERANCE
+                && m.dynamics
+                    .is_some_and(|md| (md.omega / d.omega - 1.0).abs() <= FREQUENCY_TOLERANCE),
+        ),
+        _ => None,
+    };
     let square = r.psi4 > PSI4_MIN;
     let dispersion = r.chi2_dof <= CHI2_MAX;
     let lindemann = (r.lindemann_model / r.lindemann - 1.0).abs() <= LINDEMANN_TOLERANCE;
@@ -291,7 +356,7 @@ fn judge_crystal(
         .iter()
         .map(|m| m.autocorrelation_min)
         .fold(f64::INFINITY, f64::min);
-    LatticeCase {
+    Ok(LatticeCase {
         mu,
         dir,
         analysis: "crystal",
@@ -317,6 +382,7 @@ fn judge_crystal(
             k1_over_t: r.k1_over_t,
             noise_variance: r.noise_variance,
             dynamics: r.dynamics,
+            model,
             lindemann_intrinsic: r.lindemann_intrinsic,
             autocorrelation_min: least,
         }),
@@ -325,8 +391,9 @@ fn judge_crystal(
         dispersion,
         lindemann: Some(lindemann),
         bath: Some(bath),
-        pass: square && dispersion && lindemann && bath,
-    }
+        predicted,
+        pass: square && dispersion && lindemann && bath && predicted == Some(true),
+    })
 }
 
 /// Most frames of lag over which the displacement autocorrelation is measured.
@@ -469,6 +536,7 @@ fn judge(mu: f64, dir: PathBuf, r: &FitReport, auto: &[f64]) -> LatticeCase {
         dispersion,
         lindemann: None,
         bath: None,
+        predicted: None,
         pass: square && dispersion,
     }
 }
