@@ -1,11 +1,14 @@
-//! Melting of the oscillon lattice: lower friction means less damping at fixed noise,
-//! a higher Lindemann ratio, more defects, and Bragg peaks that fade into a ring; the
-//! sweep locates μ where the ratio crosses 0.1.
+//! Melting of the oscillon lattice. With the linear friction map (less damping at
+//! fixed noise as friction falls) a hot enough bath melts it: a higher Lindemann
+//! ratio, more defects, and Bragg peaks that fade into a ring, and the sweep locates
+//! μ where the ratio crosses 0.1. The shipped sweep's map, measured on the EDMD
+//! crystals, stays far below it at every μ.
 
+use shaken::lattice::dispersion::lindemann_analytic;
 use shaken::lattice::melt::{LINDEMANN_MELT, MeltSweep, crossing};
 use shaken::lattice::run::RunSpec;
 use shaken::lattice::structure::{bragg_and_ring, defect_count};
-use shaken::lattice::{Lattice, LatticeParams};
+use shaken::lattice::{FrictionMap, Lattice, LatticeParams};
 
 #[test]
 fn perfect_crystal_has_sharp_peaks_and_no_defects() {
@@ -27,8 +30,29 @@ fn perfect_crystal_has_sharp_peaks_and_no_defects() {
 
 #[test]
 fn friction_sweep_melts_the_lattice() {
-    let mut sweep = MeltSweep::seed_defaults();
-    sweep.lattice.n = 12;
+    let harmonic = LatticeParams {
+        n: 12,
+        a: 1.0,
+        m: 1.0,
+        k1: 1.0,
+        k2: 0.5,
+        beta: None,
+        modulation: None,
+    };
+    // γ(μ) = 0.05 + μ, the noise that brings the harmonic lattice to 0.1 at μ = 0.1.
+    let per_t = lindemann_analytic(&harmonic, 1.0).expect("K2 > 0");
+    let mut sweep = MeltSweep {
+        lattice: LatticeParams {
+            beta: Some(1.0),
+            ..harmonic
+        },
+        friction: FrictionMap::Linear {
+            gamma_floor: 0.05,
+            gamma_per_mu: 1.0,
+            noise: 2.0 * 0.15 * LINDEMANN_MELT / per_t,
+        },
+        ..MeltSweep::seed_defaults()
+    };
     sweep.mu = vec![0.0, 0.05, 0.1, 0.2, 0.5];
     sweep.run = RunSpec {
         dt: 0.1,
@@ -69,4 +93,35 @@ fn friction_sweep_melts_the_lattice() {
     let mu = r.mu_melt.expect("crossing");
     assert!((0.03..0.2).contains(&mu), "melting at mu = {mu}");
     assert_eq!(crossing(&r.points), Some(mu));
+}
+
+/// The measured map gives each bundled crystal's bath at its friction and
+/// continues `ln γ`, `ln T` linearly beyond; on the springs of the μ = 0.5
+/// crystal the harmonic lattice's Lindemann ratio, measured by the sweep, is
+/// the closed form's and stays below a fifth of the melting value at every μ
+/// down to 0: a lattice of fixed bonds in the measured bath does not melt.
+#[test]
+fn the_measured_bath_leaves_the_lattice_solid_at_every_friction() {
+    let mut sweep = MeltSweep::seed_defaults();
+    let map = sweep.friction.clone();
+    let at = |mu: f64| map.bath(mu, 1.0);
+    assert!((at(0.5).gamma / 2.3073 - 1.0).abs() < 1e-12);
+    assert!((at(0.35).temperature / 1.5861e-3 - 1.0).abs() < 1e-12);
+    // Geometric means halfway; the line continued below 0.35.
+    assert!((at(0.425).gamma / (5.780f64 * 2.3073).sqrt() - 1.0).abs() < 1e-12);
+    let slope = (5.780f64 / 2.3073).ln() / 0.15;
+    assert!((at(0.0).gamma.ln() - (5.780f64.ln() + 0.35 * slope)).abs() < 1e-12);
+    assert!(at(0.0).gamma > 40.0 && at(0.0).temperature < 5e-3);
+
+    sweep.lattice.n = 12;
+    sweep.mu = vec![0.0, 0.2, 0.35, 0.5];
+    sweep.run.duration = 1000.0;
+    let r = sweep.run().expect("sweep");
+    for p in &r.points {
+        println!("{p:?}");
+        let exact = p.lindemann_harmonic.expect("harmonic");
+        assert!((p.lindemann / exact - 1.0).abs() < 0.05, "{p:?}");
+        assert!(p.lindemann < 0.2 * LINDEMANN_MELT, "{p:?}");
+    }
+    assert_eq!(r.mu_melt, None);
 }

@@ -171,6 +171,28 @@ fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
     );
     let mid_rate = rate(&mid_model.dynamics.expect("model dynamics")) / rate(&mid_law);
     assert!((mid_rate - 1.0).abs() < 0.1, "rate ratio {mid_rate}");
+    // The shipped melt sweep's map is these measurements, in units of the
+    // lattice constant and the cycle, on the springs of the μ = 0.5 crystal.
+    let sweep = shaken::lattice::melt::MeltSweep::seed_defaults();
+    let k1 = sweep.lattice.k1;
+    assert!((k1 / dynamics.omega.powi(2) - 1.0).abs() < 1e-3, "K1 {k1}");
+    assert!((sweep.lattice.k2 / k1 / rough.k2_over_k1.expect("K2/K1") - 1.0).abs() < 1e-3);
+    for c in [rough, mid] {
+        let x = c.crystal.as_ref().expect("crystal");
+        let bath = sweep.friction.bath(c.mu, 1.0);
+        let damping = x.dynamics.expect("dynamics").damping;
+        let temperature = k1 / (x.k1_over_t * c.lattice_constant.powi(2));
+        assert!(
+            (bath.gamma / damping - 1.0).abs() < 1e-3,
+            "μ {}: {bath:?}",
+            c.mu
+        );
+        assert!(
+            (bath.temperature / temperature - 1.0).abs() < 1e-3,
+            "μ {}: {bath:?} against T {temperature}",
+            c.mu
+        );
+    }
     let order = |mu: f64| {
         cases
             .iter()

@@ -56,7 +56,9 @@ pub enum Cmd {
         #[arg(long)]
         json: bool,
     },
-    /// Sweep friction μ through melting (24 × 24, the shipped friction map).
+    /// Sweep friction μ through melting (24 × 24, the friction map measured on
+    /// the bundled EDMD crystals at μ = 0.35 and 0.5, ln γ and ln T linear in μ
+    /// beyond them; as models/lattice-melt.toml).
     Melt {
         /// Print the sweep as JSON.
         #[arg(long)]

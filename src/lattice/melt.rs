@@ -30,37 +30,39 @@ pub struct MeltSweep {
 }
 
 impl MeltSweep {
-    /// The shipped sweep (also `models/lattice-melt.toml`): 24 × 24, `K1 = 1`,
-    /// `K2 = 0.5`, `β = 1`, `γ(μ) = 0.05 + μ`, noise chosen so that the harmonic
-    /// lattice reaches γ = 0.1 at μ = 0.1; μ from 0 to 0.5.
+    /// The shipped sweep (also `models/lattice-melt.toml`): the friction map
+    /// measured on the bundled EDMD crystals (`shaken validate lattice`,
+    /// [`crate::validate::lattice`]) in units of their lattice constant
+    /// (21.01σ), the drive cycle and the peak mass. The springs are the μ = 0.5
+    /// crystal's, whose variances they fit: `K1 = Ω² = 0.29013` from its
+    /// `Ω = √(K1/m)`, `K2/K1 = 0.986`; the bath at μ = 0.35 and 0.5 is each
+    /// crystal's damping (5.780 and 2.307 per cycle) and the temperature that
+    /// gives its `K1/T` on these springs, `T = K1/((K1/T) a²)`
+    /// (1.5861e-3 and 1.0633e-3). Harmonic (nothing measured a quartic
+    /// term), 24 × 24, μ from 0 to 0.5; outside 0.35–0.5 the map is
+    /// extrapolated.
     pub fn seed_defaults() -> Self {
-        let harmonic = LatticeParams {
-            n: 24,
-            a: 1.0,
-            m: 1.0,
-            k1: 1.0,
-            k2: 0.5,
-            beta: None,
-            modulation: None,
-        };
-        // Lindemann ratio per unit T of the harmonic lattice (finite for K2 > 0).
-        let per_t = lindemann_analytic(&harmonic, 1.0).unwrap_or(f64::INFINITY);
-        let lattice = LatticeParams {
-            beta: Some(1.0),
-            ..harmonic
-        };
+        let k1 = 0.29013;
         Self {
-            lattice,
-            friction: FrictionMap {
-                gamma_floor: 0.05,
-                gamma_per_mu: 1.0,
-                noise: 2.0 * lattice.m * 0.15 * LINDEMANN_MELT / per_t,
+            lattice: LatticeParams {
+                n: 24,
+                a: 1.0,
+                m: 1.0,
+                k1,
+                k2: 0.28607,
+                beta: None,
+                modulation: None,
+            },
+            friction: FrictionMap::Measured {
+                mu: vec![0.35, 0.5],
+                gamma: vec![5.780, 2.3073],
+                temperature: vec![1.5861e-3, 1.0633e-3],
             },
             mu: (0..=20).map(|i| 0.025 * i as f64).collect(),
             run: RunSpec {
                 dt: 0.1,
-                equilibrate: 150.0,
-                duration: 600.0,
+                equilibrate: 1000.0,
+                duration: 2000.0,
                 sample_every: 20,
                 seed: 2003,
             },
@@ -200,9 +202,7 @@ impl MeltJob {
         .with("k1", self.sweep.lattice.k1)
         .with("k2", self.sweep.lattice.k2)
         .with("beta", self.sweep.lattice.beta.unwrap_or(0.0))
-        .with("gamma_floor", self.sweep.friction.gamma_floor)
-        .with("gamma_per_mu", self.sweep.friction.gamma_per_mu)
-        .with("noise", self.sweep.friction.noise);
+        .with("friction", self.sweep.friction.describe());
         if let Some(path) = &self.csv {
             let path = ctx.path(path);
             let mut csv = Csv::new(&[
@@ -233,7 +233,7 @@ impl MeltJob {
 impl Job for MeltJob {
     fn summary(&self) -> String {
         format!(
-            "lattice {n}×{n} friction sweep, {k} values of μ in [{lo}, {hi}], γ(μ) = {g0} + {g1} μ, noise {q:.4e}",
+            "lattice {n}×{n} friction sweep, {k} values of μ in [{lo}, {hi}], {map}",
             n = self.sweep.lattice.n,
             k = self.sweep.mu.len(),
             lo = self.sweep.mu.iter().copied().fold(f64::INFINITY, f64::min),
@@ -243,9 +243,7 @@ impl Job for MeltJob {
                 .iter()
                 .copied()
                 .fold(f64::NEG_INFINITY, f64::max),
-            g0 = self.sweep.friction.gamma_floor,
-            g1 = self.sweep.friction.gamma_per_mu,
-            q = self.sweep.friction.noise
+            map = self.sweep.friction.describe()
         )
     }
 

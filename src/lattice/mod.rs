@@ -29,17 +29,22 @@
 //! # Friction μ in the reduced model
 //! In the granular layer, grain–grain friction μ removes horizontal momentum at every
 //! collision, while the horizontal kicks that make the peaks wander come from the
-//! collisions themselves, set by the drive. The reduced analogue is therefore a
-//! Langevin bath whose damping grows with μ and whose noise power does not:
-//! `γ(μ) = γ_0 + γ_μ μ`, `2 m γ T = q` fixed, so `T(μ) = q/(2mγ(μ))` and the Lindemann
-//! ratio (∝ T in the harmonic lattice) falls as μ grows. Evidence: in the MD of Goldman
-//! et al. lowering μ from 0.5 to 0 raised the Lindemann ratio and the lattice melted
-//! near μ ≈ 0.1; the inelastic floor `γ_0 > 0` keeps the frictionless layer damped
-//! (Moon et al. 2004 see frictionless layers still form patterns). The map is a
-//! calibration, not a derivation: the shipped constants (`models/lattice-melt.toml`,
-//! [`melt::MeltSweep::seed_defaults`]) were chosen so that γ crosses 0.1 near
-//! μ ≈ 0.1, and `lattice melt` locates the crossing from simulation.
-//!
+//! collisions themselves. The reduced analogue is a Langevin bath whose damping `γ`
+//! and temperature `T` depend on μ: a [`FrictionMap`]. Its measured form is what the
+//! bundled EDMD crystals give ([`predict`], `shaken validate lattice`): at μ = 0.5 and
+//! 0.35 the oscillator fit's damping (2.31 and 5.78 per cycle: less friction, more
+//! damping, the opposite of what friction alone would do) and, by equipartition, the
+//! temperature of the fitted `K1/T` (1.06e-3 and 1.59e-3 on the μ = 0.5 springs, in
+//! units of the lattice constant and the cycle). Between and beyond the measured
+//! values `ln γ` and `ln T` are linear in μ — our own choice, the simplest that keeps
+//! both positive. The shipped sweep (`models/lattice-melt.toml`,
+//! [`melt::MeltSweep::seed_defaults`]) uses it: the harmonic lattice's Lindemann
+//! ratio rises from 0.0041 at μ = 0.5 to 0.016 at μ = 0 (extrapolated) and never
+//! reaches the 0.1 of melting, whereas the EDMD crystal loses its order between
+//! μ = 0.35 and 0.2 by losing peaks (defects), which bonds that never break cannot
+//! do. The linear form, `γ(μ) = γ_0 + γ_μ μ` at fixed noise `q = 2mγT`, is kept for
+//! teaching: with a hot enough `q` it melts the lattice by the Lindemann criterion.
+
 //! # Observables
 //! Lindemann ratio `γ = <|u_m − u_n|²>/a²` over nearest-neighbour pairs; defects
 //! (sites with a neighbour count other than 4 within `(1+√2)a/2`, counted on
@@ -65,6 +70,7 @@
 //! - [`scene`]: the TOML schema, turned into a run or a sweep;
 //! - [`figures`]: the plots;
 //! - [`structure`], [`spectrum`], [`dispersion`], [`fit`], [`crystal`]: the analysis;
+//!   [`predict`]: the model of a measured crystal, measured alike;
 //!   [`melt`]: the friction sweep through melting and its job.
 
 pub mod crystal;

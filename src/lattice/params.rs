@@ -67,37 +67,161 @@ pub struct Langevin {
 }
 
 /// The reduced analogue of grain friction μ (see the module docs of
-/// [`crate::lattice`]): friction damps the horizontal motion of the peaks, the
-/// collisions that make the noise do not depend on μ.
-///
-/// `γ(μ) = gamma_floor + gamma_per_mu · μ`, noise variance rate `q` fixed, so the
-/// fluctuation level is `T(μ) = q / (2 m γ(μ))`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FrictionMap {
-    /// Damping left at μ = 0 (inelastic collisions), `> 0`.
-    pub gamma_floor: f64,
-    /// Damping added per unit μ, `≥ 0`.
-    pub gamma_per_mu: f64,
-    /// Noise variance rate `q = 2 m γ T`, `> 0`.
-    pub noise: f64,
+/// [`crate::lattice`]): the Langevin bath as a function of μ.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum FrictionMap {
+    /// `γ(μ) = gamma_floor + gamma_per_mu · μ` at a fixed noise variance rate
+    /// `q`, so the fluctuation level is `T(μ) = q / (2 m γ(μ))`: friction
+    /// damps the peaks, the collisions that make the noise do not depend on it.
+    Linear {
+        /// Damping left at μ = 0 (inelastic collisions), `> 0`.
+        gamma_floor: f64,
+        /// Damping added per unit μ, `≥ 0`.
+        gamma_per_mu: f64,
+        /// Noise variance rate `q = 2 m γ T`, `> 0`.
+        noise: f64,
+    },
+    /// Baths measured at friction values `mu` (strictly increasing): damping
+    /// `gamma` and temperature `temperature` at each. Between two of them
+    /// `ln γ` and `ln T` are linear in μ, and outside the range they continue
+    /// the nearest segment's line (so both stay positive); one value is a
+    /// bath that does not depend on μ.
+    Measured {
+        /// Friction values.
+        mu: Vec<f64>,
+        /// Damping rate at each.
+        gamma: Vec<f64>,
+        /// Temperature at each.
+        temperature: Vec<f64>,
+    },
 }
+
+/// Most friction values a measured map holds.
+pub const MAX_MEASURED: usize = 64;
 
 impl FrictionMap {
     /// The Langevin bath this map gives at friction `mu`.
     pub fn bath(&self, mu: f64, m: f64) -> Langevin {
-        let gamma = self.gamma_floor + self.gamma_per_mu * mu;
-        Langevin {
-            gamma,
-            temperature: self.noise / (2.0 * m * gamma),
+        match self {
+            Self::Linear {
+                gamma_floor,
+                gamma_per_mu,
+                noise,
+            } => {
+                let gamma = gamma_floor + gamma_per_mu * mu;
+                Langevin {
+                    gamma,
+                    temperature: noise / (2.0 * m * gamma),
+                }
+            }
+            Self::Measured {
+                mu: at,
+                gamma,
+                temperature,
+            } => {
+                if at.len() < 2 {
+                    return Langevin {
+                        gamma: gamma[0],
+                        temperature: temperature[0],
+                    };
+                }
+                // The segment that holds `mu`, or the nearest one.
+                let i = at[1..at.len() - 1].partition_point(|&x| x < mu);
+                let w = (mu - at[i]) / (at[i + 1] - at[i]);
+                let log_lerp = |y: &[f64]| (y[i].ln() + w * (y[i + 1].ln() - y[i].ln())).exp();
+                Langevin {
+                    gamma: log_lerp(gamma),
+                    temperature: log_lerp(temperature),
+                }
+            }
+        }
+    }
+
+    /// The range of friction the map measured (None for the linear form).
+    pub fn measured_range(&self) -> Option<(f64, f64)> {
+        match self {
+            Self::Linear { .. } => None,
+            Self::Measured { mu, .. } => Some((mu[0], mu[mu.len() - 1])),
         }
     }
 
     /// Check every field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        positive("friction.gamma_floor", self.gamma_floor)?;
-        non_negative("friction.gamma_per_mu", self.gamma_per_mu)?;
-        positive("friction.noise", self.noise)
+        match self {
+            Self::Linear {
+                gamma_floor,
+                gamma_per_mu,
+                noise,
+            } => {
+                positive("friction.gamma_floor", *gamma_floor)?;
+                non_negative("friction.gamma_per_mu", *gamma_per_mu)?;
+                positive("friction.noise", *noise)
+            }
+            Self::Measured {
+                mu,
+                gamma,
+                temperature,
+            } => {
+                if mu.is_empty() || mu.len() > MAX_MEASURED {
+                    return Err(ParamError::Inconsistent(format!(
+                        "a measured friction map needs 1 to {MAX_MEASURED} friction values, has {}",
+                        mu.len()
+                    )));
+                }
+                if gamma.len() != mu.len() || temperature.len() != mu.len() {
+                    return Err(ParamError::Inconsistent(format!(
+                        "a measured friction map needs one `gamma` and one `temperature` per \
+                         friction value: {} values of `mu`, {} of `gamma`, {} of `temperature`",
+                        mu.len(),
+                        gamma.len(),
+                        temperature.len()
+                    )));
+                }
+                for &m in mu {
+                    require("friction.mu", m, "0 <= mu <= 2", (0.0..=2.0).contains(&m))?;
+                }
+                if mu.windows(2).any(|w| w[1] <= w[0]) {
+                    return Err(ParamError::Inconsistent(format!(
+                        "the friction values of a measured map must increase strictly, got {mu:?}"
+                    )));
+                }
+                for &g in gamma {
+                    positive("friction.gamma", g)?;
+                }
+                for &t in temperature {
+                    positive("friction.temperature", t)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// One line for reports and provenance.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Linear {
+                gamma_floor,
+                gamma_per_mu,
+                noise,
+            } => format!("γ(μ) = {gamma_floor} + {gamma_per_mu} μ, noise {noise:.4e}"),
+            Self::Measured {
+                mu,
+                gamma,
+                temperature,
+            } => {
+                let points: Vec<String> = mu
+                    .iter()
+                    .zip(gamma)
+                    .zip(temperature)
+                    .map(|((m, g), t)| format!("μ {m}: γ {g:.4}, T {t:.4e}"))
+                    .collect();
+                format!(
+                    "measured baths ({}), ln γ and ln T linear in μ",
+                    points.join("; ")
+                )
+            }
+        }
     }
 }
 

@@ -14,6 +14,8 @@
 //! k2 = { k2 = 0.5 }            # next-nearest springs (absent: K2 = 0, no shear rigidity)
 //! langevin = { gamma = 0.01, temperature = 1e-3 }
 //! # langevin = { gamma_floor = 0.05, gamma_per_mu = 1.0, noise = 0.02, mu = 0.3 }
+//! # langevin = { measured = { mu = [0.35, 0.5], gamma = [5.78, 2.31],
+//! #              temperature = [1.59e-3, 1.06e-3] }, mu = 0.4 }   # ln γ, ln T linear in μ
 //! anharmonic = { beta = 1.0 }  # quartic bond term β s⁴/4
 //! modulation = { amplitude = 0.1, frequency = 0.2 }
 //!
@@ -39,8 +41,8 @@
 //! png = "dispersion.png"
 //! lindemann_png = "lindemann.png"
 //!
-//! # job = "melt" instead takes [sweep] mu = [0.0, 0.05, …] and the friction form of
-//! # langevin (without `mu`), and writes output.csv / output.png.
+//! # job = "melt" instead takes [sweep] mu = [0.0, 0.05, …] and a friction map in
+//! # langevin (either form, without `mu`), and writes output.csv / output.png.
 //! ```
 
 use serde::Deserialize;
@@ -124,7 +126,7 @@ struct AnharmonicSpec {
 #[derive(Debug, Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a table like { gamma = 0.01, temperature = 1e-3 } or { gamma_floor = 0.05, gamma_per_mu = 1.0, noise = 0.02, mu = 0.3 }"
+    expecting = "a table like { gamma = 0.01, temperature = 1e-3 }, { gamma_floor = 0.05, gamma_per_mu = 1.0, noise = 0.02, mu = 0.3 } or { measured = { mu = [0.35, 0.5], gamma = [5.78, 2.31], temperature = [1.6e-3, 1.1e-3] }, mu = 0.4 }"
 )]
 struct LangevinSpec {
     gamma: Option<f64>,
@@ -133,6 +135,18 @@ struct LangevinSpec {
     gamma_floor: Option<f64>,
     gamma_per_mu: Option<f64>,
     noise: Option<f64>,
+    measured: Option<MeasuredSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table like { mu = [0.35, 0.5], gamma = [5.78, 2.31], temperature = [1.6e-3, 1.1e-3] }"
+)]
+struct MeasuredSpec {
+    mu: Vec<f64>,
+    gamma: Vec<f64>,
+    temperature: Vec<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -179,10 +193,25 @@ enum Bath {
 
 fn bath_of(spec: &LangevinSpec) -> Result<Bath, ParamError> {
     let direct = spec.gamma.is_some() || spec.temperature.is_some();
-    let friction = spec.gamma_floor.is_some()
-        || spec.gamma_per_mu.is_some()
-        || spec.noise.is_some()
-        || spec.mu.is_some();
+    let linear = spec.gamma_floor.is_some() || spec.gamma_per_mu.is_some() || spec.noise.is_some();
+    if let Some(m) = &spec.measured {
+        if direct || linear {
+            return Err(ParamError::Inconsistent(
+                "`effects.langevin.measured` is a friction map of its own: give it alone (and `mu` in a run), \
+                 without `gamma`, `temperature`, `gamma_floor`, `gamma_per_mu` or `noise`"
+                    .into(),
+            ));
+        }
+        return Ok(Bath::Friction(
+            FrictionMap::Measured {
+                mu: m.mu.clone(),
+                gamma: m.gamma.clone(),
+                temperature: m.temperature.clone(),
+            },
+            spec.mu,
+        ));
+    }
+    let friction = linear || spec.mu.is_some();
     match (direct, friction) {
         (true, false) => match (spec.gamma, spec.temperature) {
             (Some(gamma), Some(temperature)) => Ok(Bath::Direct(Langevin { gamma, temperature })),
@@ -192,7 +221,7 @@ fn bath_of(spec: &LangevinSpec) -> Result<Bath, ParamError> {
         },
         (false, true) => match (spec.gamma_floor, spec.gamma_per_mu, spec.noise) {
             (Some(gamma_floor), Some(gamma_per_mu), Some(noise)) => Ok(Bath::Friction(
-                FrictionMap {
+                FrictionMap::Linear {
                     gamma_floor,
                     gamma_per_mu,
                     noise,
@@ -204,7 +233,7 @@ fn bath_of(spec: &LangevinSpec) -> Result<Bath, ParamError> {
             )),
         },
         _ => Err(ParamError::Inconsistent(
-            "`effects.langevin` takes either `gamma` and `temperature`, or `gamma_floor`, `gamma_per_mu`, `noise` (and `mu`)".into(),
+            "`effects.langevin` takes either `gamma` and `temperature`, or `gamma_floor`, `gamma_per_mu`, `noise` (and `mu`), or `measured` (and `mu`)".into(),
         )),
     }
 }
@@ -366,7 +395,7 @@ fn build(file: &SceneFile) -> Result<Box<dyn Job>, SceneError> {
             )?;
             let Some(Bath::Friction(friction, None)) = bath else {
                 return Err(perr(ParamError::Inconsistent(
-                    "`job = \"melt\"` needs `effects.langevin = { gamma_floor, gamma_per_mu, noise }` (no `mu`: the sweep sets it)".into(),
+                    "`job = \"melt\"` needs a friction map in `effects.langevin`, `{ gamma_floor, gamma_per_mu, noise }` or `{ measured = { mu, gamma, temperature } }` (no `mu`: the sweep sets it)".into(),
                 )));
             };
             let sweep = MeltSweep {
