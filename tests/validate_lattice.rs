@@ -193,6 +193,19 @@ fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
             c.mu
         );
     }
+    // In that bath the fixed-bond lattice stays solid down to μ = 0, while the
+    // EDMD peaks' Lindemann ratio reaches 0.1 between μ = 0.2 and 0.1.
+    let (model_mu, model_top) = shaken::validate::lattice::model_melting();
+    assert_eq!(model_mu, None);
+    assert!(
+        model_top < 0.02,
+        "model's largest Lindemann ratio {model_top}"
+    );
+    let edmd_mu = shaken::validate::lattice::melting_mu(&cases, &refused).expect("EDMD melts");
+    assert!(
+        (0.1..0.2).contains(&edmd_mu),
+        "EDMD melting at μ = {edmd_mu}"
+    );
     let order = |mu: f64| {
         cases
             .iter()

@@ -473,7 +473,11 @@ fn print_lattice(
         }
         println!(
             "{}",
-            serde_json::json!({ "melting_mu": lattice::melting_mu(cases, refused) })
+            serde_json::json!({
+                "melting_mu": lattice::melting_mu(cases, refused),
+                "melting_mu_model": lattice::model_melting().0,
+                "lindemann_model_max": lattice::model_melting().1,
+            })
         );
         return Ok(());
     }
@@ -616,6 +620,20 @@ fn print_lattice(
         lattice::LINDEMANN_MELT,
         lattice::melting_mu(cases, refused)
             .map_or("- (not bracketed)".into(), |m| format!("{m:.3}"))
+    );
+    let (model_mu, model_top) = lattice::model_melting();
+    let edmd_mu = lattice::melting_mu(cases, refused);
+    let agree = matches!((model_mu, edmd_mu), (Some(m), Some(e)) if (m - e).abs() <= lattice::MELTING_TOLERANCE);
+    println!(
+        "{}  melting    the lattice model in the measured bath (`lattice melt`: the crystals' damping and K1/T, \
+         ln γ and ln T linear in μ) reaches {} at μ = {} (largest ratio {:.4} over 0 ≤ μ ≤ 0.6), EDMD at μ = {} \
+         — within ±{} of each other",
+        verdict(agree),
+        lattice::LINDEMANN_MELT,
+        model_mu.map_or("- (never)".into(), |m| format!("{m:.3}")),
+        model_top,
+        edmd_mu.map_or("-".into(), |m| format!("{m:.3}")),
+        lattice::MELTING_TOLERANCE
     );
     println!(
         "criteria: a crystal (periodic box) is square (ψ4 > {}), its mode variances follow springs \

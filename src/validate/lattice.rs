@@ -46,7 +46,9 @@ use crate::lattice::LatticeError;
 pub use crate::lattice::crystal::FrameOrder;
 use crate::lattice::crystal::{CrystalReport, crystal_modes, frame_order, site_lindemann};
 use crate::lattice::dispersion::Direction;
+use crate::lattice::dispersion::lindemann_analytic;
 use crate::lattice::fit::{FitReport, TrackRow, fit_tracks, parse_tracks};
+use crate::lattice::melt::MeltSweep;
 pub use crate::lattice::oscillator::OscillatorLaw;
 use crate::lattice::predict::predict;
 use crate::output::plot::{Figure, Marker, Series};
@@ -65,6 +67,8 @@ pub const F_BZ_EXPERIMENT: f64 = 0.05;
 pub const LINDEMANN_MELT: f64 = 0.1;
 /// Largest relative difference of the model's Lindemann ratio from EDMD's.
 pub const LINDEMANN_TOLERANCE: f64 = 0.2;
+/// Largest difference of the model's melting friction from EDMD's.
+pub const MELTING_TOLERANCE: f64 = 0.05;
 /// Largest relative difference of the model's frequencies from EDMD's.
 pub const FREQUENCY_TOLERANCE: f64 = 0.05;
 /// Frames of the model run that predicts a crystal (four times the bundles'
@@ -289,6 +293,34 @@ pub fn melting_mu(cases: &[LatticeCase], refused: &[Refused]) -> Option<f64> {
             ((g0 - LINDEMANN_MELT) * (g1 - LINDEMANN_MELT) <= 0.0 && g0 != g1)
                 .then(|| m0 + (m1 - m0) * (LINDEMANN_MELT.ln() - g0.ln()) / (g1.ln() - g0.ln()))
         })
+}
+
+/// The lattice model's Lindemann ratio at friction `mu` in the measured
+/// bath: the shipped melt sweep ([`MeltSweep::seed_defaults`], the friction
+/// map of these bundles' crystals), harmonic, so in closed form.
+pub fn model_lindemann(mu: f64) -> Option<f64> {
+    let s = MeltSweep::seed_defaults();
+    lindemann_analytic(&s.lattice, s.friction.bath(mu, s.lattice.m).temperature)
+}
+
+/// Friction values of the model's melting curve: 0 to 0.6 by 0.01.
+fn model_mus() -> impl Iterator<Item = f64> {
+    (0..=60).map(|i| 0.01 * f64::from(i))
+}
+
+/// Where the model's Lindemann ratio in the measured bath reaches the melting
+/// value over `0 ≤ μ ≤ 0.6` (None: nowhere), and its largest value there.
+pub fn model_melting() -> (Option<f64>, f64) {
+    let curve: Vec<(f64, f64)> = model_mus()
+        .filter_map(|mu| model_lindemann(mu).map(|g| (mu, g)))
+        .collect();
+    let top = curve.iter().map(|p| p.1).fold(0.0, f64::max);
+    let mu = curve.windows(2).find_map(|w| {
+        let ((m0, g0), (m1, g1)) = (w[0], w[1]);
+        ((g0 - LINDEMANN_MELT) * (g1 - LINDEMANN_MELT) <= 0.0 && g0 != g1)
+            .then(|| m0 + (m1 - m0) * (LINDEMANN_MELT - g0) / (g1 - g0))
+    });
+    (mu, top)
 }
 
 /// The box side when the bundle's scene has periodic sides in a square box.
@@ -561,6 +593,13 @@ pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
         .collect();
     fig.push(Series::dots("fitted springs (crystal modes)", model, 3, 4));
     fig.push(Series::line(
+        "lattice model in the measured bath (lattice melt; no detection noise)",
+        model_mus()
+            .filter_map(|mu| model_lindemann(mu).map(|g| (mu, g)))
+            .collect(),
+        5,
+    ));
+    fig.push(Series::line(
         "melting, 0.1",
         vec![(0.0, LINDEMANN_MELT), (0.6, LINDEMANN_MELT)],
         1,
@@ -582,6 +621,7 @@ pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
             .on_right(),
     );
     fig.x_range = Some((-0.05, 0.6));
+    fig.y_log = true;
     fig.markers.push(Marker {
         x: 0.1,
         label: "MD melting μ ≈ 0.1".into(),
