@@ -800,6 +800,11 @@ struct RestWindow {
     load: f64,
     /// Pair virial `Σ J n_z² σ` / (weight × (z̄ − R) × duration).
     moment: f64,
+    /// How far the mean centre height `z̄`, averaged over blocks of `BLOCK`
+    /// temperature readings, fell from each block to the next ending in the
+    /// window: the end of the block, and the potential energy released per
+    /// grain over the block's temperature, `g Δz̄/T`.
+    falls: Vec<(f64, f64)>,
 }
 
 impl RestWindow {
@@ -821,9 +826,18 @@ struct Balances {
 /// Instants per window at which the temperature is read.
 const TEMP_SAMPLES: usize = 100;
 
+/// Readings of `z̄` averaged per block in a window's `fall`.
+const BLOCK: usize = 10;
+
+/// A fall `g Δz̄/T` above which the packing rearranged: it released more
+/// potential energy per grain than the temperature, where the block means of
+/// a fixed packing differ by a twentieth of it.
+const REARRANGED: f64 = 1.0;
+
 /// Runs the rough layer `e` (unit spheres) on a still plate from its clock
 /// through the windows between consecutive `edges`, checking on every
-/// collision that none slower than the floor dissipated.
+/// collision that none slower than the floor dissipated, and `z̄` with the
+/// temperature at every reading.
 fn still_plate_windows(e: &mut Engine<Omega>, edges: &[f64]) -> (Vec<RestWindow>, Balances) {
     let n = e.len() as f64;
     let g = e.config().gravity;
@@ -833,11 +847,15 @@ fn still_plate_windows(e: &mut Engine<Omega>, edges: &[f64]) -> (Vec<RestWindow>
     let (e_start, p_start, t_start) = (energy(e), e.momentum()[2], e.time());
     let (mut dissipated, mut plate_impulse) = (0.0, 0.0);
     let mut windows = Vec::new();
+    // The last block's mean z̄, and the running sums of this one's z̄ and T.
+    let mut last_block: Option<f64> = None;
+    let (mut block_z, mut block_t) = (0.0, 0.0);
     for w in edges.windows(2) {
         let (t0, t1) = (w[0], w[1]);
         let c0 = e.stats().pair + e.stats().plate;
         let mut speeds = ImpactSpeeds::new(100, 4.0 * floor);
         let (mut load, mut vir, mut temp) = (0.0, 0.0, 0.0);
+        let mut falls = Vec::new();
         for k in 1..=TEMP_SAMPLES {
             let at = t0 + (t1 - t0) * k as f64 / TEMP_SAMPLES as f64;
             e.run_until(at, |e, ev| {
@@ -865,7 +883,17 @@ fn still_plate_windows(e: &mut Engine<Omega>, edges: &[f64]) -> (Vec<RestWindow>
                     _ => {}
                 }
             });
-            temp += temperature(e) / TEMP_SAMPLES as f64;
+            let reading = temperature(e);
+            temp += reading / TEMP_SAMPLES as f64;
+            block_z += mean_height(e) / BLOCK as f64;
+            block_t += reading / BLOCK as f64;
+            if k % BLOCK == 0 {
+                if let Some(z) = last_block {
+                    falls.push((at, g * (z - block_z) / block_t));
+                }
+                last_block = Some(block_z);
+                (block_z, block_t) = (0.0, 0.0);
+            }
         }
         plate_impulse += load;
         let dt = t1 - t0;
@@ -876,6 +904,7 @@ fn still_plate_windows(e: &mut Engine<Omega>, edges: &[f64]) -> (Vec<RestWindow>
             speeds,
             load: load / (n * g * dt),
             moment: vir / (n * g * (mean_height(e) - 0.5) * dt),
+            falls,
         });
     }
     let dt = e.time() - t_start;
@@ -895,6 +924,12 @@ fn rest_x(t: f64, t0: f64) -> f64 {
         x -= (x - 2.5 * x.ln() - l) / (1.0 - 2.5 / x);
     }
     x
+}
+
+/// The mean of `ln t` over `[a, b]`, `0 ≤ a < b`.
+fn mean_log(a: f64, b: f64) -> f64 {
+    let t_ln_t = |t: f64| if t > 0.0 { t * t.ln() } else { 0.0 };
+    (t_ln_t(b) - t_ln_t(a)) / (b - a) - 1.0
 }
 
 /// Least squares of `y` on `a x + b` (`b = 0` when `through_origin`): `(a, b,
@@ -967,7 +1002,7 @@ fn still_plate_law(n: usize, l: f64, seed: u64, v: f64) -> Vec<Result<String, St
     let mut check = |ok: bool, what: String| out.push(if ok { Ok(what) } else { Err(what) });
     println!("seed {seed}: {n} grains, box {l}, v = {v}");
     println!(
-        "   t_mid   rate  T_kin     ω√T_kin ⟨u⟩pair/√(πT) ⟨u⟩plate/√(πT/2) shape pair plate  T_u       dissipative"
+        "   t_mid   rate  T_kin     ω√T_kin ⟨u⟩pair/√(πT) ⟨u⟩plate/√(πT/2) shape pair plate  T_u       dissipative  gΔz̄/T"
     );
     for (k, w) in ws.iter().enumerate() {
         let (p, q) = (&w.speeds.pair, &w.speeds.plate);
@@ -975,7 +1010,7 @@ fn still_plate_law(n: usize, l: f64, seed: u64, v: f64) -> Vec<Result<String, St
             h.mean_square() / (h.mean() * h.mean()) * PI / 4.0
         };
         println!(
-            "  {:7.1} {:6.2} {:.3e} {:.4}  {:.4}        {:.4}           {:.4} {:.4}  {:.3e} {}",
+            "  {:7.1} {:6.2} {:.3e} {:.4}  {:.4}        {:.4}           {:.4} {:.4}  {:.3e} {:11} {:+.2}",
             t[k],
             w.rate,
             w.temp,
@@ -985,7 +1020,11 @@ fn still_plate_law(n: usize, l: f64, seed: u64, v: f64) -> Vec<Result<String, St
             shape(p),
             shape(q),
             tu[k],
-            diss[k]
+            diss[k],
+            w.falls
+                .iter()
+                .map(|f| f.1)
+                .fold(f64::NEG_INFINITY, f64::max)
         );
     }
     // A. Balances: exact over the run, static in every window.
@@ -1086,15 +1125,48 @@ fn still_plate_law(n: usize, l: f64, seed: u64, v: f64) -> Vec<Result<String, St
         next_ok,
         "windows 7–12 within 3σ of the law with its next term".into(),
     );
-    // E. T(t): x = v²/4T_u grows with ln t at the derived slope 1/(1 − 5/2x).
+    // E. T(t): x = v²/4T_u grows with ln t at the derived slope 1/(1 − 5/2x),
+    // t counted from the packing's last rearrangement (the law is for a fixed
+    // packing; the potential energy a rearrangement releases reheats the
+    // micro-motion, which cools again from then). Windows in which it
+    // rearranged are left out, the others fitted with one slope and an
+    // intercept per stretch between rearrangements, each window at its mean
+    // ln t on the stretch's clock.
     let xs: Vec<f64> = tu.iter().map(|t| v * v / (4.0 * t)).collect();
-    let (bx, _, _) = line_fit(&lt, &xs, false);
-    let n_diss: f64 = diss.iter().sum();
+    let mut since = 0.0;
+    let mut stretches: Vec<Vec<(f64, usize)>> = vec![Vec::new()];
+    for (k, w) in ws.iter().enumerate() {
+        match w.falls.iter().rev().find(|f| f.1 > REARRANGED) {
+            Some(&(t_r, _)) => {
+                println!("  rearranged by t = {t_r:.1}: window {} left out", k + 1);
+                since = t_r;
+                stretches.push(Vec::new());
+            }
+            None => stretches
+                .last_mut()
+                .expect("a stretch")
+                .push((mean_log(w.t.0 - since, w.t.1 - since), k)),
+        }
+    }
+    let (mut sxy, mut sxx, mut x_sum, mut n_diss, mut fitted) = (0.0, 0.0, 0.0, 0.0, 0);
+    for st in stretches.iter().filter(|st| st.len() > 1) {
+        let m = st.len() as f64;
+        let lm = st.iter().map(|&(l, _)| l).sum::<f64>() / m;
+        let xm = st.iter().map(|&(_, k)| xs[k]).sum::<f64>() / m;
+        for &(l, k) in st {
+            sxy += (l - lm) * (xs[k] - xm);
+            sxx += (l - lm) * (l - lm);
+            n_diss += diss[k];
+        }
+        x_sum += xm * m;
+        fitted += st.len();
+    }
+    let (bx, xbar) = (sxy / sxx, x_sum / fitted as f64);
     let ratio = bx * (1.0 - 2.5 / xbar);
     check(
         (ratio - 1.0).abs() <= 3.0 / n_diss.max(1.0).sqrt(),
         format!(
-            "dx/dln t = {bx:.3} against 1/(1 − 5/(2 x̄)) = {:.3} at x̄ = {xbar:.2}: ratio {ratio:.3} (tolerance ±{:.3}, {n_diss} dissipative impacts)",
+            "dx/dln t = {bx:.3} against 1/(1 − 5/(2 x̄)) = {:.3} at x̄ = {xbar:.2}: ratio {ratio:.3} (tolerance ±{:.3}, {n_diss} dissipative impacts in {fitted} windows)",
             1.0 / (1.0 - 2.5 / xbar),
             3.0 / n_diss.max(1.0).sqrt()
         ),
@@ -1103,9 +1175,9 @@ fn still_plate_law(n: usize, l: f64, seed: u64, v: f64) -> Vec<Result<String, St
 }
 
 #[test]
-#[ignore = "six seeds, about a minute"]
+#[ignore = "twelve seeds, about two minutes"]
 fn still_plate_seeds() {
-    for seed in 1..=6 {
+    for seed in 1..=12 {
         let clock = std::time::Instant::now();
         let r = still_plate_law(60, 5.3, seed, 0.2);
         println!("  {:.1} s", clock.elapsed().as_secs_f64());
@@ -1120,7 +1192,7 @@ fn a_layer_at_rest_cools_logarithmically_with_an_elastic_floor() {
     // 60 rough grains (Bizon's law, μ = 0.5) in a 5.3σ periodic box on a still
     // plate with the floor v = 0.2 √(gσ) and no contact time, settled by t = 100,
     // then 12 log-spaced windows to t = 10^3.5 (`docs/edmd-rest.md` derives the
-    // law and tabulates seeds 1–6; `still_plate_seeds` reruns them). Asserted
+    // law and tabulates seeds 1–12; `still_plate_seeds` reruns them). Asserted
     // (`still_plate_law`), each able to fail:
     // A. no impact slower than v dissipates; ΔE = −D within 1e-6 of D and
     //    ΔP_z = J_plate − M g Δt within 1e-9 of M g Δt over the run; the plate
@@ -1139,7 +1211,12 @@ fn a_layer_at_rest_cools_logarithmically_with_an_elastic_floor() {
     //    discreteness of the cooling: (T(t₆)/T(t) − 1)/√(dissipative impacts
     //    since t₆), each of them a step of about 2% in T;
     // E. x = v²/4T, T from the pair impacts' ⟨u²⟩/4, grows with ln t at the
-    //    derived slope 1/(1 − 5/(2x)) within 3/√(dissipative impacts).
+    //    derived slope 1/(1 − 5/(2x)) within 3/√(dissipative impacts), t
+    //    counted from the packing's last rearrangement: a fall of the mean
+    //    height, block of 10 readings to the next, releasing more potential
+    //    energy per grain than T (g Δz̄ > T; fixed packings fall at most 0.27 T,
+    //    seed 5's rearrangement 1.75 T). Windows with one are left out, the
+    //    stretches between fitted with one slope (seed 1 has none).
     let verdicts = still_plate_law(60, 5.3, 1, 0.2);
     for v in &verdicts {
         println!("{v:?}");
