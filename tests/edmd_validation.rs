@@ -826,12 +826,12 @@ struct Balances {
 /// Instants per window at which the temperature is read.
 const TEMP_SAMPLES: usize = 100;
 
-/// Readings of `z̄` averaged per block in a window's `fall`.
+/// Readings of `z̄` and T averaged per block in a window's `falls`.
 const BLOCK: usize = 10;
 
 /// A fall `g Δz̄/T` above which the packing rearranged: it released more
-/// potential energy per grain than the temperature, where the block means of
-/// a fixed packing differ by a twentieth of it.
+/// potential energy per grain than the temperature (fixed packings fall at
+/// most 0.27 T in seeds 1–12, `docs/edmd-rest.md`).
 const REARRANGED: f64 = 1.0;
 
 /// Runs the rough layer `e` (unit spheres) on a still plate from its clock
