@@ -948,9 +948,16 @@ pub fn run_all(json: bool) -> Result<()> {
                 .map(|c| {
                     let fits = |ok: bool| if ok { "fit" } else { "misfit" };
                     let law = match (c.crystal.is_some(), c.bath) {
-                        (true, Some(bath)) => {
-                            format!("springs {}, oscillators {}", fits(c.dispersion), fits(bath))
-                        }
+                        (true, Some(bath)) => format!(
+                            "springs {}, oscillators {}, model {}",
+                            fits(c.dispersion),
+                            fits(bath),
+                            if c.predicted == Some(true) {
+                                "predicts"
+                            } else {
+                                "misses"
+                            }
+                        ),
                         _ if c.dispersion => "[11] branch fitted".to_string(),
                         _ => "[11] branch not resolved".to_string(),
                     };
@@ -965,8 +972,19 @@ pub fn run_all(json: bool) -> Result<()> {
                         .map(|r| format!("μ = {}: not a lattice", r.mu)),
                 )
                 .collect();
+            let (model_mu, _) = lattice::model_melting();
+            let melting = format!(
+                "melting at μ = {} (EDMD), {} (model)",
+                lattice::melting_mu(&cases, &refused).map_or("-".into(), |m| format!("{m:.3}")),
+                model_mu.map_or("never".into(), |m| format!("{m:.3}"))
+            );
             let pass = refused.is_empty() && cases.iter().all(|c| c.pass);
-            verdict(&mut r, "lattice", pass, line.join("; "));
+            verdict(
+                &mut r,
+                "lattice",
+                pass,
+                format!("{}; {melting}", line.join("; ")),
+            );
             for c in &cases {
                 let name = format!("lattice.mu={}", c.mu);
                 r.number(&format!("{name}.psi4"), c.psi4);
