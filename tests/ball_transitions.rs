@@ -2,17 +2,24 @@
 //! simulation — not against the code path that located them.
 
 use shaken::ball::locate::locate;
-use shaken::ball::orbit::{Attractor, SearchOptions, find_attractor};
+use shaken::ball::orbit::{
+    Attractor, MAX_REST_CYCLES, SearchOptions, describe, find_attractor, rest_orbit,
+};
 use shaken::ball::transitions::{Transition, TransitionOptions};
 use shaken::ball::{BallParams, Tolerances};
 use shaken::output::Progress;
 use std::f64::consts::PI;
 
 fn transitions(lo: f64, hi: f64, grid: usize) -> Vec<Transition> {
+    transitions_at(lo, hi, grid, 0.0)
+}
+
+fn transitions_at(lo: f64, hi: f64, grid: usize, restitution: f64) -> Vec<Transition> {
     let opts = TransitionOptions {
         gamma_min: lo,
         gamma_max: hi,
         grid,
+        restitution,
         ..TransitionOptions::default()
     };
     locate(&opts, Tolerances::default(), &Progress::new(0, "", true)).unwrap()
@@ -406,4 +413,105 @@ fn no_transition_inside_the_p4_relaunch_window() {
     for g in [10.665_457_762_3 - 1e-6, 10.665_457_762_3 + 1e-6] {
         assert_eq!(period(&attractor(g)), Some((2, 4, false)), "at {g}");
     }
+}
+
+/// The first flight from rest, launched at `θa = arcsin(1/Γ)` with the
+/// plate's velocity, lands at `θb = π − θa` with no relative speed where
+/// `G'(τ) = 2 cos θa − τ/Γ = 0` with `τ = (2k + 1)π − 2θa`; `G(τ) =
+/// τ (cos θa − τ/(2Γ))` then vanishes too. That is
+/// `2 sqrt(Γ² − 1) = (2k + 1)π − 2 arcsin(1/Γ)`, for any e: solved here by
+/// Newton, and in 50 digits by `docs/ball-oracles/e05-p10-landing-at-theta-b.py`.
+fn first_flight_soft_landing(k: u32) -> f64 {
+    let f =
+        |g: f64| 2.0 * (g * g - 1.0).sqrt() - f64::from(2 * k + 1) * PI + 2.0 * (1.0 / g).asin();
+    let df = |g: f64| 2.0 * g / (g * g - 1.0).sqrt() - 2.0 / (g * (g * g - 1.0).sqrt());
+    let mut g = f64::from(2 * k + 1) * PI / 2.0;
+    for _ in 0..50 {
+        g -= f(g) / df(g);
+    }
+    g
+}
+
+/// At e = 0.5 the orbit through rest is one flight from rest, a chattering
+/// and a rest, every two, three and four cycles above Γ = 4.5736, 7.7675 and
+/// 10.9300. Below the soft landings of the first flight
+/// ([`first_flight_soft_landing`]) that flight meets the plate just before
+/// `θb`, bounces off slowly and lands again: its name counts one flight
+/// more. Located inside the orbit's range, where the bisection of its end
+/// does not look, to 1e-9 against the closed form and the oracle.
+#[test]
+fn soft_landings_inside_chattering_orbits_match_the_closed_form() {
+    let oracle = [
+        4.603_338_848_751_700,
+        7.789_705_767_492_725,
+        10.949_879_869_826_265,
+    ];
+    for (k, (lo, hi, period)) in [(4.58, 4.63, 2), (7.77, 7.81, 3), (10.935, 10.97, 4)]
+        .into_iter()
+        .enumerate()
+    {
+        let gamma_s = first_flight_soft_landing(k as u32 + 1);
+        assert!(
+            (gamma_s - oracle[k]).abs() < 1e-12,
+            "{gamma_s} vs {}",
+            oracle[k]
+        );
+        let found = transitions_at(lo, hi, 6, 0.5);
+        let t = near(&found, gamma_s);
+        assert!(
+            (t.gamma - gamma_s).abs() < 1e-9,
+            "located {} vs {gamma_s}",
+            t.gamma
+        );
+        assert_eq!(
+            (t.kind, t.below.as_str(), t.above.as_str()),
+            (
+                "soft_landing",
+                format!("P{period} chatter (2 flights)").as_str(),
+                format!("P{period} chatter (1 flight)").as_str()
+            )
+        );
+    }
+}
+
+/// The e = 0.5 orbit P10 through rest lives between Γ = 3.06394 and
+/// 3.06414; its name goes from 7 flights to 8 at Γ = 3.06409736208881
+/// (`docs/ball-oracles/e05-p10-landing-at-theta-b.py`), where its seventh
+/// landing slides across `θb` and the bounce launched there leaves the
+/// count of the chattering's bounces. Nothing touches the plate there (every
+/// contact is faster than 0.4): the name changes within 1e-10 of the
+/// oracle, and no transition is reported inside the orbit's range.
+#[test]
+fn the_p10_chattering_orbit_changes_its_name_but_not_its_flights() {
+    let theta_b_crossing = 3.064_097_362_088_809;
+    let name = |g: f64| {
+        let p = BallParams {
+            gamma: g,
+            restitution: 0.5,
+        };
+        let o = rest_orbit(p, Tolerances::default(), MAX_REST_CYCLES).unwrap();
+        describe(&Attractor::Periodic(o.expect("an orbit through rest")))
+    };
+    assert_eq!(name(theta_b_crossing - 1e-10), "P10 chatter (7 flights)");
+    assert_eq!(name(theta_b_crossing + 1e-10), "P10 chatter (8 flights)");
+    // Grid points 102 to 104 of the default 500-point grid at e > 0: only
+    // the middle one, 3.0641292, falls on P10.
+    let at = |i: f64| 1.0 + 1e-6 + (11.0 - 1.0 - 1e-6) * i / 499.0;
+    let found = transitions_at(at(102.0), at(104.0), 3, 0.5);
+    let begins = near(&found, 3.063_937_242);
+    let ends = near(&found, 3.064_139_222);
+    assert_eq!(
+        (begins.kind, begins.above.as_str()),
+        ("chattering_begins", "P10 chatter (7 flights)")
+    );
+    assert_eq!(
+        (ends.kind, ends.below.as_str()),
+        ("chattering_ends", "P10 chatter (8 flights)")
+    );
+    assert!(
+        found
+            .iter()
+            .all(|t| t.gamma <= begins.gamma || t.gamma >= ends.gamma),
+        "{found:#?}"
+    );
 }

@@ -14,14 +14,20 @@
 //! grid points beyond where it settles on a periodic orbit (`aperiodic` if none).
 //! A doubled orbit that ends by collapsing onto its parent hands over to the
 //! parent, which is continued both ways ([`super::transitions`]).
+//!
+//! The contacts that an orbit through rest gains or loses before its
+//! chattering do not end it ([`super::transitions`]); they are found apart,
+//! inside the range of each orbit through rest on the grid: between
+//! neighbouring grid points that see it, and from a grid point to the
+//! orbit's end where the next point does not ([`split`]).
 
 use super::basins::{Basin, scan};
-use super::orbit::{Attractor, Orbit, find_attractor_from};
+use super::orbit::{Attractor, Orbit, find_attractor_from, named_flights};
 use super::params::{BallError, BallParams};
 use super::sim::Tolerances;
 use super::transitions::{
-    Axis, Transition, TransitionOptions, describe, end_of_orbit, half_period_parent, merge,
-    transition,
+    Axis, Transition, TransitionOptions, contact_change, continue_orbit, describe, end_of_orbit,
+    half_period_parent, merge, transition,
 };
 use crate::output::Progress;
 use rayon::prelude::*;
@@ -110,10 +116,11 @@ pub fn locate(
         opts,
         tol,
     };
-    let found: Vec<Transition> = ends
+    let mut found: Vec<Transition> = ends
         .par_iter()
         .flat_map_iter(|&(i, o, upward)| grid.follow(o, gammas[i], upward))
         .collect();
+    found.par_extend((0..n).into_par_iter().flat_map_iter(|i| grid.contacts(i)));
     Ok(Located {
         transitions: merge(found, opts.precision),
         gammas,
@@ -137,21 +144,8 @@ impl Grid<'_> {
     /// the parent, whose multiplier crosses −1 transversally, where the doubled
     /// orbit's touches +1); continued on, its own other end.
     fn follow(&self, o: &Orbit, from: f64, upward: bool) -> Vec<Transition> {
-        let (gammas, n) = (self.gammas, self.gammas.len());
-        let (lo, hi) = (gammas[0], gammas[n - 1]);
-        let h = (hi - lo) / (n - 1) as f64;
-        let step = if upward { h } else { -h };
-        let end_of = |o: &Orbit, from: f64, step: f64| {
-            end_of_orbit(
-                o,
-                Axis::Gamma,
-                from,
-                step,
-                (lo, hi),
-                self.opts.precision,
-                self.tol,
-            )
-        };
+        let step = self.step(upward);
+        let end_of = |o: &Orbit, from: f64, step: f64| self.end_of(o, from, step);
         let Some((g, end, bad)) = end_of(o, from, step) else {
             return Vec::new();
         };
@@ -166,6 +160,66 @@ impl Grid<'_> {
             None => Vec::new(),
         };
         out.extend(self.follow(&parent, bad, upward));
+        out
+    }
+
+    /// The grid spacing, signed by the direction.
+    fn step(&self, upward: bool) -> f64 {
+        let n = self.gammas.len();
+        let h = (self.gammas[n - 1] - self.gammas[0]) / (n - 1) as f64;
+        if upward { h } else { -h }
+    }
+
+    /// [`end_of_orbit`] over the grid's range.
+    fn end_of(&self, o: &Orbit, from: f64, step: f64) -> Option<(f64, Orbit, f64)> {
+        let range = (self.gammas[0], self.gammas[self.gammas.len() - 1]);
+        end_of_orbit(
+            o,
+            Axis::Gamma,
+            from,
+            step,
+            range,
+            self.opts.precision,
+            self.tol,
+        )
+    }
+
+    /// The orbit through rest found at grid point `i`, if any (there is at
+    /// most one, [`super::orbit`]).
+    fn rest_orbit_at(&self, i: usize) -> Option<&Orbit> {
+        self.scans[i].iter().find_map(|b| match &b.attractor {
+            Attractor::Periodic(o) if o.rests() => Some(o),
+            _ => None,
+        })
+    }
+
+    /// The contacts gained or lost inside the range of the orbit through rest
+    /// at grid point `i`, if it has one ([`split`]): up to the next grid point,
+    /// or to the orbit's end if that point's orbit through rest is not of its
+    /// period, and down to its end if the point below has none of its period
+    /// (else that point's own search covers the interval).
+    fn contacts(&self, i: usize) -> Vec<Transition> {
+        let n = self.gammas.len();
+        let Some(o) = self.rest_orbit_at(i) else {
+            return Vec::new();
+        };
+        let same = |k: usize| {
+            self.rest_orbit_at(k)
+                .filter(|p| p.period_cycles == o.period_cycles)
+                .cloned()
+        };
+        let end = |upward: bool| {
+            self.end_of(o, self.gammas[i], self.step(upward))
+                .map(|(_, end, _)| end)
+        };
+        let up = (i + 1 < n)
+            .then(|| same(i + 1).or_else(|| end(true)))
+            .flatten();
+        let down = (i > 0 && same(i - 1).is_none())
+            .then(|| end(false))
+            .flatten();
+        let mut out = down.map_or_else(Vec::new, |d| split(&d, o, self.tol));
+        out.extend(up.map_or_else(Vec::new, |u| split(o, &u, self.tol)));
         out
     }
 
@@ -204,5 +258,31 @@ impl Grid<'_> {
             })
             .find(|a| matches!(a, Attractor::Periodic(_)))
             .map_or("aperiodic".to_string(), |a| describe(&a))
+    }
+}
+
+/// The contacts gained or lost between two orbits through rest of one period,
+/// `a` below `b` in Γ: wherever the numbers of flights their names count
+/// differ ([`named_flights`]), the interval is halved, the orbit continued to
+/// its middle, down to one floating-point step, where [`contact_change`]
+/// names what changed. The orbit through rest is simulated exactly from rest,
+/// so the halving has no transient and no Newton to fail; changes that
+/// cancel within a half are not seen.
+fn split(a: &Orbit, b: &Orbit, tol: Tolerances) -> Vec<Transition> {
+    if named_flights(a) == named_flights(b) {
+        return Vec::new();
+    }
+    let (ga, gb) = (a.params.gamma, b.params.gamma);
+    let mid = 0.5 * (ga + gb);
+    if mid <= ga || mid >= gb {
+        return contact_change(a, b).into_iter().collect();
+    }
+    match continue_orbit(a, Axis::Gamma.at(a.params, mid), tol) {
+        Some(m) => {
+            let mut out = split(a, &m, tol);
+            out.extend(split(&m, b, tol));
+            out
+        }
+        None => Vec::new(),
     }
 }

@@ -427,7 +427,7 @@ pub fn describe(a: &Attractor) -> String {
         Attractor::Aperiodic(_) => "aperiodic".to_string(),
         Attractor::Periodic(o) => {
             let chatter = o.params.restitution > 0.0 && o.rests();
-            let n = o.flights.len() - if chatter { chattering_bounces(o) } else { 0 };
+            let n = named_flights(o);
             format!(
                 "P{}{} ({n} flight{})",
                 o.period_cycles,
@@ -440,6 +440,19 @@ pub fn describe(a: &Attractor) -> String {
             )
         }
     }
+}
+
+/// The flights counted in an orbit's name ([`describe`]): all of them, less
+/// the bounces of the complete chattering that ends an orbit through rest of
+/// the bouncing ball ([`chattering_bounces`]). Along an orbit through rest
+/// the count changes where a flight gains or loses a slow contact (a grazing
+/// or a soft landing, [`super::transitions`]) and also where a landing slides
+/// across the phase `θb` at which the concave arc holding the rest begins:
+/// the bounce launched there then changes sides of the count, and nothing
+/// else happens.
+pub fn named_flights(o: &Orbit) -> usize {
+    let chatter = o.params.restitution > 0.0 && o.rests();
+    o.flights.len() - if chatter { chattering_bounces(o) } else { 0 }
 }
 
 /// The bounces of the complete chattering that ends an orbit through rest of

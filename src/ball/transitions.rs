@@ -59,6 +59,8 @@
 //! | the chattering's accumulation point reaches the take-off phase | `chattering_ends` / `chattering_begins` |
 //! | a bounce of a bouncing orbit starts a complete chattering | `chattering_begins` / `chattering_ends` |
 //! | a flight's gap minimum on a convex arc reaches 0, or an impact speed on a convex arc → 0 | `grazing` |
+//! | inside an orbit through rest, a flight before the chattering gains or loses a slow contact on a convex arc | `grazing` |
+//! | the same at the gap's inflection `θb` | `soft_landing` |
 //!
 //! A grazing of a bouncing orbit is where one of its flights touches the plate
 //! tangentially, `G(m) = G'(m) = 0` with `G''(m) > 0`: beyond it the flight
@@ -69,6 +71,22 @@
 //! bracket; this test comes before the others, since the new contact can also
 //! start a chattering. (At small e the period-1 orbit becomes physical at such
 //! a grazing: checked to 1e-9 against the tangency of its closed form.)
+//!
+//! An orbit through rest of the bouncing ball keeps its period across a
+//! contact gained or lost before its chattering: the new contact is slow, the
+//! ball leaves it with `e` times that speed and flies on much as before, so
+//! the orbit changes continuously and its continuation does not end there.
+//! What changes is the number of flights its name counts
+//! ([`super::orbit::named_flights`]). Inside the range of each orbit through
+//! rest seen on the grid ([`super::bouncing`]) wherever that number differs
+//! the interval is halved down to one floating-point step;
+//! [`contact_change`] then finds the slow contact on the side with the
+//! extra flight (an impact speed of order 1e-9 there) and names it by the
+//! gap's curvature at it, as [`classify`] does for `e = 0`. The number also
+//! changes where a landing slides across `θb`, the start of the concave arc
+//! in which the ball chatters to rest, with no slow contact: the bounce
+//! launched there changes sides of the count and nothing else happens, so
+//! no transition is reported.
 //!
 //! A doubled orbit continued back towards the period doubling that gave birth
 //! to it collapses onto its parent: Newton on its map converges to the parent
@@ -82,8 +100,8 @@ use super::basins::BasinOptions;
 use super::impact::Multiplier;
 pub use super::orbit::describe;
 use super::orbit::{
-    Attractor, Orbit, SearchOptions, Step, bouncing, find_attractor, orbit_from_rest,
-    relaunch_orbit, rest_orbit,
+    Attractor, Orbit, SearchOptions, Step, bouncing, find_attractor, named_flights,
+    orbit_from_rest, relaunch_orbit, rest_orbit,
 };
 use super::params::{BallError, BallParams, check_gamma_range};
 use super::sim::{Ball, Flight, Tolerances};
@@ -625,6 +643,45 @@ fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
                 && vanishes(f.impact_speed.powi(2), g.impact_speed.powi(2))
         });
     tangency || touch
+}
+
+/// Largest impact speed of the contact that a flight of an orbit through rest
+/// gains or loses ([`contact_change`]); at a bracket of one floating-point
+/// step the new contact's speed is of order 1e-9.
+const SLOW_CONTACT: f64 = 1e-3;
+
+/// `e > 0`: the transition between two orbits through rest of one period one
+/// floating-point step apart in Γ (`a` below, `b` above) whose names count
+/// different numbers of flights ([`named_flights`]), if it is one: the side
+/// with more flights has, before its chattering, a contact slower than
+/// [`SLOW_CONTACT`], which the other side's flight passes over. Where the gap
+/// is clearly convex at that contact it is a `grazing`, at the inflection
+/// `θb` a `soft_landing` (as for `e = 0`). Otherwise a landing has slid across
+/// `θb` and only the count of the chattering's bounces has changed: `None`.
+pub(super) fn contact_change(a: &Orbit, b: &Orbit) -> Option<Transition> {
+    let more = if named_flights(a) > named_flights(b) {
+        a
+    } else {
+        b
+    };
+    let slow = more.flights[..named_flights(more)]
+        .iter()
+        .min_by(|f, g| f.impact_speed.total_cmp(&g.impact_speed))
+        .filter(|f| f.impact_speed < SLOW_CONTACT)?;
+    let curvature = slow.landing_theta.sin() - 1.0 / more.params.gamma;
+    Some(Transition {
+        kind: if curvature > GRAZING_CURVATURE {
+            "grazing"
+        } else {
+            "soft_landing"
+        },
+        gamma: 0.5 * (a.params.gamma + b.params.gamma),
+        below: describe(&Attractor::Periodic(a.clone())),
+        above: describe(&Attractor::Periodic(b.clone())),
+        flight_periods: more.flights.iter().map(|f| f.periods()).collect(),
+        multiplier: None,
+        multipliers: more.floquet,
+    })
 }
 
 /// The transition where the continued orbit `end` ends at `gamma` (first
