@@ -496,8 +496,7 @@ fn the_p10_chattering_orbit_changes_its_name_but_not_its_flights() {
     assert_eq!(name(theta_b_crossing + 1e-10), "P10 chatter (8 flights)");
     // Grid points 102 to 104 of the default 500-point grid at e > 0: only
     // the middle one, 3.0641292, falls on P10.
-    let at = |i: f64| 1.0 + 1e-6 + (11.0 - 1.0 - 1e-6) * i / 499.0;
-    let found = transitions_at(at(102.0), at(104.0), 3, 0.5);
+    let found = transitions_at(bouncing_grid_point(102), bouncing_grid_point(104), 3, 0.5);
     let begins = near(&found, 3.063_937_242);
     let ends = near(&found, 3.064_139_222);
     assert_eq!(
@@ -513,5 +512,39 @@ fn the_p10_chattering_orbit_changes_its_name_but_not_its_flights() {
             .iter()
             .all(|t| t.gamma <= begins.gamma || t.gamma >= ends.gamma),
         "{found:#?}"
+    );
+}
+
+/// Point `i` of the default 500-point grid over 1 < Γ < 11 at e > 0.
+fn bouncing_grid_point(i: usize) -> f64 {
+    let lo = 1.0 + 1e-6;
+    lo + (11.0 - lo) * i as f64 / 499.0
+}
+
+/// A grazing inside an orbit through rest at e = 0.5: P6, a flight from
+/// rest, a bounce and a complete chattering back to rest every six cycles,
+/// lives between Γ = 8.31225 and 8.32154, and only grid point 365 of the
+/// default grid falls on it. Below Γ = 8.31289508096210 the second flight's
+/// gap touches the plate at a minimum on a convex arc (`G'' = 0.29` there)
+/// and the ball bounces off it slowly; above it flies past. Against
+/// `docs/ball-oracles/e05-p6-chatter-grazing.py` (the two flights and the
+/// tangency solved together in 50 digits), to 1e-9.
+#[test]
+fn grazing_inside_a_chattering_orbit_matches_the_oracle() {
+    let gamma_g = 8.312_895_080_962_1;
+    let found = transitions_at(bouncing_grid_point(364), bouncing_grid_point(366), 3, 0.5);
+    let t = near(&found, gamma_g);
+    assert!(
+        (t.gamma - gamma_g).abs() < 1e-9,
+        "located {} vs {gamma_g}",
+        t.gamma
+    );
+    assert_eq!(
+        (t.kind, t.below.as_str(), t.above.as_str()),
+        (
+            "grazing",
+            "P6 chatter (3 flights)",
+            "P6 chatter (2 flights)"
+        )
     );
 }
