@@ -19,7 +19,7 @@
 //! chattering do not end it ([`super::transitions`]); they are found apart,
 //! inside the range of each orbit through rest on the grid: between
 //! neighbouring grid points that see it, and from a grid point to the
-//! orbit's end where the next point does not ([`split`]).
+//! orbit's end where the next point does not (`split`).
 
 use super::basins::{Basin, scan};
 use super::orbit::{Attractor, Orbit, find_attractor_from, named_flights};

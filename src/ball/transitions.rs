@@ -80,9 +80,9 @@
 //! ([`super::orbit::named_flights`]). Inside the range of each orbit through
 //! rest seen on the grid ([`super::bouncing`]) wherever that number differs
 //! the interval is halved down to one floating-point step;
-//! [`contact_change`] then finds the slow contact on the side with the
-//! extra flight (an impact speed of order 1e-9 there) and names it by the
-//! gap's curvature at it, as [`classify`] does for `e = 0`. The number also
+//! `contact_change` then finds the slow contact on the side with the
+//! extra flight (an impact speed of 1e-7 or less there) and names it by the
+//! gap's curvature at it, as `classify` does for `e = 0`. The number also
 //! changes where a landing slides across `θb`, the start of the concave arc
 //! in which the ball chatters to rest, with no slow contact: the bounce
 //! launched there changes sides of the count and nothing else happens, so
@@ -647,7 +647,8 @@ fn grazing_ends(end: &Orbit, bad: f64, tol: Tolerances) -> bool {
 
 /// Largest impact speed of the contact that a flight of an orbit through rest
 /// gains or loses ([`contact_change`]); at a bracket of one floating-point
-/// step the new contact's speed is of order 1e-9.
+/// step the new contact's speed is of order 1e-7 at a grazing (it grows as
+/// the square root of the distance in Γ) and 1e-9 at a soft landing.
 const SLOW_CONTACT: f64 = 1e-3;
 
 /// `e > 0`: the transition between two orbits through rest of one period one
