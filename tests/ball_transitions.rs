@@ -442,7 +442,7 @@ fn first_flight_soft_landing(k: u32) -> f64 {
 #[test]
 fn soft_landings_inside_chattering_orbits_match_the_closed_form() {
     let oracle = [
-        4.603_338_848_751_700,
+        4.603_338_848_751_7,
         7.789_705_767_492_725,
         10.949_879_869_826_265,
     ];
