@@ -1,4 +1,5 @@
-//! Exact location of the transitions between attractors of the `e = 0` ball.
+//! Exact location of the transitions between attractors of the ball, for any
+//! restitution `0 ≤ e < 1`.
 //!
 //! A coarse grid over the Γ range classifies the attractor at each point
 //! ([`find_attractor`]). Wherever two neighbours differ, the periodic orbit of
