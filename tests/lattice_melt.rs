@@ -106,11 +106,11 @@ fn the_measured_bath_leaves_the_lattice_solid_at_every_friction() {
     let map = sweep.friction.clone();
     let at = |mu: f64| map.bath(mu, 1.0);
     assert!((at(0.5).gamma / 2.3073 - 1.0).abs() < 1e-12);
-    assert!((at(0.35).temperature / 1.5861e-3 - 1.0).abs() < 1e-12);
+    assert!((at(0.35).temperature / 1.6353e-3 - 1.0).abs() < 1e-12);
     // Geometric means halfway; the line continued below 0.35.
-    assert!((at(0.425).gamma / (5.780f64 * 2.3073).sqrt() - 1.0).abs() < 1e-12);
-    let slope = (5.780f64 / 2.3073).ln() / 0.15;
-    assert!((at(0.0).gamma.ln() - (5.780f64.ln() + 0.35 * slope)).abs() < 1e-12);
+    assert!((at(0.425).gamma / (6.2901f64 * 2.3073).sqrt() - 1.0).abs() < 1e-12);
+    let slope = (6.2901f64 / 2.3073).ln() / 0.15;
+    assert!((at(0.0).gamma.ln() - (6.2901f64.ln() + 0.35 * slope)).abs() < 1e-12);
     assert!(at(0.0).gamma > 40.0 && at(0.0).temperature < 5e-3);
 
     sweep.lattice.n = 12;

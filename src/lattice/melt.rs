@@ -36,9 +36,9 @@ impl MeltSweep {
     /// (21.01σ), the drive cycle and the peak mass. The springs are the μ = 0.5
     /// crystal's, whose variances they fit: `K1 = Ω² = 0.29013` from its
     /// `Ω = √(K1/m)`, `K2/K1 = 0.986`; the bath at μ = 0.35 and 0.5 is each
-    /// crystal's damping (5.780 and 2.307 per cycle) and the temperature that
+    /// crystal's damping (6.290 and 2.307 per cycle) and the temperature that
     /// gives its `K1/T` on these springs, `T = K1/((K1/T) a²)`
-    /// (1.5861e-3 and 1.0633e-3). Harmonic (nothing measured a quartic
+    /// (1.6353e-3 and 1.0633e-3). Harmonic (nothing measured a quartic
     /// term), 24 × 24, μ from 0 to 0.5; outside 0.35–0.5 the map is
     /// extrapolated.
     pub fn seed_defaults() -> Self {
@@ -55,8 +55,8 @@ impl MeltSweep {
             },
             friction: FrictionMap::Measured {
                 mu: vec![0.35, 0.5],
-                gamma: vec![5.780, 2.3073],
-                temperature: vec![1.5861e-3, 1.0633e-3],
+                gamma: vec![6.2901, 2.3073],
+                temperature: vec![1.6353e-3, 1.0633e-3],
             },
             mu: (0..=20).map(|i| 0.025 * i as f64).collect(),
             run: RunSpec {

@@ -32,14 +32,14 @@
 //! collisions themselves. The reduced analogue is a Langevin bath whose damping `γ`
 //! and temperature `T` depend on μ: a [`FrictionMap`]. Its measured form is what the
 //! bundled EDMD crystals give ([`predict`], `shaken validate lattice`): at μ = 0.5 and
-//! 0.35 the oscillator fit's damping (2.31 and 5.78 per cycle: less friction, more
+//! 0.35 the oscillator fit's damping (2.31 and 6.29 per cycle: less friction, more
 //! damping, the opposite of what friction alone would do) and, by equipartition, the
-//! temperature of the fitted `K1/T` (1.06e-3 and 1.59e-3 on the μ = 0.5 springs, in
+//! temperature of the fitted `K1/T` (1.06e-3 and 1.64e-3 on the μ = 0.5 springs, in
 //! units of the lattice constant and the cycle). Between and beyond the measured
 //! values `ln γ` and `ln T` are linear in μ — our own choice, the simplest that keeps
 //! both positive. The shipped sweep (`models/lattice-melt.toml`,
 //! [`melt::MeltSweep::seed_defaults`]) uses it: the harmonic lattice's Lindemann
-//! ratio rises from 0.0041 at μ = 0.5 to 0.016 at μ = 0 (extrapolated) and never
+//! ratio rises from 0.0041 at μ = 0.5 to 0.017 at μ = 0 (extrapolated) and never
 //! reaches the 0.1 of melting, whereas the EDMD crystal loses its order between
 //! μ = 0.35 and 0.2 by losing peaks (defects), which bonds that never break cannot
 //! do. The linear form, `γ(μ) = γ_0 + γ_μ μ` at fixed noise `q = 2mγT`, is kept for

@@ -23,7 +23,7 @@
 # pattern metrics and spectrum, the tracks of the peaks from cycle FROM on,
 # their crystal's normal modes by `shaken lattice fit --periodic 160`) is written to
 # models/reference/lattice/mu-MU. SHAKEN names the binary (default
-# target/release/shaken).
+# target/release/shaken), COMMIT the commit it was built from (default HEAD).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 mu=${1:?usage: $0 MU [CYCLES [FROM [INITIAL]]]}
@@ -73,7 +73,7 @@ else
   "$shaken" -q edmd run "$dir.toml" --out "$dir"
 fi
 "$shaken" -q edmd bundle "$dir" --to "$bundle" --from-cycle "$from" \
-  --commit "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+  --commit "${COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}"
 "$shaken" -q edmd peaks "$dir" --from-cycle "$from" --out "$bundle/peaks.csv" \
   --png "$bundle/peaks.png" --json > "$bundle/peaks.json"
 "$shaken" -q lattice fit "$bundle/peaks.csv" --periodic 160 --json --png "$bundle/crystal.png" \
