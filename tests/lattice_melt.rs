@@ -125,3 +125,36 @@ fn the_measured_bath_leaves_the_lattice_solid_at_every_friction() {
     }
     assert_eq!(r.mu_melt, None);
 }
+
+/// A measured map needs one bath per friction value, increasing friction and
+/// positive baths; the error says which.
+#[test]
+fn a_measured_map_refuses_what_it_cannot_interpolate() {
+    let map = |mu: Vec<f64>, gamma: Vec<f64>, temperature: Vec<f64>| {
+        FrictionMap::Measured {
+            mu,
+            gamma,
+            temperature,
+        }
+        .validate()
+        .map_err(|e| e.to_string())
+    };
+    let lengths = map(vec![0.35, 0.5], vec![6.3], vec![1e-3, 1e-3]).unwrap_err();
+    assert!(
+        lengths.contains("one `gamma` and one `temperature`"),
+        "{lengths}"
+    );
+    let order = map(vec![0.5, 0.35], vec![1.0, 2.0], vec![1e-3, 1e-3]).unwrap_err();
+    assert!(order.contains("increase strictly"), "{order}");
+    let negative = map(vec![0.35, 0.5], vec![1.0, -2.0], vec![1e-3, 1e-3]).unwrap_err();
+    assert!(negative.contains("friction.gamma"), "{negative}");
+    assert!(map(vec![], vec![], vec![]).is_err());
+    // One value: a bath that does not depend on μ.
+    let one = FrictionMap::Measured {
+        mu: vec![0.3],
+        gamma: vec![2.0],
+        temperature: vec![1e-3],
+    };
+    assert!(one.validate().is_ok());
+    assert_eq!(one.bath(0.0, 1.0), one.bath(0.5, 1.0));
+}

@@ -138,14 +138,6 @@ impl FrictionMap {
         }
     }
 
-    /// The range of friction the map measured (None for the linear form).
-    pub fn measured_range(&self) -> Option<(f64, f64)> {
-        match self {
-            Self::Linear { .. } => None,
-            Self::Measured { mu, .. } => Some((mu[0], mu[mu.len() - 1])),
-        }
-    }
-
     /// Check every field.
     pub fn validate(&self) -> Result<(), ParamError> {
         match self {
