@@ -16,7 +16,8 @@
 # there; the bundle (scene, provenance, pattern metrics and spectrum from
 # `shaken edmd bundle`, and the rings, shells, autocorrelation and figures of
 # `shaken edmd fluctuations`) is written to models/reference/preonset/GAMMA.
-# SHAKEN names the binary (default target/release/shaken).
+# SHAKEN names the binary (default target/release/shaken), COMMIT the commit it
+# was built from (default HEAD).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 gamma=${1:?usage: $0 GAMMA [CYCLES [INITIAL]]}
@@ -61,5 +62,5 @@ else
 fi
 bundle=models/reference/preonset/$gamma
 "$shaken" -q edmd bundle "$dir" --to "$bundle" --tables-only --from-cycle "$from" \
-  --commit "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+  --commit "${COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}"
 "$shaken" -q edmd fluctuations "$dir" --from-cycle "$from" --out "$bundle"
