@@ -24,6 +24,11 @@
 # their crystal's normal modes by `shaken lattice fit --periodic 160`) is written to
 # models/reference/lattice/mu-MU. SHAKEN names the binary (default
 # target/release/shaken), COMMIT the commit it was built from (default HEAD).
+# BOX (default 160) sets another square side in σ, the grains scaled with the
+# area (BOX=170: 95,139 grains, room for a crystal of 64 peaks or more); such
+# a run goes to $RUNS/lattice/boxBOX/mu-MU and its bundle to
+# models/reference/lattice/boxBOX/mu-MU (`shaken validate lattice --reference
+# models/reference/lattice/boxBOX`).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 mu=${1:?usage: $0 MU [CYCLES [FROM [INITIAL]]]}
@@ -31,8 +36,16 @@ cycles=${2:-600}
 from=${3:-300}
 initial=${4:-}
 shaken=${SHAKEN:-target/release/shaken}
-dir=${RUNS:-runs}/lattice/mu-$mu
-bundle=models/reference/lattice/mu-$mu
+side=${BOX:-160}
+if [ "$side" = 160 ]; then
+  sub=""
+else
+  sub="box$side/"
+fi
+# Grains in proportion to the area, at the 160σ box's depth.
+particles=$(python3 -c "print(round(84275 * ($side / 160) ** 2))")
+dir=${RUNS:-runs}/lattice/${sub}mu-$mu
+bundle=models/reference/lattice/${sub}mu-$mu
 if python3 -c "import sys; sys.exit(0 if float('$mu') > 0 else 1)"; then
   friction="friction = { mu = $mu, beta0 = 0.35 }"
 else
@@ -48,8 +61,8 @@ gamma = 3.0
 f_star = 0.25
 
 [layer]
-box = [160.0, 160.0]
-particles = 84275
+box = [$side.0, $side.0]
+particles = $particles
 sides = "periodic"
 
 [effects]
@@ -76,5 +89,5 @@ fi
   --commit "${COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}"
 "$shaken" -q edmd peaks "$dir" --from-cycle "$from" --out "$bundle/peaks.csv" \
   --png "$bundle/peaks.png" --json > "$bundle/peaks.json"
-"$shaken" -q lattice fit "$bundle/peaks.csv" --periodic 160 --json --png "$bundle/crystal.png" \
+"$shaken" -q lattice fit "$bundle/peaks.csv" --periodic "$side" --json --png "$bundle/crystal.png" \
   > "$bundle/crystal.json" || echo "the tracks are not one crystal in the box (see above)" >&2
