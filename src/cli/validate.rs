@@ -471,14 +471,14 @@ fn print_lattice(
         for r in refused {
             println!("{}", serde_json::to_string(r)?);
         }
-        println!(
-            "{}",
+        println!("{}", {
+            let (model_mu, model_top) = lattice::model_melting();
             serde_json::json!({
                 "melting_mu": lattice::melting_mu(cases, refused),
-                "melting_mu_model": lattice::model_melting().0,
-                "lindemann_model_max": lattice::model_melting().1,
+                "melting_mu_model": model_mu,
+                "lindemann_model_max": model_top,
             })
-        );
+        });
         return Ok(());
     }
     let verdict = |ok: bool| if ok { "PASS" } else { "FAIL" };

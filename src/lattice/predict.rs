@@ -98,25 +98,18 @@ pub fn predict(
     let mut noise_rng = rng(seed, 1);
     let noise = Normal::new(0.0, measured.noise_variance.max(0.0).sqrt())
         .map_err(|e| LatticeError::Fit(format!("detection noise: {e}")))?;
-    let rows: Vec<TrackRow> = result
-        .tracks
-        .iter()
-        .enumerate()
-        .flat_map(|(f, sites)| {
-            let time = f as f64 * measured.dt;
-            sites
-                .iter()
-                .enumerate()
-                .map(|(id, p)| (time, id, *p))
-                .collect::<Vec<_>>()
-        })
-        .map(|(time, id, [x, y])| TrackRow {
-            time,
-            id: id as u64,
-            x: x + noise.sample(&mut noise_rng),
-            y: y + noise.sample(&mut noise_rng),
-        })
-        .collect();
+    let mut rows = Vec::with_capacity(result.tracks.len() * n * n);
+    for (f, sites) in result.tracks.iter().enumerate() {
+        let time = f as f64 * measured.dt;
+        for (id, [x, y]) in sites.iter().enumerate() {
+            rows.push(TrackRow {
+                time,
+                id: id as u64,
+                x: x + noise.sample(&mut noise_rng),
+                y: y + noise.sample(&mut noise_rng),
+            });
+        }
+    }
     let report = crystal_modes(&rows, n as f64 * a)?;
     Ok(Prediction {
         params,
