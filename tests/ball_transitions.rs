@@ -6,7 +6,7 @@ use shaken::ball::orbit::{
     Attractor, MAX_REST_CYCLES, SearchOptions, describe, find_attractor, rest_orbit,
 };
 use shaken::ball::transitions::{Transition, TransitionOptions};
-use shaken::ball::{BallParams, Tolerances};
+use shaken::ball::{Ball, BallParams, ChatterMode, Tolerances};
 use shaken::output::Progress;
 use std::f64::consts::PI;
 
@@ -547,4 +547,86 @@ fn grazing_inside_a_chattering_orbit_matches_the_oracle() {
             "P6 chatter (2 flights)"
         )
     );
+}
+
+/// The cycles at which the ball from rest comes back to rest, its first
+/// `n` rests, followed bounce by bounce (no chattering summed in closed form).
+fn rests_bounce_by_bounce(gamma: f64, restitution: f64, n: usize) -> Vec<u64> {
+    let brute = Tolerances {
+        chatter_mode: ChatterMode::BounceByBounce,
+        ..Tolerances::default()
+    };
+    let mut ball = Ball::new(BallParams { gamma, restitution }, brute).unwrap();
+    let mut rests = Vec::new();
+    for _ in 0..100_000 {
+        if rests.len() == n {
+            break;
+        }
+        ball.next_flight().unwrap();
+        if ball.is_resting() {
+            rests.push(ball.time().0);
+        }
+    }
+    rests
+}
+
+/// At e = 0.5 the orbit through rest `P2 chatter (2 flights)` begins at
+/// Γ = 4.5736335437, where the accumulation point of its chattering reaches
+/// the take-off phase. Just below, the chattering is cut short there and the
+/// ball goes round once more before it rests: followed bounce by bounce from
+/// rest, it comes back to rest every four cycles 1e-8, 1e-6, 1e-5 and 1e-4
+/// below (closer in, windows of longer returns accumulate on the threshold:
+/// every six cycles 1e-7 below, every 36 at 1e-9), and the side below is
+/// named that orbit. It was once named `P11 chatter (8 flights)`, an orbit
+/// that ends 0.06 lower, at 4.5120574843: the three grid points in between
+/// were passed over because the ball from rest comes back to rest there only
+/// every 24 or 25 cycles (an exact answer, not a transient; beyond the 12
+/// cycles of [`MAX_REST_CYCLES`], so `aperiodic`).
+#[test]
+fn the_orbit_below_the_p2_chattering_is_where_the_ball_settles() {
+    let found = transitions_at(bouncing_grid_point(174), bouncing_grid_point(180), 7, 0.5);
+    let begins = near(&found, 4.573_633_543_7);
+    assert_eq!(
+        (begins.kind, begins.above.as_str()),
+        ("chattering_begins", "P2 chatter (2 flights)"),
+        "{found:#?}"
+    );
+    for d in [1e-8, 1e-6, 1e-5, 1e-4] {
+        let rests = rests_bounce_by_bounce(begins.gamma - d, 0.5, 6);
+        let every: Vec<u64> = rests.windows(2).map(|w| w[1] - w[0]).collect();
+        assert_eq!(every, [4; 5], "rests at {rests:?}, {d} below");
+    }
+    assert!(begins.below.starts_with("P4 chatter ("), "{}", begins.below);
+    let ends = near(&found, 4.512_057_484_3);
+    assert_eq!(
+        (ends.kind, ends.below.as_str(), ends.above.as_str()),
+        ("chattering_ends", "P11 chatter (7 flights)", "aperiodic")
+    );
+    let rests = rests_bounce_by_bounce(ends.gamma + 1e-5, 0.5, 3);
+    assert!(rests[2] - rests[1] > MAX_REST_CYCLES, "rests at {rests:?}");
+}
+
+/// At e = 0 the orbit through rest `P4 rest (3 flights)` ends at Γ =
+/// 7.2201029051, where a landing reaches the take-off phase: above, the
+/// ball relaunches there and flies the same three flights every four
+/// cycles without rest, up to a period doubling and then a new rest at
+/// 7.2204394694, both inside one grid step. Long runs from rest confirm
+/// both sides, which were once both named after the grid points around
+/// the window (`P4 rest (3 flights)` below, `P8 rest (6 flights)` above).
+#[test]
+fn the_relaunch_window_after_a_rest_ends_names_both_sides() {
+    let found = transitions(default_grid_point(1242), default_grid_point(1246), 5);
+    let ends = near(&found, 7.220_102_905_1);
+    let begins = near(&found, 7.220_439_469_4);
+    assert_eq!(
+        (ends.kind, ends.below.as_str(), ends.above.as_str()),
+        ("rest_ends", "P4 rest (3 flights)", "P4 (3 flights)"),
+        "{found:#?}"
+    );
+    assert_eq!(
+        (begins.kind, begins.below.as_str(), begins.above.as_str()),
+        ("rest_begins", "P8 (6 flights)", "P8 rest (6 flights)")
+    );
+    assert_eq!(period(&attractor(ends.gamma + 1e-5)), Some((3, 4, false)));
+    assert_eq!(period(&attractor(begins.gamma - 1e-5)), Some((6, 8, false)));
 }

@@ -10,8 +10,9 @@
 //! the ends). The branch is the pair (rests, cycles per period) for an orbit
 //! through rest and (flights, cycles per period) for one without. The
 //! description of the other side is where the ball goes when the orbit is gone:
-//! the attractor reached from the orbit's own start at the first of the next five
-//! grid points beyond where it settles on a periodic orbit (`aperiodic` if none).
+//! the attractor reached from the orbit's own start where that run settles,
+//! first just beyond the end for an orbit through rest, then at the next five
+//! grid points beyond (`aperiodic` if none; see [`super::transitions`]).
 //! A doubled orbit that ends by collapsing onto its parent hands over to the
 //! parent, which is continued both ways ([`super::transitions`]).
 //!
@@ -27,7 +28,7 @@ use super::params::{BallError, BallParams};
 use super::sim::Tolerances;
 use super::transitions::{
     Axis, Transition, TransitionOptions, contact_change, continue_orbit, describe, end_of_orbit,
-    half_period_parent, merge, transition,
+    from_rest_beyond, half_period_parent, merge, settled, transition,
 };
 use crate::output::Progress;
 use rayon::prelude::*;
@@ -224,10 +225,11 @@ impl Grid<'_> {
     }
 
     /// Where the ball goes when the orbit `end` (ended at `g`) is gone: the
-    /// attractor reached from the orbit's own start (from rest: the grid's
-    /// scan) at the first of the next five grid points beyond where it settles
-    /// on a periodic orbit. Next to a period doubling the ball settles slowly,
-    /// hence the five.
+    /// first settled attractor ([`settled`]) reached from the orbit's own
+    /// start, for an orbit through rest just beyond `g` ([`from_rest_beyond`]),
+    /// else at the next five grid points beyond (from rest: the grid's
+    /// scan). Next to a period doubling the ball settles slowly, hence the
+    /// five.
     fn other_side(&self, end: &Orbit, g: f64, upward: bool) -> String {
         let (gammas, n) = (self.gammas, self.gammas.len());
         let j = gammas.partition_point(|&x| x < g);
@@ -241,22 +243,35 @@ impl Grid<'_> {
         } else {
             Some((end.flights[0].takeoff_theta, end.flights[0].launch_speed))
         };
-        beyond
-            .iter()
-            .filter_map(|&k| match start {
-                None => self.scans[k]
-                    .iter()
-                    .find(|b| b.start.is_none())
-                    .map(|b| b.attractor.clone()),
-                Some(_) => {
-                    let params = BallParams {
-                        gamma: gammas[k],
-                        restitution: self.opts.restitution,
-                    };
-                    find_attractor_from(params, self.tol, self.opts.search, start).ok()
-                }
+        let near = end
+            .rests()
+            .then(|| {
+                from_rest_beyond(
+                    Axis::Gamma.at(end.params, g),
+                    upward,
+                    (self.opts.precision, self.step(upward).abs()),
+                    (gammas[0], gammas[n - 1]),
+                    self.tol,
+                    self.opts.search,
+                )
             })
-            .find(|a| matches!(a, Attractor::Periodic(_)))
+            .flatten();
+        let on_grid = beyond.iter().filter_map(|&k| match start {
+            None => self.scans[k]
+                .iter()
+                .find(|b| b.start.is_none())
+                .map(|b| b.attractor.clone()),
+            Some(_) => {
+                let params = BallParams {
+                    gamma: gammas[k],
+                    restitution: self.opts.restitution,
+                };
+                find_attractor_from(params, self.tol, self.opts.search, start).ok()
+            }
+        });
+        near.into_iter()
+            .chain(on_grid)
+            .find(settled)
             .map_or("aperiodic".to_string(), |a| describe(&a))
     }
 }

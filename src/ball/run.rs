@@ -218,7 +218,13 @@ impl Job for BifurcationJob {
         // For e = 0 the same runs classify the attractors, and the transitions
         // between them are refined from there.
         let precision = TransitionOptions::default().precision;
-        let transitions = refine(&gammas, &attractors, precision, self.setup.tol);
+        let transitions = refine(
+            &gammas,
+            &attractors,
+            precision,
+            self.setup.tol,
+            self.sweep.search(),
+        );
         report.lines.push(format!(
             "{count} samples at {} values of gamma",
             self.sweep.steps

@@ -42,6 +42,16 @@ pub struct SweepOptions {
     pub basins: Option<BasinOptions>,
 }
 
+impl SweepOptions {
+    /// The attractor search of a sweep: the default, after its transient.
+    pub fn search(&self) -> SearchOptions {
+        SearchOptions {
+            transient: self.transient,
+            ..SearchOptions::default()
+        }
+    }
+}
+
 impl Default for SweepOptions {
     fn default() -> Self {
         Self {
@@ -192,10 +202,7 @@ fn basin_samples(
         gamma,
         restitution: opts.restitution,
     };
-    let search = SearchOptions {
-        transient: opts.transient,
-        ..SearchOptions::default()
-    };
+    let search = opts.search();
     let mut out = Vec::new();
     for (rank, b) in scan(params, tol, search, basins)?.iter().enumerate() {
         let mut ball = match b.start {
@@ -239,10 +246,7 @@ pub fn sample_gamma(
         Some(b) => Some(basin_samples(gamma, opts, b, tol)?),
         None => None,
     };
-    let search = SearchOptions {
-        transient: opts.transient,
-        ..SearchOptions::default()
-    };
+    let search = opts.search();
     let classify = opts.restitution == 0.0;
     let n = if classify {
         opts.impacts.max(search.flights_needed())

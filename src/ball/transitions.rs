@@ -40,6 +40,19 @@
 //! two sides names a rest beginning or ending, and a minimum that reaches zero
 //! a grazing.
 //!
+//! The side beyond an end is named after the attractor the ball settles on
+//! there: a periodic orbit, or a ball that comes back to rest, which from then
+//! on repeats exactly (`aperiodic` when its period is beyond the search's
+//! limits). Beyond an orbit through rest the ball from rest is run first just
+//! beyond the end, 100 precisions away (1e-8 at the default), since grid
+//! points can lie past windows narrower than a step: the relaunch orbits
+//! between a rest ending and a rest beginning 3.4e-4 apart at e = 0, Γ = 7.2201,
+//! or at e = 0.5 the orbit that returns to rest every four cycles just below
+//! Γ = 4.5736 (where `P2 chatter` begins), with three grid points below whose
+//! returns take 24 or 25 cycles. Grid points whose run has not settled are
+//! passed over, up to 20 (five for `e > 0`): near a period doubling the
+//! simulation settles slowly.
+//!
 //! Bisection on the validity of a superstable rest orbit is exact (no transient),
 //! and relaunch orbits are continued by Newton, so neither suffers the critical
 //! slowing down that defeats locating bifurcations by simulation. Every test of
@@ -529,16 +542,62 @@ pub fn locate_inelastic(
             a
         })
         .collect::<Result<_, _>>()?;
-    Ok(refine(&gammas, &attractors, opts.precision, tol))
+    Ok(refine(
+        &gammas,
+        &attractors,
+        opts.precision,
+        tol,
+        opts.search,
+    ))
+}
+
+/// Distance beyond a located end, in target precisions, at which the ball from
+/// rest is run to name the other side of an orbit through rest
+/// ([`from_rest_beyond`]): 1e-8 in Γ at the default precision, far outside the
+/// bisection's bracket and inside the narrowest windows met (7.4e-8 at e = 0
+/// near Γ = 10.6048).
+const BEYOND: f64 = 100.0;
+
+/// Whether the run that found `a` has settled: a periodic orbit, or a ball that
+/// came back to rest, which from there repeats exactly (only its period is
+/// beyond the search's limits). Anything else may be a slow transient.
+pub(super) fn settled(a: &Attractor) -> bool {
+    match a {
+        Attractor::Periodic(_) => true,
+        Attractor::Aperiodic(flights) => flights
+            .iter()
+            .any(|f| f.outcome != super::sim::Outcome::Relaunch),
+    }
+}
+
+/// The attractor from rest just beyond the end at `gamma` of an orbit through
+/// rest, at `gamma ± BEYOND·precision` (up or down), if that is inside
+/// `[lo, hi]` and within half the grid step `h`. The ball from rest has no
+/// transient to outlast once it rests again; the grid points beyond can lie
+/// past windows narrower than a step.
+pub(super) fn from_rest_beyond(
+    at: BallParams,
+    upward: bool,
+    (precision, h): (f64, f64),
+    (lo, hi): (f64, f64),
+    tol: Tolerances,
+    search: SearchOptions,
+) -> Option<Attractor> {
+    let d = (BEYOND * precision).min(0.5 * h);
+    let gamma = if upward { at.gamma + d } else { at.gamma - d };
+    (lo..=hi).contains(&gamma).then_some(())?;
+    find_attractor(BallParams { gamma, ..at }, tol, search).ok()
 }
 
 /// Locates the transitions between neighbouring attractors of an evenly spaced
-/// grid `gammas` (all > 1) to `precision` in Γ.
+/// grid `gammas` (all > 1) to `precision` in Γ, the attractors found from rest
+/// with `search`.
 pub fn refine(
     gammas: &[f64],
     attractors: &[Attractor],
     precision: f64,
     tol: Tolerances,
+    search: SearchOptions,
 ) -> Vec<Transition> {
     let n = gammas.len();
     if n < 2 {
@@ -572,18 +631,27 @@ pub fn refine(
             let (g, end, bad) =
                 end_of_orbit(o, Axis::Gamma, gammas[i], step, (lo, hi), precision, tol)?;
             // This side is the continued orbit; the other is the first settled
-            // attractor on the grid beyond (near a period doubling the simulation
-            // settles slowly, so the nearest points may look aperiodic).
+            // attractor from rest just beyond an orbit through rest, else on
+            // the grid beyond (near a period doubling the simulation settles
+            // slowly, so the nearest points may look aperiodic).
             let j = gammas.partition_point(|&x| x < g);
             let beyond: Box<dyn Iterator<Item = usize>> = if upward {
                 Box::new(j.min(n - 1)..n)
             } else {
                 Box::new((0..j).rev())
             };
-            let other = beyond
-                .take(20)
-                .find(|&k| matches!(attractors[k], Attractor::Periodic(_)))
-                .map_or("aperiodic".to_string(), |k| describe(&attractors[k]));
+            let near = o
+                .rests()
+                .then(|| {
+                    let at = Axis::Gamma.at(end.params, g);
+                    from_rest_beyond(at, upward, (precision, h), (lo, hi), tol, search)
+                })
+                .flatten();
+            let other = near
+                .iter()
+                .chain(beyond.take(20).map(|k| &attractors[k]))
+                .find(|a| settled(a))
+                .map_or("aperiodic".to_string(), describe);
             Some(transition(&end, other, upward, g, bad, tol))
         })
         .collect();
