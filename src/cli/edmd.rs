@@ -224,6 +224,24 @@ pub enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// How far runs have come: for each run directory, the cycle reached of
+    /// the cycle its latest segment runs to, that segment's pace (seconds per
+    /// cycle, collisions per second), the time still to go at that pace, and
+    /// how long ago its last checkpoint was written (a run writes one every
+    /// --checkpoint minutes, default 5: a much older one means the run has
+    /// stopped). Reads only the files a run writes; safe on runs in progress.
+    ///
+    /// Example:
+    ///   shaken edmd status runs/preonset/* runs/lattice/mu-0.5
+    #[command(verbatim_doc_comment)]
+    Status {
+        /// Output directories of `shaken edmd run`.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// One JSON object per run, one per line.
+        #[arg(long)]
+        json: bool,
+    },
     /// A compact reference bundle of a run: scene, provenance, pattern metrics
     /// over time, the time-averaged spectrum, figures and the final snapshot
     /// (float32 NPZ), a few MB, for `shaken validate`. Prints the summary.
@@ -510,9 +528,42 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                         )
                     }
                 );
+                println!(
+                    "dominant shell (k L/2π; stripes in a strip) over the window: {}",
+                    p.shells.map_or("none".into(), |c| c.describe())
+                );
             }
             for f in &files {
                 eprintln!("wrote {}", f.display());
+            }
+            Ok(())
+        }
+        Cmd::Status { dirs, json } => {
+            let mut unread = 0;
+            for dir in &dirs {
+                let s = match run_dir::status(dir) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        eprintln!("{e}");
+                        unread += 1;
+                        continue;
+                    }
+                };
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::json!({
+                            "status": s,
+                            "finished": s.finished(),
+                            "remaining_seconds": s.remaining_seconds(),
+                        })
+                    );
+                } else {
+                    println!("{}", status_line(&s));
+                }
+            }
+            if unread > 0 {
+                bail!("{unread} of {} directories hold no run", dirs.len());
             }
             Ok(())
         }
@@ -913,3 +964,48 @@ contact_time = { tc = 1e-4 }
 cycles = 10
 seed = 1
 "#;
+
+/// Seconds as "42 s", "17 min" or "3.2 h".
+fn span(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 7200.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else {
+        format!("{:.1} h", seconds / 3600.0)
+    }
+}
+
+/// One run's status for people.
+fn status_line(s: &run_dir::RunStatus) -> String {
+    let pace = match (s.seconds_per_cycle, s.collisions_per_second) {
+        (Some(t), Some(c)) => format!(
+            "{t:.2} s/cycle, {c:.2e} coll/s over cycles {}..{}",
+            s.segment_start, s.next_cycle
+        ),
+        _ => "no cycle yet in this segment".into(),
+    };
+    let checkpoint = s
+        .since_checkpoint
+        .map_or(String::new(), |t| format!("; last written {} ago", span(t)));
+    if s.finished() {
+        format!(
+            "{}: finished, {} cycles, {} grains, {} segment(s), {} of wall time ({pace}){checkpoint}",
+            s.dir.display(),
+            s.next_cycle,
+            s.particles,
+            s.segments,
+            span(s.wall_seconds)
+        )
+    } else {
+        format!(
+            "{}: cycle {} of {} ({:.0}%), {} grains; {pace}; {} to go at that pace{checkpoint}",
+            s.dir.display(),
+            s.next_cycle,
+            s.end_cycle,
+            100.0 * s.next_cycle as f64 / s.end_cycle as f64,
+            s.particles,
+            s.remaining_seconds().map_or("-".into(), span)
+        )
+    }
+}

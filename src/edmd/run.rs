@@ -227,6 +227,7 @@ impl EdmdScene {
                 "particles": self.particles,
                 "start_cycle": start,
                 "next_cycle": cycle,
+                "end_cycle": end,
                 "wall_seconds": wall,
                 "collisions": eng.stats().collisions() - c0,
                 "collisions_total": eng.stats().collisions(),
