@@ -1,6 +1,7 @@
 //! Grain friction in the shallow layer: the Coulomb drag on the plate against
 //! its closed form, the earth-pressure coefficient, the limit of smooth grains,
-//! the validation's verdicts and the errors a user meets with a bad `--mu`.
+//! the validation's verdicts (with the stripe count's stationarity) and the
+//! errors a user meets with a bad `--mu`.
 
 mod common;
 
@@ -8,7 +9,10 @@ use common::{scratch, shaken};
 use shaken::shallow::params::earth_pressure;
 use shaken::shallow::scheme::Field;
 use shaken::shallow::{Cycle, Numerics, ShallowParams, linear, sim};
-use shaken::validate::shallow::{lambda_pass, onset_pass};
+use shaken::validate::shallow::{
+    Standing, lambda_pass, onset_pass, wavelength_rows, window_shells,
+};
+use std::path::Path;
 
 fn params(gamma: f64, f_star: f64, mu: f64) -> ShallowParams {
     ShallowParams {
@@ -185,9 +189,15 @@ struct Strip {
     edmd: f64,
     /// The model's fastest mode.
     model: f64,
+    /// Stripes in the strip: in every field of the window (once per pattern
+    /// period), or in most of them when the count moves.
+    stripes: u32,
+    /// The count moves in the window, and the row is reported beside this
+    /// steady run at its drive.
+    unsettled_beside: Option<&'static str>,
 }
 
-const STRIPS: [Strip; 8] = [
+const STRIPS: [Strip; 10] = [
     Strip {
         name: "strip-f027",
         case: Some("a"),
@@ -196,6 +206,8 @@ const STRIPS: [Strip; 8] = [
         lx: 360.0,
         edmd: 6.646,
         model: 7.367,
+        stripes: 10,
+        unsettled_beside: None,
     },
     Strip {
         name: "strip-f033",
@@ -205,6 +217,8 @@ const STRIPS: [Strip; 8] = [
         lx: 300.0,
         edmd: 5.539,
         model: 5.709,
+        stripes: 10,
+        unsettled_beside: None,
     },
     Strip {
         name: "strip-f038-g27",
@@ -214,6 +228,8 @@ const STRIPS: [Strip; 8] = [
         lx: 250.0,
         edmd: 5.128,
         model: 4.626,
+        stripes: 9,
+        unsettled_beside: None,
     },
     Strip {
         name: "strip-f038",
@@ -223,6 +239,8 @@ const STRIPS: [Strip; 8] = [
         lx: 250.0,
         edmd: 4.615,
         model: 4.861,
+        stripes: 10,
+        unsettled_beside: None,
     },
     Strip {
         name: "strip-f038-g4",
@@ -232,6 +250,8 @@ const STRIPS: [Strip; 8] = [
         lx: 250.0,
         edmd: 4.196,
         model: 4.898,
+        stripes: 11,
+        unsettled_beside: None,
     },
     Strip {
         name: "strip-f044",
@@ -241,6 +261,8 @@ const STRIPS: [Strip; 8] = [
         lx: 240.0,
         edmd: 4.028,
         model: 4.167,
+        stripes: 11,
+        unsettled_beside: None,
     },
     Strip {
         name: "strip-f055",
@@ -250,6 +272,8 @@ const STRIPS: [Strip; 8] = [
         lx: 200.0,
         edmd: 3.692,
         model: 3.351,
+        stripes: 10,
+        unsettled_beside: None,
     },
     Strip {
         name: "strip-f066",
@@ -259,6 +283,30 @@ const STRIPS: [Strip; 8] = [
         lx: 160.0,
         edmd: 4.220,
         model: 2.823,
+        stripes: 7,
+        unsettled_beside: None,
+    },
+    Strip {
+        name: "strip-f066-g4",
+        case: None,
+        gamma: 4.0,
+        f_star: 0.66,
+        lx: 240.0,
+        edmd: 3.692,
+        model: 2.814,
+        stripes: 12,
+        unsettled_beside: Some("strip-f066-g4-s2"),
+    },
+    Strip {
+        name: "strip-f066-g4-s2",
+        case: None,
+        gamma: 4.0,
+        f_star: 0.66,
+        lx: 240.0,
+        edmd: 3.692,
+        model: 2.814,
+        stripes: 12,
+        unsettled_beside: None,
     },
 ];
 
@@ -351,13 +399,137 @@ fn validate_shallow_reports_rows_and_fails_on_a_fail() {
             r["lambda_pass"].as_bool(),
             Some((s.model / s.edmd - 1.0).abs() <= 0.1)
         );
+        // The stripes held through the window, and the row is judged on its
+        // λ; or they moved, and it is reported beside a steady run.
+        let stripes = Some(u64::from(s.stripes));
+        assert_eq!(r["shells"]["modal"].as_u64(), stripes, "{r}");
+        match s.unsettled_beside {
+            None => {
+                assert_eq!(r["shells"]["first"].as_u64(), stripes, "{r}");
+                assert_eq!(r["shells"]["changes"].as_u64(), Some(0), "{r}");
+                assert_eq!(r["steady"].as_bool(), Some(true), "{r}");
+                assert_eq!(r["standing"], "judged", "{r}");
+            }
+            Some(beside) => {
+                assert!(r["shells"]["changes"].as_u64() > Some(0), "{r}");
+                assert_eq!(r["steady"].as_bool(), Some(false), "{r}");
+                assert_eq!(
+                    r["standing"],
+                    serde_json::json!({ "unsettled": { "judged_on": beside } }),
+                    "{r}"
+                );
+            }
+        }
+        // λ is the stripes' spacing, to within the shell's mean.
+        let lambda = s.lx / f64::from(s.stripes) / num(r, "edmd_lambda_over_h");
+        assert!((lambda / 5.4165 - 1.0).abs() < 0.03, "{r}");
     }
     let all = onsets.iter().all(|r| r["pass"].as_bool() == Some(true))
         && waves.iter().all(|r| {
-            r["lambda_pass"].as_bool() == Some(true) && r["period_pass"].as_bool() == Some(true)
+            r["standing"] != "judged"
+                || (r["steady"].as_bool() == Some(true)
+                    && r["lambda_pass"].as_bool() == Some(true)
+                    && r["period_pass"].as_bool() == Some(true))
         });
     assert_eq!(v["pass"].as_bool(), Some(all));
     assert_eq!(o.status.success(), all);
+}
+
+/// Copies the bundle `models/reference/shallow/NAME` to `to`, with `k` of
+/// every field at phase 0 from cycle `from` to `until` replaced by `k`.
+fn copy_strip(name: &str, to: &Path, from: f64, until: f64, k: f64) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models/reference/shallow")
+        .join(name);
+    std::fs::create_dir_all(to).unwrap();
+    for f in ["summary.json", "scene.toml", "provenance.json"] {
+        std::fs::copy(src.join(f), to.join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(src.join("metrics.csv")).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        let cols: Vec<&str> = line.split(',').collect();
+        let (cycle, phase) = (
+            cols[0].parse::<f64>(),
+            cols.get(1).map(|p| p.parse::<f64>()),
+        );
+        let line = match (cycle, phase) {
+            (Ok(c), Some(Ok(p))) if p == 0.0 && (from..until).contains(&c) => {
+                let mut cols: Vec<String> = cols.iter().map(|c| c.to_string()).collect();
+                cols[3] = k.to_string();
+                cols.join(",")
+            }
+            _ => line.to_string(),
+        };
+        out.push_str(&line);
+        out.push('\n');
+    }
+    std::fs::write(to.join("metrics.csv"), out).unwrap();
+}
+
+#[test]
+fn a_strip_whose_stripes_change_in_its_window_is_not_judged_on_its_wavelength() {
+    use std::f64::consts::TAU;
+    let d = scratch("shallow-stripes");
+    // strip-f066 (160σ, window cycles 200–399 at phase 0, seven stripes
+    // throughout) with eight stripes over cycles 200–259: a stripe lost in the
+    // window.
+    let alone = d.join("alone");
+    let moving = alone.join("moving");
+    copy_strip("strip-f066", &moving, 200.0, 260.0, TAU * 8.0 / 160.0);
+    let c = window_shells(
+        &moving.join("metrics.csv"),
+        0.0,
+        200.0,
+        [160.0, 12.0],
+        Some(2),
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!((c.first, c.last, c.min, c.max, c.changes), (8, 7, 7, 8, 1));
+    assert_eq!(c.fields, 100);
+    assert!(!c.steady());
+    assert_eq!(c.describe(), "8 → 7");
+    // The same window from cycle 260 on holds seven.
+    let later = window_shells(
+        &moving.join("metrics.csv"),
+        0.0,
+        260.0,
+        [160.0, 12.0],
+        Some(2),
+    )
+    .unwrap()
+    .unwrap();
+    assert!(later.steady() && later.first == 7, "{later:?}");
+    // Alone at its f*, it fails as not stationary, whatever its λ.
+    let rows = wavelength_rows(None, Some(&alone), false).unwrap();
+    let r = rows.iter().find(|r| r.case == "moving").unwrap();
+    assert!(!r.steady);
+    assert_eq!(r.standing, Standing::Judged);
+    assert_eq!(r.verdict(), Some(false));
+    // Beside a steady run at the same f*, it is reported, not judged, and the
+    // steady one is judged.
+    let both = d.join("both");
+    copy_strip(
+        "strip-f066",
+        &both.join("moving"),
+        200.0,
+        260.0,
+        TAU * 8.0 / 160.0,
+    );
+    copy_strip("strip-f066", &both.join("steady"), 0.0, 0.0, 0.0);
+    let rows = wavelength_rows(None, Some(&both), false).unwrap();
+    let r = rows.iter().find(|r| r.case == "moving").unwrap();
+    assert_eq!(
+        r.standing,
+        Standing::Unsettled {
+            judged_on: "steady".into()
+        }
+    );
+    assert_eq!(r.verdict(), None);
+    let s = rows.iter().find(|r| r.case == "steady").unwrap();
+    assert!(s.steady && s.standing == Standing::Judged);
+    assert_eq!(s.verdict(), Some(s.lambda_pass && s.period_pass));
 }
 
 #[test]

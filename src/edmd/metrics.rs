@@ -33,8 +33,22 @@
 //!   `ψ6 ≥ ½`; else *disordered*;
 //! - **saturation**: the first cycle from which the five-cycle running mean of
 //!   the rms stays within 15% of its window mean, a measure of how long the
-//!   pattern took to grow; the run is *stationary* when that cycle comes before
-//!   the window.
+//!   pattern took to grow;
+//! - **shells**: the dominant shell of the window's fields at that phase,
+//!   `n = k* L/2π` rounded, `L` the box's long side (the spectrum's shells are
+//!   `2π/L` wide); in a strip narrow enough to hold only stripes across it, `n`
+//!   is the number of stripes. The fields are taken once per pattern period
+//!   `P` (all of them without a period): those whose cycle has the residue
+//!   mod `P` at which the fields' peak over mean is highest on average. A
+//!   layer whose flights alternate (past its period doubling) shows the
+//!   pattern sharply after one landing and faintly after the other, where a
+//!   field's strongest shell is often the layer's long undulation, not the
+//!   pattern; a clean f/2 pattern shows alike in both. A pattern that gains or
+//!   loses a wavelength in the window is still coarsening or refining: it has
+//!   not selected one ([`ShellCount`], [`pattern_shells`]);
+//! - **stationary**: saturation came before the window, no `Q` drifted by more
+//!   than [`DRIFT`] between the window's halves, and (unless the layer is flat,
+//!   where `k*` is noise) every field of the window is in the same shell.
 
 use super::pattern::{
     Dominant, HeightFields, HeightSpectrum, band_modes, mode_correlation, pattern_component,
@@ -134,9 +148,141 @@ pub struct Summary {
     /// Mean `[Q2, Q4, Q6]` over the window's second half minus its first half:
     /// a pattern still changing its symmetry drifts.
     pub order_drift: [f64; 3],
-    /// Whether saturation came before the window and no `Q` drifted by more
-    /// than [`DRIFT`].
+    /// The dominant shells of the window's fields, once per pattern period
+    /// ([`pattern_shells`]; `None` in bundles written before they were
+    /// recorded, or when no field of the window has a peak).
+    #[serde(default)]
+    pub shells: Option<ShellCount>,
+    /// Whether saturation came before the window, no `Q` drifted by more
+    /// than [`DRIFT`] and, unless the layer is flat, the shell held (module
+    /// docs).
     pub stationary: bool,
+}
+
+/// The dominant shell of a field whose dominant wavenumber is `k` in a box of
+/// sides `l`: `k L/2π` rounded, `L` the long side; in a strip holding only
+/// stripes across it, the number of stripes. `None` when `k` is not a finite
+/// positive number (a field without a peak).
+pub fn shell(k: f64, l: [f64; 2]) -> Option<u32> {
+    let n = (k * l[0].max(l[1]) / std::f64::consts::TAU).round();
+    (k.is_finite() && k > 0.0 && n >= 1.0 && n <= f64::from(u32::MAX)).then_some(n as u32)
+}
+
+/// The [`ShellCount`] of a window's fields at one phase, given as
+/// `(cycle, k*, peak over mean)` in the order recorded, in a box of sides
+/// `l`, taken once per pattern period `period` (module docs: the residue of
+/// the cycle with the highest mean peak over mean; every field when the
+/// period is `None` or 1). The stride and residue are returned with it.
+pub fn pattern_shells(
+    fields: &[(f64, f64, f64)],
+    period: Option<u32>,
+    l: [f64; 2],
+) -> Option<(ShellCount, u32, u32)> {
+    let p = period.unwrap_or(1).max(1);
+    let residue = |c: f64| (c.round() as i64).rem_euclid(i64::from(p)) as u32;
+    let contrast = |r: u32| {
+        let v: Vec<f64> = fields
+            .iter()
+            .filter(|f| residue(f.0) == r && f.2.is_finite())
+            .map(|f| f.2)
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let best = (0..p).max_by(|&a, &b| contrast(a).total_cmp(&contrast(b)))?;
+    let c = ShellCount::of(
+        fields
+            .iter()
+            .filter(|f| residue(f.0) == best)
+            .map(|f| shell(f.1, l)),
+    )?;
+    Some((c, p, best))
+}
+
+/// How the dominant shell moves over a window's fields, in the order they
+/// were recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ShellCount {
+    /// Shell of the window's first field with one.
+    pub first: u32,
+    /// Shell of its last.
+    pub last: u32,
+    /// Smallest shell in the window.
+    pub min: u32,
+    /// Largest.
+    pub max: u32,
+    /// Fields whose shell differs from the one before.
+    pub changes: usize,
+    /// Fields counted.
+    pub fields: usize,
+    /// The shell most fields are in (the smallest of a tie).
+    pub modal: u32,
+    /// Fields in it.
+    pub modal_fields: usize,
+}
+
+impl ShellCount {
+    /// The counts of `shells` in order (fields without a shell skipped);
+    /// `None` if none has one.
+    pub fn of(shells: impl IntoIterator<Item = Option<u32>>) -> Option<Self> {
+        let mut out: Option<Self> = None;
+        let mut tally = std::collections::BTreeMap::<u32, usize>::new();
+        for n in shells.into_iter().flatten() {
+            *tally.entry(n).or_default() += 1;
+            out = Some(match out {
+                None => ShellCount {
+                    first: n,
+                    last: n,
+                    min: n,
+                    max: n,
+                    changes: 0,
+                    fields: 1,
+                    modal: n,
+                    modal_fields: 1,
+                },
+                Some(c) => ShellCount {
+                    last: n,
+                    min: c.min.min(n),
+                    max: c.max.max(n),
+                    changes: c.changes + usize::from(n != c.last),
+                    fields: c.fields + 1,
+                    ..c
+                },
+            });
+        }
+        let (&modal, &modal_fields) = tally.iter().rev().max_by_key(|&(_, &count)| count)?;
+        out.map(|c| ShellCount {
+            modal,
+            modal_fields,
+            ..c
+        })
+    }
+
+    /// Every field in the same shell.
+    pub fn steady(&self) -> bool {
+        self.changes == 0
+    }
+
+    /// `8`, `8 → 7`, or `8 → 7 (7..9, 5 changes; 7 in 30 of 50 fields)`
+    /// when the count wandered.
+    pub fn describe(&self) -> String {
+        if self.steady() {
+            self.first.to_string()
+        } else if self.changes == 1 {
+            format!("{} → {}", self.first, self.last)
+        } else {
+            format!(
+                "{} → {} ({}..{}, {} changes; {} in {} of {} fields)",
+                self.first,
+                self.last,
+                self.min,
+                self.max,
+                self.changes,
+                self.modal,
+                self.modal_fields,
+                self.fields
+            )
+        }
+    }
 }
 
 /// Mean and standard deviation of the finite cells.
@@ -436,6 +582,11 @@ pub fn summarize(
     let cycles: Vec<f64> = at_phase.iter().map(|m| m.cycle).collect();
     let rms_series: Vec<f64> = at_phase.iter().map(|m| m.rms).collect();
     let saturation_cycle = saturation(&cycles, &rms_series, rms);
+    let frames: Vec<(f64, f64, f64)> = window
+        .iter()
+        .map(|m| (m.cycle, m.k, m.peak_over_mean))
+        .collect();
+    let shells = pattern_shells(&frames, period, r.l).map(|(c, _, _)| c);
     Ok((
         Summary {
             phase,
@@ -451,8 +602,10 @@ pub fn summarize(
             kind,
             saturation_cycle,
             order_drift,
+            shells,
             stationary: saturation_cycle.is_some_and(|c| c <= from)
-                && order_drift.iter().all(|d| d.abs() <= DRIFT),
+                && order_drift.iter().all(|d| d.abs() <= DRIFT)
+                && (kind == PatternKind::Flat || shells.is_some_and(|c| c.steady())),
         },
         all,
     ))
@@ -535,6 +688,98 @@ mod tests {
         let band = [k - 0.5 * TAU / l, k + 0.5 * TAU / l];
         let [_, _, q6] = angular_order(&two, n, n, [l, l], band);
         assert!(q6 < hex.psi6, "global Q6 {q6} against local {}", hex.psi6);
+    }
+
+    #[test]
+    fn shells_count_stripes_and_their_changes() {
+        let l = [160.0, 12.0];
+        assert_eq!(shell(TAU * 7.0 / 160.0, l), Some(7));
+        assert_eq!(shell(TAU * 7.4 / 160.0, l), Some(7));
+        assert_eq!(shell(f64::NAN, l), None);
+        assert_eq!(shell(0.0, l), None);
+        let c = ShellCount::of([Some(8), None, Some(8), Some(9), Some(8)]).unwrap();
+        assert_eq!((c.first, c.last, c.min, c.max), (8, 8, 8, 9));
+        assert_eq!((c.changes, c.fields), (2, 4));
+        assert_eq!((c.modal, c.modal_fields), (8, 3));
+        assert!(!c.steady());
+        assert_eq!(c.describe(), "8 → 8 (8..9, 2 changes; 8 in 3 of 4 fields)");
+        // A tie goes to the smaller shell.
+        let tie = ShellCount::of([Some(9), Some(8)]).unwrap();
+        assert_eq!((tie.modal, tie.modal_fields), (8, 1));
+        assert!(ShellCount::of([Some(7); 3]).unwrap().steady());
+        assert_eq!(ShellCount::of([None, None]), None);
+    }
+
+    #[test]
+    fn shells_are_read_once_per_period_where_the_pattern_shows() {
+        let l = [160.0, 12.0];
+        let k = |n: f64| TAU * n / 160.0;
+        // Seven stripes sharp on even cycles, the long undulation (one shell)
+        // on odd ones, where the pattern is faint.
+        let fields: Vec<(f64, f64, f64)> = (0..20)
+            .map(|c| {
+                if c % 2 == 0 {
+                    (c as f64, k(7.0), 60.0)
+                } else {
+                    (c as f64, k(1.0), 12.0)
+                }
+            })
+            .collect();
+        let (c, stride, residue) = pattern_shells(&fields, Some(2), l).unwrap();
+        assert_eq!((stride, residue), (2, 0));
+        assert!(c.steady() && c.first == 7 && c.fields == 10, "{c:?}");
+        // Every field, without a period: the faint ones move the count.
+        let (all, stride, _) = pattern_shells(&fields, None, l).unwrap();
+        assert_eq!(stride, 1);
+        assert_eq!((all.changes, all.fields), (19, 20));
+        // A change on the sharp cycles is still one.
+        let mut lost = fields.clone();
+        lost[12].1 = k(6.0);
+        lost[14].1 = k(6.0);
+        let (c, _, _) = pattern_shells(&lost, Some(2), l).unwrap();
+        assert_eq!((c.first, c.last, c.changes), (7, 7, 2));
+    }
+
+    #[test]
+    fn a_strip_that_loses_a_stripe_in_the_window_is_not_stationary() {
+        // f/2 stripes across a 64 × 4 strip, saturated from the start: eight
+        // throughout, or eight until cycle 30 and seven after. The window is
+        // cycles 20–39.
+        let (nx, ny, l) = (64, 4, [64.0, 4.0]);
+        let run = |lose_at: usize| {
+            let mut height = Vec::new();
+            let (mut cycle, mut phase) = (Vec::new(), Vec::new());
+            for c in 0..40 {
+                let n = if c < lose_at { 8.0 } else { 7.0 };
+                let sign = if c % 2 == 0 { 1.0 } else { -1.0 };
+                for i in 0..nx * ny {
+                    let x = (i % nx) as f64 + 0.5;
+                    height.push(5.0 + sign * (TAU * n * x / l[0]).cos());
+                }
+                cycle.push(c as f64);
+                phase.push(0.0);
+            }
+            summarize(
+                &HeightFields::from_parts(nx, ny, l, height, cycle, phase),
+                None,
+            )
+            .unwrap()
+            .0
+        };
+        let steady = run(40);
+        assert!(steady.stationary, "{steady:?}");
+        assert_eq!(steady.shells.map(|c| (c.first, c.changes)), Some((8, 0)));
+        let lost = run(30);
+        assert!(!lost.stationary, "{lost:?}");
+        assert_eq!(
+            lost.shells.map(|c| (c.first, c.last, c.changes)),
+            Some((8, 7, 1))
+        );
+        // Saturation and symmetry alone would have called it stationary.
+        assert!(lost.saturation_cycle.is_some_and(|c| c <= lost.from_cycle));
+        assert!(lost.order_drift.iter().all(|d| d.abs() <= DRIFT));
+        // A loss before the window leaves it stationary.
+        assert!(run(15).stationary);
     }
 
     #[test]

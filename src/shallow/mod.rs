@@ -182,7 +182,13 @@
 //! * The model's λ grows with Γ from onset (ν ∝ w̄), by about 14% to Γ = 3
 //!   at f* = 0.44, and then stays: 4.86 and 4.90 at Γ = 3 and 4, f* = 0.38,
 //!   where the EDMD strips fall by one shell (4.62 to 4.20), so the model is
-//!   17% long at Figure-1 case cd.
+//!   17% long at Figure-1 case cd. It cannot fall: w̄ is the ball's, which
+//!   is g/f at every Γ once the ball leaves the plate again at once
+//!   (Γ ≥ sqrt(1 + π²)), and its saturated pattern holds the same stripe
+//!   count at Γ = 2.7, 3 and 4. The layer's waves shorten while its own
+//!   impacts get harder; what the closure lacks is the layer's vertical
+//!   motion (shorter flights, longer rests, and at Γ = 4 period-doubled
+//!   flights in the opposite order to the ball's; `docs/shallow-rows-a-cd.md`).
 //! * The saturated pattern of the direct simulation settles anywhere in a
 //!   band of stable wavelengths around the fastest linear mode, on average a
 //!   little longer (1D boxes of 30.5 fastest wavelengths, three noise seeds:

@@ -20,12 +20,30 @@
 //! repeats is judged on that strip, which resolves λ about three times finer
 //! than the square box (three to five wavelengths across 100σ); the square's
 //! value is kept beside it ([`SquareRun`]) and the strip gets no row of its
-//! own. The kick's prefactor K̂ was calibrated on case b's square
-//! ([`crate::shallow`]), so that row checks the calibration; every other row
-//! is a prediction. The law
+//! own. Every strip bundle is a row of its own, whatever its Γ; two seeds
+//! at one drive are two rows, each judged. The kick's prefactor K̂ was
+//! calibrated on case b's square ([`crate::shallow`]), so that row checks the
+//! calibration; every other row is a prediction. The law
 //! λ/h = 1 + 1.1 f*^−1.32 is printed beside them, not judged; so is, when
 //! asked for ([`validate`] with `saturated`), the wavelength the direct
 //! simulation saturates at ([`saturated_wavelength`]).
+//!
+//! **Stationarity.** A wavelength is a measurement of the one the layer
+//! selects only if the pattern kept it through the window the bundle
+//! averages over. Each row's dominant shell is counted frame by frame
+//! over that window (the bundle's `metrics.csv` at its summary's phase,
+//! `n = k* L/2π` rounded, L the long side: in a strip the number of stripes;
+//! once per pattern period, at the stage of the period where the pattern
+//! shows best: [`crate::edmd::metrics::pattern_shells`]). A row whose count
+//! changed is not judged on λ: it FAILs as *not stationary*, with the
+//! counts, unless a run at the same f* whose count held is bundled (at the
+//! same drive if there is one), which is then the measurement at that f*;
+//! the unsettled one is shown, reported and not judged, with its reason. `shaken edmd bundle` requires the same of a patterned run's
+//! `stationary` flag ([`crate::edmd::metrics`]); the count is taken here from
+//! `metrics.csv`, so bundles written before the flag knew it are judged alike.
+//! A steady count over the window is necessary, not sufficient: a coarsening
+//! pattern can rest on one count for longer than a window
+//! (`docs/shallow-f066.md`).
 //!
 //! **The earlier case-b spectrum** (reported, not judged): the bundled
 //! 60-cycle run of case b (`models/reference/edmd-bizon-b/`): scene and radial
@@ -37,8 +55,10 @@
 //! Everything is read from bundled files; no EDMD is run.
 
 use crate::edmd::bundle::BundleSummary;
+use crate::edmd::metrics::{ShellCount, pattern_shells};
 use crate::edmd::pattern::HeightSpectrum;
 use crate::edmd::scene::EdmdScene;
+use crate::output::Table;
 use crate::output::plot::{Figure, Series};
 use crate::scene::SceneFile;
 use crate::shallow::ShallowParams;
@@ -188,6 +208,20 @@ pub struct SquareRun {
     pub lambda_over_h_range: [f64; 2],
 }
 
+/// Whether a wavelength row is judged (module docs, *Stationarity*).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Standing {
+    /// Judged: PASS needs a steady count, λ and the period.
+    Judged,
+    /// Its count moved in the window and the run named here, at the same f*,
+    /// kept its own: shown, not judged.
+    Unsettled {
+        /// The row judged at this f* instead (its `case`).
+        judged_on: String,
+    },
+}
+
 /// One drive against the model: a Figure-1 case (judged on the strip at its
 /// drive where one is bundled, else on its square) or a strip of its own.
 #[derive(Debug, Clone, Serialize)]
@@ -210,6 +244,13 @@ pub struct WavelengthRow {
     pub edmd_lambda_over_h: f64,
     /// The judged run's resolution of it.
     pub edmd_lambda_over_h_range: [f64; 2],
+    /// The judged run's dominant shell frame by frame over its window (in a
+    /// strip, its stripes); `None` if no field there has a peak.
+    pub shells: Option<ShellCount>,
+    /// The count held over the window.
+    pub steady: bool,
+    /// Judged, or shown beside the run judged at its f*.
+    pub standing: Standing,
     /// The layer's pattern period in cycles.
     pub edmd_period: Option<u32>,
     /// The model's fastest mode at the case's Γ, λ/h (NaN: below onset).
@@ -231,17 +272,28 @@ pub struct WavelengthRow {
     pub period_pass: bool,
 }
 
+impl WavelengthRow {
+    /// The row's verdict: `None` when it is not judged, else whether the
+    /// count held and λ and the period pass.
+    pub fn verdict(&self) -> Option<bool> {
+        match self.standing {
+            Standing::Judged => Some(self.steady && self.lambda_pass && self.period_pass),
+            Standing::Unsettled { .. } => None,
+        }
+    }
+}
+
 /// Everything `shaken validate shallow` judges and reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     /// The onsets, four rows (two sweeps × two legs).
     pub onsets: Vec<OnsetRow>,
     /// The wavelength and period at each of [`CASES`], then at each strip
-    /// run no case is judged on, in order of f* then Γ.
+    /// run no case is judged on, in order of f*, then Γ, then name.
     pub wavelengths: Vec<WavelengthRow>,
     /// The earlier case-b spectrum, reported.
     pub spectrum: Comparison,
-    /// Every row passes.
+    /// Every judged row passes.
     pub pass: bool,
 }
 
@@ -321,15 +373,56 @@ fn same_drive(a: &BundleSummary, b: &BundleSummary) -> bool {
     (a.gamma - b.gamma).abs() < 1e-9 && (a.f_star - b.f_star).abs() < 1e-9
 }
 
-/// The row of the run `s` (bundle `reference`), the model at its drive.
+/// The dominant shells of the fields in the metrics table `metrics` (a
+/// bundle's `metrics.csv`) recorded at `phase` from cycle `from` on, in a box
+/// of sides `l`, once per pattern period `period` at the stage where the
+/// pattern shows best ([`pattern_shells`]).
+pub fn window_shells(
+    metrics: &Path,
+    phase: f64,
+    from: f64,
+    l: [f64; 2],
+    period: Option<u32>,
+) -> Result<Option<ShellCount>, BoxError> {
+    let t = Table::read(metrics).map_err(|e| format!("{}: {e}", metrics.display()))?;
+    let (Some(c), Some(ph), Some(k), Some(pm)) = (
+        t.column("cycle"),
+        t.column("phase"),
+        t.column("k"),
+        t.column("peak_over_mean"),
+    ) else {
+        return Err(format!(
+            "{}: no cycle, phase, k and peak_over_mean columns",
+            metrics.display()
+        )
+        .into());
+    };
+    let fields: Vec<(f64, f64, f64)> = t
+        .rows
+        .iter()
+        .filter(|r| r[ph] == phase && r[c] >= from)
+        .map(|r| (r[c], r[k], r[pm]))
+        .collect();
+    Ok(pattern_shells(&fields, period, l).map(|(count, _, _)| count))
+}
+
+/// The row of the run `s` in `dir` (bundle `reference`), the model at its
+/// drive; judged (the caller decides otherwise).
 fn row(
     case: String,
     reference: String,
     source: &'static str,
     square: Option<SquareRun>,
-    s: &BundleSummary,
+    (dir, s): (&Path, &BundleSummary),
     saturated: bool,
 ) -> Result<WavelengthRow, BoxError> {
+    let shells = window_shells(
+        &dir.join("metrics.csv"),
+        s.pattern.phase,
+        s.pattern.from_cycle,
+        s.box_size,
+        s.pattern.period,
+    )?;
     let p = ShallowParams {
         gamma: s.gamma,
         f_star: s.f_star,
@@ -348,6 +441,9 @@ fn row(
         f_star: s.f_star,
         edmd_lambda_over_h: s.lambda_over_h,
         edmd_lambda_over_h_range: s.lambda_over_h_range,
+        shells,
+        steady: shells.is_some_and(|c| c.steady()),
+        standing: Standing::Judged,
         edmd_period,
         model_lambda_over_h: w.lambda_over_h,
         model_lambda_c_over_h: w.lambda_c_over_h,
@@ -369,9 +465,11 @@ fn row(
 
 /// The wavelength rows: the Figure-1 [`CASES`] bundled in `figure1_dir`, each
 /// judged on the strip at its drive if `strip_dir` has one, then every other
-/// bundle (a folder with a `summary.json`) in `strip_dir` in order of f*
-/// (defaults: the bundled ones); with `saturated`, each with the model's
-/// saturated wavelength (a direct simulation per row, seconds each).
+/// bundle (a folder with a `summary.json`) in `strip_dir` in order of f*,
+/// then Γ, then name (defaults: the bundled ones); with `saturated`, each with the model's
+/// saturated wavelength (a direct simulation per row, seconds each). A row
+/// whose count moved is then marked unsettled when a steady row shares its f*
+/// (module docs).
 pub fn wavelength_rows(
     figure1_dir: Option<&Path>,
     strip_dir: Option<&Path>,
@@ -393,9 +491,10 @@ pub fn wavelength_rows(
         strip_runs.push((name, s));
     }
     strip_runs.sort_by(|a, b| {
-        (a.1.f_star, a.1.gamma)
-            .partial_cmp(&(b.1.f_star, b.1.gamma))
-            .unwrap_or(std::cmp::Ordering::Equal)
+        a.1.f_star
+            .total_cmp(&b.1.f_star)
+            .then(a.1.gamma.total_cmp(&b.1.gamma))
+            .then_with(|| a.0.cmp(&b.0))
     });
     let mut rows = Vec::new();
     for case in CASES {
@@ -412,7 +511,7 @@ pub fn wavelength_rows(
                     format!("shallow/{name}"),
                     "strip",
                     Some(square),
-                    &s,
+                    (&strips.join(&name), &s),
                     saturated,
                 )?);
             }
@@ -421,7 +520,7 @@ pub fn wavelength_rows(
                 format!("figure1/{case}"),
                 "figure1",
                 None,
-                &sq,
+                (&fig.join(case), &sq),
                 saturated,
             )?),
         }
@@ -432,11 +531,36 @@ pub fn wavelength_rows(
             format!("shallow/{name}"),
             "strip",
             None,
-            &s,
+            (&strips.join(&name), &s),
             saturated,
         )?);
     }
+    mark_unsettled(&mut rows);
     Ok(rows)
+}
+
+/// Marks each row whose count moved as unsettled when a steady row shares
+/// its f*: a steady row at its very drive (another seed) if there is one,
+/// else the first at its f*, in the rows' order.
+pub fn mark_unsettled(rows: &mut [WavelengthRow]) {
+    let steady: Vec<(f64, f64, String)> = rows
+        .iter()
+        .filter(|r| r.steady)
+        .map(|r| (r.f_star, r.gamma, r.case.clone()))
+        .collect();
+    for r in rows.iter_mut().filter(|r| !r.steady) {
+        let at_f = |s: &&(f64, f64, String)| (s.0 - r.f_star).abs() < 1e-9;
+        let at_drive = |s: &&(f64, f64, String)| at_f(s) && (s.1 - r.gamma).abs() < 1e-9;
+        if let Some((_, _, case)) = steady
+            .iter()
+            .find(at_drive)
+            .or_else(|| steady.iter().find(at_f))
+        {
+            r.standing = Standing::Unsettled {
+                judged_on: case.clone(),
+            };
+        }
+    }
 }
 
 /// The whole validation on the bundled data; `spectrum_dir` replaces the
@@ -447,7 +571,7 @@ pub fn validate(spectrum_dir: Option<&Path>, saturated: bool) -> Result<Report, 
     let wavelengths = wavelength_rows(None, None, saturated)?;
     let spectrum = compare(spectrum_dir)?;
     let pass =
-        onsets.iter().all(|r| r.pass) && wavelengths.iter().all(|r| r.lambda_pass && r.period_pass);
+        onsets.iter().all(|r| r.pass) && wavelengths.iter().all(|r| r.verdict() != Some(false));
     Ok(Report {
         onsets,
         wavelengths,
