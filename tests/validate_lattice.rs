@@ -82,11 +82,20 @@ fn an_underdamped_lattice_passes_and_white_jitter_fails() {
     write_bundle(&root, "0.5", &lattice_tracks());
     write_bundle(&root, "0.2", &jitter_tracks());
     write_bundle(&root, "0", "time,id,x,y\n0,1,0.5,0.5\n1,1,0.5,0.5\n");
+    // Another box's bundle: judged, listed after the series, kept out of it.
+    write_bundle(&root.join("box12"), "0.3", &jitter_tracks());
     let (cases, refused) = validate(Some(&root)).expect("validate");
     let _ = std::fs::remove_dir_all(&root);
 
-    assert_eq!(cases.len(), 2);
+    assert_eq!(cases.len(), 3);
     let (lattice, jitter) = (&cases[0], &cases[1]);
+    assert!(lattice.series && jitter.series);
+    assert_eq!(
+        (cases[2].mu, cases[2].series),
+        (0.3, false),
+        "{:?}",
+        cases[2]
+    );
     assert_eq!(lattice.mu, 0.5);
     assert!(lattice.square && lattice.psi4 > 0.99, "{lattice:?}");
     assert!(lattice.dispersion && lattice.pass, "{lattice:?}");
@@ -227,4 +236,13 @@ fn bundled_references_are_a_square_crystal_that_melts_as_friction_goes() {
     assert!(defects.reason.contains("cannot tile"), "{}", defects.reason);
     assert!(refused.iter().any(|r| r.mu == 0.0), "μ = 0 is no crystal");
     assert!(refused.iter().any(|r| r.mu == 0.1), "μ = 0.1 is no crystal");
+    // The 170σ box holds the (8, 1) crystal of 65 peaks, which passes every
+    // verdict and is the largest; it stays out of the friction series.
+    let big = cases.iter().find(|c| !c.series).expect("the 170σ bundle");
+    assert_eq!((big.mu, big.box_side, big.sites), (0.5, Some(170.0), 65));
+    assert_eq!(big.crystal.as_ref().expect("crystal").cell, [8, 1]);
+    assert!(big.pass, "{big:?}");
+    let largest = shaken::validate::lattice::largest_crystal(&cases).expect("a crystal");
+    assert!(largest.sites >= shaken::validate::lattice::CRYSTAL_SITES_MIN);
+    assert_eq!(largest.dir, big.dir);
 }

@@ -2,7 +2,11 @@
 //! `models/reference/lattice/run.sh` (`models/reference/lattice/mu-MU/`: a
 //! 160σ periodic box of 84,275 grains at Γ = 3.0, f* = 0.25, h = 2.97σ, grain
 //! friction μ = MU), whose peak tracks (`peaks.csv`, from `shaken edmd
-//! peaks`, time in drive cycles) are analysed here.
+//! peaks`, time in drive cycles) are analysed here. These make the friction
+//! series, one box size, from which melting is located. Bundles of the same
+//! drive in another box (`boxL/mu-MU/`, `run.sh` with `BOX=L`) are judged
+//! alike but stay out of the series; the 170σ box holds a crystal of 65
+//! peaks where the 160σ box holds one of 58.
 //!
 //! A bundle whose scene has periodic sides in a square box is analysed as one
 //! crystal in that box ([`crystal_modes`]: its own normal modes); any other
@@ -26,6 +30,10 @@
 //!   frames and analysed the same way, gives the measured Lindemann ratio
 //!   within 20% and `√(K1/m)` within 5%. Reported beside it: the rate
 //!   `K1/(mγ)`, all that an overdamped record pins down.
+//!
+//! Over all bundles, *size*: the largest square crystal judged has at least
+//! [`CRYSTAL_SITES_MIN`] = 8 × 8 sites, so that its modes sample the zone on
+//! at least eight wavevectors a side.
 //!
 //! For an open patch:
 //! - *square* as above;
@@ -67,6 +75,8 @@ pub const F_BZ_EXPERIMENT: f64 = 0.05;
 pub const LINDEMANN_MELT: f64 = 0.1;
 /// Largest relative difference of the model's Lindemann ratio from EDMD's.
 pub const LINDEMANN_TOLERANCE: f64 = 0.2;
+/// Fewest sites of the largest square crystal: 8 × 8 peaks.
+pub const CRYSTAL_SITES_MIN: usize = 64;
 /// Largest difference of the model's melting friction from EDMD's.
 pub const MELTING_TOLERANCE: f64 = 0.05;
 /// Largest relative difference of the model's frequencies from EDMD's.
@@ -123,6 +133,12 @@ pub struct LatticeCase {
     pub mu: f64,
     /// The bundle.
     pub dir: PathBuf,
+    /// Side of its periodic square box (None: an open patch).
+    pub box_side: Option<f64>,
+    /// Whether it belongs to the friction series (the bundles directly under
+    /// the reference directory, one box size), whose Lindemann ratios locate
+    /// melting; the bundles of other boxes (`boxL/mu-MU/`) are judged alone.
+    pub series: bool,
     /// Frames of tracks, and their spacing in cycles.
     pub frames: usize,
     /// Cycles between frames.
@@ -191,6 +207,10 @@ pub struct Refused {
     pub mu: f64,
     /// The bundle.
     pub dir: PathBuf,
+    /// Side of its periodic square box (None: an open patch).
+    pub box_side: Option<f64>,
+    /// Whether it belongs to the friction series (see [`LatticeCase::series`]).
+    pub series: bool,
     /// What `lattice fit` said.
     pub reason: String,
     /// The peaks' order frame by frame (periodic bundles).
@@ -206,24 +226,21 @@ pub fn default_dir() -> PathBuf {
 }
 
 /// Fits the tracks of every `mu-*` bundle under `reference` (default
-/// [`default_dir`]), in order of friction.
+/// [`default_dir`]), the friction series, in order of friction, then those of
+/// other boxes, `boxL/mu-*`.
 pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refused>), BoxError> {
     let root = reference.map_or_else(default_dir, Path::to_path_buf);
-    let entries = std::fs::read_dir(&root)
-        .map_err(|e| format!("{}: cannot list the lattice bundles: {e}", root.display()))?;
-    let mut dirs: Vec<(f64, PathBuf)> = Vec::new();
-    for entry in entries {
+    let mut dirs = bundles(&root, true)?;
+    for entry in std::fs::read_dir(&root)
+        .map_err(|e| format!("{}: cannot list the lattice bundles: {e}", root.display()))?
+    {
         let path = entry?.path();
-        let Some(mu) = path
+        let other_box = path
             .file_name()
             .and_then(|n| n.to_str())
-            .and_then(|n| n.strip_prefix("mu-"))
-            .and_then(|m| m.parse::<f64>().ok())
-        else {
-            continue;
-        };
-        if path.join("peaks.csv").is_file() {
-            dirs.push((mu, path));
+            .is_some_and(|n| n.starts_with("box"));
+        if other_box && path.is_dir() {
+            dirs.extend(bundles(&path, false)?);
         }
     }
     if dirs.is_empty() {
@@ -233,10 +250,10 @@ pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refus
         )
         .into());
     }
-    dirs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    dirs.sort_by(|a, b| b.2.cmp(&a.2).then(b.0.total_cmp(&a.0)));
     let mut cases = Vec::new();
     let mut refused = Vec::new();
-    for (mu, dir) in dirs {
+    for (mu, dir, series) in dirs {
         let file = dir.join("peaks.csv");
         let text = std::fs::read_to_string(&file)
             .map_err(|e| format!("{}: cannot read: {e}", file.display()))?;
@@ -253,10 +270,16 @@ pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refus
             }),
         };
         match judged {
-            Ok(case) => cases.push(case),
+            Ok(case) => cases.push(LatticeCase {
+                box_side: side,
+                series,
+                ..case
+            }),
             Err(e) => refused.push(Refused {
                 mu,
                 dir,
+                box_side: side,
+                series,
                 reason: e.to_string(),
                 order,
                 lindemann_sites: side.and_then(|l| site_lindemann(&rows, l)),
@@ -266,15 +289,49 @@ pub fn validate(reference: Option<&Path>) -> Result<(Vec<LatticeCase>, Vec<Refus
     Ok((cases, refused))
 }
 
-/// `(μ, Lindemann ratio)` of every bundle that has one (a crystal's, or the
-/// lasting peaks' where no crystal is left), in order of friction.
+/// The `mu-MU` bundles with tracks directly under `dir`: `(μ, path, series)`.
+fn bundles(dir: &Path, series: bool) -> Result<Vec<(f64, PathBuf, bool)>, BoxError> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: cannot list the lattice bundles: {e}", dir.display()))?;
+    let mut found = Vec::new();
+    for entry in entries {
+        let path = entry?.path();
+        let Some(mu) = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| n.strip_prefix("mu-"))
+            .and_then(|m| m.parse::<f64>().ok())
+        else {
+            continue;
+        };
+        if path.join("peaks.csv").is_file() {
+            found.push((mu, path, series));
+        }
+    }
+    Ok(found)
+}
+
+/// The largest square crystal judged (most sites; the first of equals), if
+/// any.
+pub fn largest_crystal(cases: &[LatticeCase]) -> Option<&LatticeCase> {
+    cases
+        .iter()
+        .filter(|c| c.crystal.is_some() && c.square)
+        .min_by_key(|c| std::cmp::Reverse(c.sites))
+}
+
+/// `(μ, Lindemann ratio)` of every bundle of the friction series that has one
+/// (a crystal's, or the lasting peaks' where no crystal is left), in order of
+/// friction.
 fn lindemann_by_friction(cases: &[LatticeCase], refused: &[Refused]) -> Vec<(f64, f64)> {
     let mut pts: Vec<(f64, f64)> = cases
         .iter()
+        .filter(|c| c.series)
         .map(|c| (c.mu, c.lindemann_edmd))
         .chain(
             refused
                 .iter()
+                .filter(|r| r.series)
                 .filter_map(|r| r.lindemann_sites.map(|(_, g)| (r.mu, g))),
         )
         .collect();
@@ -321,6 +378,13 @@ pub fn model_melting() -> (Option<f64>, f64) {
             .then(|| m0 + (m1 - m0) * (LINDEMANN_MELT - g0) / (g1 - g0))
     });
     (mu, top)
+}
+
+/// Whether the model's melting friction in the measured bath (`model_mu`, from
+/// [`model_melting`]) lies within [`MELTING_TOLERANCE`] of the EDMD one
+/// (`edmd_mu`, from [`melting_mu`]); false if either is missing.
+pub fn melting_agrees(model_mu: Option<f64>, edmd_mu: Option<f64>) -> bool {
+    matches!((model_mu, edmd_mu), (Some(m), Some(e)) if (m - e).abs() <= MELTING_TOLERANCE)
 }
 
 /// The box side when the bundle's scene has periodic sides in a square box.
@@ -391,6 +455,8 @@ fn judge_crystal(
     Ok(LatticeCase {
         mu,
         dir,
+        box_side: None,
+        series: true,
         analysis: "crystal",
         frames: r.frames,
         frame_cycles: r.dt,
@@ -541,6 +607,8 @@ fn judge(mu: f64, dir: PathBuf, r: &FitReport, auto: &[f64]) -> LatticeCase {
     LatticeCase {
         mu,
         dir,
+        box_side: None,
+        series: true,
         frames: r.frames,
         frame_cycles: r.dt,
         sites: r.sites,
@@ -589,6 +657,7 @@ pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
     ));
     let model = cases
         .iter()
+        .filter(|c| c.series)
         .filter_map(|c| c.lindemann_model.map(|l| (c.mu, l)))
         .collect();
     fig.push(Series::dots("fitted springs (crystal modes)", model, 3, 4));
@@ -606,10 +675,12 @@ pub fn figure(cases: &[LatticeCase], refused: &[Refused]) -> Figure {
     ));
     let mut defects: Vec<(f64, f64)> = cases
         .iter()
+        .filter(|c| c.series)
         .filter_map(|c| c.order.map(|o| (c.mu, o.defect_fraction)))
         .chain(
             refused
                 .iter()
+                .filter(|r| r.series)
                 .filter_map(|r| r.order.map(|o| (r.mu, o.defect_fraction))),
         )
         .collect();
