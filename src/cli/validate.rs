@@ -51,10 +51,10 @@ pub enum Cmd {
         #[command(flatten)]
         svg: super::SvgArg,
     },
-    /// The oscillon lattice against the bundled EDMD square patterns (160σ
-    /// box, Γ = 3, f* = 0.25, one run per grain friction): each periodic
-    /// bundle's peak tracks analysed as one crystal in its box, PASS or FAIL
-    /// per friction; exits non-zero on a FAIL.
+    /// The oscillon lattice against the bundled EDMD square patterns (Γ = 3,
+    /// f* = 0.25; a 160σ box, one run per grain friction, and μ = 0.5 in a
+    /// 170σ box): each periodic bundle's peak tracks analysed as one crystal
+    /// in its box, PASS or FAIL per bundle; exits non-zero on a FAIL.
     ///
     /// Criteria for a crystal: the peaks' four-fold bond order ψ4 > 0.8
     /// (square); the modes' variances follow springs K1, K2 with white
@@ -66,11 +66,15 @@ pub enum Cmd {
     /// added), measured the same way, gives the Lindemann ratio within ±20%
     /// and √(K1/m) within ±5%. Bundles that are no single crystal are
     /// reported by their defects and the Lindemann ratio of their lasting
-    /// peaks. Reported: f_BZ/f beside the experiments' f/20, K2/K1, and where
-    /// the Lindemann ratio reaches the 0.1 of melting.
+    /// peaks. Over all bundles: the largest square crystal has 8 × 8 sites
+    /// or more (size); and the lattice model in the measured bath melts
+    /// (Lindemann ratio 0.1) within ±0.05 of the friction where the 160σ
+    /// series' lasting peaks do (melting). Reported: f_BZ/f beside the
+    /// experiments' f/20 and K2/K1.
     #[command(verbatim_doc_comment)]
     Lattice {
-        /// One JSON object per friction, one per line.
+        /// One JSON object per bundle, one per line, then one of the
+        /// melting and size verdicts.
         #[arg(long)]
         json: bool,
         /// Directory of the bundles (default: models/reference/lattice).
@@ -133,9 +137,12 @@ pub enum Cmd {
     /// (a, b, cd) and at the strip runs (models/reference/shallow), PASS or
     /// FAIL per row; exits non-zero on a FAIL.
     ///
-    /// Criterion: onset within ±0.1 of each EDMD leg's; λ/h within ±10% of
-    /// the layer's; the pattern period the layer's. The law λ/h = 1 + 1.1
-    /// f*^-1.32 and the earlier case-b spectrum are reported, not judged.
+    /// Criterion: onset within ±0.1 of each EDMD leg's; the run's stripe
+    /// count the same in its window's fields (once per pattern period), λ/h
+    /// within ±10% of the layer's, the pattern period the layer's (a run whose count moved is
+    /// reported, not judged, when a steady run at its f* is bundled). The law
+    /// λ/h = 1 + 1.1 f*^-1.32 and the earlier case-b spectrum are reported,
+    /// not judged.
     #[command(verbatim_doc_comment)]
     Shallow {
         /// Print the report as JSON.
@@ -200,18 +207,26 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let figures = svg.checked(Some(png), &[])?;
             let (cases, refused) =
                 lattice::validate(reference.as_deref()).map_err(|e| anyhow::anyhow!(e))?;
-            print_lattice(&cases, &refused, json)?;
+            let melting = print_lattice(&cases, &refused, json)?;
             let fig = lattice::figure(&cases, &refused);
             for path in &figures {
                 fig.save(path)?;
                 eprintln!("wrote {}", path.display());
             }
-            let failed = cases.iter().filter(|c| !c.pass).count() + refused.len();
-            if failed > 0 {
-                anyhow::bail!(
-                    "lattice: {failed} of {} frictions FAIL",
-                    cases.len() + refused.len()
-                );
+            let mut failed: Vec<String> = cases
+                .iter()
+                .filter(|c| !c.pass)
+                .map(|c| format!("μ = {}{}", c.mu, box_label(c.series, c.box_side)))
+                .collect();
+            if lattice::largest_crystal(&cases).is_none_or(|c| c.sites < lattice::CRYSTAL_SITES_MIN)
+            {
+                failed.push("size".into());
+            }
+            if !melting {
+                failed.push("melting".into());
+            }
+            if !failed.is_empty() {
+                anyhow::bail!("lattice: FAIL for {}", failed.join(", "));
             }
             Ok(())
         }
@@ -250,11 +265,20 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                 fig.save(path)?;
                 eprintln!("wrote {}", path.display());
             }
-            if let Some(f) = sh::s_max_figure(&r) {
-                for path in &smax {
-                    f.save(path)?;
-                    eprintln!("wrote {}", path.display());
+            match sh::s_max_figure(&r) {
+                Some(f) => {
+                    for path in &smax {
+                        f.save(path)?;
+                        eprintln!("wrote {}", path.display());
+                    }
                 }
+                None => eprintln!(
+                    "not written: {} (no onset, extrapolated or measured, to measure δ from)",
+                    smax.iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             }
             if !r.pass {
                 anyhow::bail!("sh: a criterion FAILs or is MISSING");
@@ -459,11 +483,24 @@ fn print_figure1(rows: &[figure1::Row], json: bool) -> Result<()> {
     Ok(())
 }
 
+/// " (170σ box)" for a bundle outside the friction series.
+fn box_label(series: bool, side: Option<f64>) -> String {
+    match (series, side) {
+        (false, Some(l)) => format!(" ({l}σ box)"),
+        (false, None) => " (open patch)".into(),
+        (true, _) => String::new(),
+    }
+}
+
+/// Prints the lattice verdicts; returns whether the melting verdict passes.
 fn print_lattice(
     cases: &[lattice::LatticeCase],
     refused: &[lattice::Refused],
     json: bool,
-) -> Result<()> {
+) -> Result<bool> {
+    let (model_mu, model_top) = lattice::model_melting();
+    let edmd_mu = lattice::melting_mu(cases, refused);
+    let agree = lattice::melting_agrees(model_mu, edmd_mu);
     if json {
         for c in cases {
             println!("{}", serde_json::to_string(c)?);
@@ -471,15 +508,17 @@ fn print_lattice(
         for r in refused {
             println!("{}", serde_json::to_string(r)?);
         }
-        println!("{}", {
-            let (model_mu, model_top) = lattice::model_melting();
+        println!(
+            "{}",
             serde_json::json!({
-                "melting_mu": lattice::melting_mu(cases, refused),
+                "melting_mu": edmd_mu,
                 "melting_mu_model": model_mu,
                 "lindemann_model_max": model_top,
+                "melting_agrees": agree,
+                "largest_crystal_sites": lattice::largest_crystal(cases).map(|c| c.sites),
             })
-        });
-        return Ok(());
+        );
+        return Ok(agree);
     }
     let verdict = |ok: bool| if ok { "PASS" } else { "FAIL" };
     let order = |o: Option<lattice::FrameOrder>| {
@@ -494,8 +533,14 @@ fn print_lattice(
     };
     for c in cases {
         println!(
-            "μ = {}: {} frames every {} cycles, {} sites, a = {:.2}σ, {}",
-            c.mu, c.frames, c.frame_cycles, c.sites, c.lattice_constant, c.analysis
+            "μ = {}{}: {} frames every {} cycles, {} sites, a = {:.2}σ, {}",
+            c.mu,
+            box_label(c.series, c.box_side),
+            c.frames,
+            c.frame_cycles,
+            c.sites,
+            c.lattice_constant,
+            c.analysis
         );
         println!(
             "  {}  square     ψ4 {:.3} (ψ6 {:.3}) > {}{}",
@@ -605,8 +650,9 @@ fn print_lattice(
     }
     for r in refused {
         println!(
-            "μ = {}: FAIL: not one crystal: {}{}{}",
+            "μ = {}{}: not one crystal (judged by the melting verdict): {}{}{}",
             r.mu,
+            box_label(r.series, r.box_side),
             r.reason,
             order(r.order),
             r.lindemann_sites.map_or(String::new(), |(n, g)| format!(
@@ -618,12 +664,23 @@ fn print_lattice(
         "melting: the lasting peaks' Lindemann ratio reaches {} at μ = {} (ln γ interpolated \
          linearly in μ between the bundles that bracket it; MD of Goldman et al.: μ ≈ 0.1)",
         lattice::LINDEMANN_MELT,
-        lattice::melting_mu(cases, refused)
-            .map_or("- (not bracketed)".into(), |m| format!("{m:.3}"))
+        edmd_mu.map_or("- (not bracketed)".into(), |m| format!("{m:.3}"))
     );
-    let (model_mu, model_top) = lattice::model_melting();
-    let edmd_mu = lattice::melting_mu(cases, refused);
-    let agree = matches!((model_mu, edmd_mu), (Some(m), Some(e)) if (m - e).abs() <= lattice::MELTING_TOLERANCE);
+    match lattice::largest_crystal(cases) {
+        Some(c) => println!(
+            "{}  size       the largest square crystal, μ = {}{}, has {} sites (≥ {}, 8 × 8)",
+            verdict(c.sites >= lattice::CRYSTAL_SITES_MIN),
+            c.mu,
+            box_label(c.series, c.box_side),
+            c.sites,
+            lattice::CRYSTAL_SITES_MIN
+        ),
+        None => println!(
+            "{}  size       no square crystal (≥ {} sites, 8 × 8, wanted)",
+            verdict(false),
+            lattice::CRYSTAL_SITES_MIN
+        ),
+    }
     println!(
         "{}  melting    the lattice model in the measured bath (`lattice melt`: the crystals' damping and K1/T, \
          ln γ and ln T linear in μ) reaches {} at μ = {} (largest ratio {:.4} over 0 ≤ μ ≤ 0.6), EDMD at μ = {} \
@@ -641,16 +698,19 @@ fn print_lattice(
          Lindemann ratio within ±{}%, its modes' autocorrelations follow damped oscillators of the springs in one bath \
          (χ²/dof ≤ {}), and the lattice model with those springs and that bath, measured alike, gives the Lindemann \
          ratio within ±{}% and √(K1/m) within ±{}%; an open patch is square and its [11] transverse branch is resolved and \
-         follows f_BZ |sin(ka/(2√2))| (χ²/dof ≤ {})",
+         follows f_BZ |sin(ka/(2√2))| (χ²/dof ≤ {}); the largest square crystal has ≥ {} sites; the model melts within \
+         ±{} of the friction series' melting",
         lattice::PSI4_MIN,
         lattice::CHI2_MAX,
         100.0 * lattice::LINDEMANN_TOLERANCE,
         lattice::CHI2_MAX,
         100.0 * lattice::LINDEMANN_TOLERANCE,
         100.0 * lattice::FREQUENCY_TOLERANCE,
-        lattice::CHI2_MAX
+        lattice::CHI2_MAX,
+        lattice::CRYSTAL_SITES_MIN,
+        lattice::MELTING_TOLERANCE
     );
-    Ok(())
+    Ok(agree)
 }
 
 fn print_shallow(r: &shallow::Report) {
@@ -683,7 +743,8 @@ fn print_shallow(r: &shallow::Report) {
         "wavelength and period at the f/2 cases of Figure 1 and the strips (μ = {}; a case is judged on \
          the strip at its drive where one is bundled, its 100σ square shown beside; model: fastest \
          mode at the run's Γ, K̂ calibrated on case b's square; sat.: its saturated pattern in 1D, over \
-         three seeds)",
+         three seeds; n: the run's stripes (its dominant shell k L/2π in a square) over its window, \
+         once per pattern period)",
         shallow::MU_ROUGH
     );
     let period = |p: Option<u64>| p.map_or("none".to_string(), |p| format!("f/{p}"));
@@ -697,7 +758,7 @@ fn print_shallow(r: &shallow::Report) {
         }
     };
     println!(
-        "{:<14} {:<22} {:>9} {:>4} {:>5} {:>7} {:>11} {:>7} {:>7} {:>19} {:>10} {:>7} {:>7} {:>6} {:>6}  verdict",
+        "{:<16} {:<24} {:>9} {:>4} {:>5} {:>7} {:>11} {:>5} {:>7} {:>7} {:>19} {:>10} {:>7} {:>7} {:>6} {:>6}  verdict",
         "run",
         "judged on",
         "box σ",
@@ -705,6 +766,7 @@ fn print_shallow(r: &shallow::Report) {
         "f*",
         "EDMD",
         "resolution",
+        "n",
         "model",
         "Δ",
         "100σ square",
@@ -716,15 +778,32 @@ fn print_shallow(r: &shallow::Report) {
     );
     for w in &r.wavelengths {
         let [lo, hi] = w.edmd_lambda_over_h_range;
-        let mut why = Vec::new();
-        if !w.lambda_pass {
-            why.push("λ");
-        }
-        if !w.period_pass {
-            why.push("period");
-        }
+        let counted = if w.source == "strip" {
+            "stripes"
+        } else {
+            "shell"
+        };
+        let count = w.shells.map_or("none".to_string(), |c| c.describe());
+        let verdict = match (&w.standing, w.verdict()) {
+            (shallow::Standing::Unsettled { judged_on }, _) => format!(
+                "reported, not judged: not stationary ({counted} {count}); f* {} judged on {judged_on}",
+                w.f_star
+            ),
+            (_, Some(true)) => "PASS".to_string(),
+            _ if !w.steady => format!("FAIL: not stationary ({counted} {count})"),
+            _ => {
+                let mut why = Vec::new();
+                if !w.lambda_pass {
+                    why.push("λ");
+                }
+                if !w.period_pass {
+                    why.push("period");
+                }
+                format!("FAIL: {}", why.join(", "))
+            }
+        };
         println!(
-            "{:<14} {:<22} {:>9} {:>4} {:>5} {:>7.3} {:>11} {:>7.3} {:>+6.0}% {:>19} {:>10} {:>7.3} {:>7.3} {:>6} {:>6}  {}",
+            "{:<16} {:<24} {:>9} {:>4} {:>5} {:>7.3} {:>11} {:>5} {:>7.3} {:>+6.0}% {:>19} {:>10} {:>7.3} {:>7.3} {:>6} {:>6}  {}",
             w.case,
             w.reference,
             format!("{}x{}", w.box_size[0], w.box_size[1]),
@@ -732,6 +811,11 @@ fn print_shallow(r: &shallow::Report) {
             w.f_star,
             w.edmd_lambda_over_h,
             format!("{lo:.2}..{hi:.2}"),
+            w.shells.map_or("-".to_string(), |c| if c.steady() {
+                c.first.to_string()
+            } else {
+                format!("{}→{}", c.first, c.last)
+            }),
             w.model_lambda_over_h,
             100.0 * w.lambda_error,
             w.square.map_or("-".to_string(), |s| {
@@ -743,11 +827,7 @@ fn print_shallow(r: &shallow::Report) {
             w.law_lambda_over_h,
             period(w.edmd_period.map(u64::from)),
             period(w.model_period),
-            if why.is_empty() {
-                "PASS".to_string()
-            } else {
-                format!("FAIL: {}", why.join(", "))
-            }
+            verdict
         );
     }
     let c = &r.spectrum;
@@ -771,8 +851,10 @@ fn print_shallow(r: &shallow::Report) {
         c.edmd_corr[1]
     );
     println!(
-        "criterion: model onset within ±{} of each EDMD leg; λ/h within ±{:.0}% of the layer's; \
-         pattern period the layer's; the law and the case-b run are not judged",
+        "criterion: model onset within ±{} of each EDMD leg; the run's stripe count (shell) the same in \
+         its window's fields (once per pattern period, where the pattern shows best), λ/h within ±{:.0}% \
+         of the layer's, pattern period the layer's; a run whose count moved is reported, not judged, \
+         when a steady run at its f* is; the law and the case-b run are not judged",
         shallow::ONSET_TOLERANCE,
         100.0 * shallow::LAMBDA_TOLERANCE
     );
@@ -921,25 +1003,33 @@ pub fn run_all(json: bool) -> Result<()> {
     let waves_ok = sr
         .wavelengths
         .iter()
-        .filter(|w| w.lambda_pass && w.period_pass)
+        .filter(|w| w.verdict() == Some(true))
+        .count();
+    let judged = sr
+        .wavelengths
+        .iter()
+        .filter(|w| w.verdict().is_some())
         .count();
     verdict(
         &mut r,
         "shallow",
         sr.pass,
         format!(
-            "{onsets_ok}/{} onsets within ±{} of EDMD; {waves_ok}/{} EDMD runs (Figure 1, \
-             strips) with λ/h within {:.0}% and the period right",
+            "{onsets_ok}/{} onsets within ±{} of EDMD; {waves_ok}/{judged} judged EDMD runs \
+             (Figure 1, strips) stationary, with λ/h within {:.0}% and the period right{}",
             sr.onsets.len(),
             shallow::ONSET_TOLERANCE,
-            sr.wavelengths.len(),
-            100.0 * shallow::LAMBDA_TOLERANCE
+            100.0 * shallow::LAMBDA_TOLERANCE,
+            match sr.wavelengths.len() - judged {
+                0 => String::new(),
+                n => format!(" ({n} unsettled, reported)"),
+            }
         ),
     );
     r.number("shallow.onsets_passed", onsets_ok as f64);
     r.number("shallow.onsets", sr.onsets.len() as f64);
     r.number("shallow.runs_passed", waves_ok as f64);
-    r.number("shallow.runs", sr.wavelengths.len() as f64);
+    r.number("shallow.runs", judged as f64);
 
     match lattice::validate(None) {
         Ok((cases, refused)) => {
@@ -962,31 +1052,48 @@ pub fn run_all(json: bool) -> Result<()> {
                         _ => "[11] branch not resolved".to_string(),
                     };
                     format!(
-                        "μ = {}: ψ4 {:.2}, {law}, Lindemann {:.4}",
-                        c.mu, c.psi4, c.lindemann_edmd
+                        "μ = {}{}: {} sites, ψ4 {:.2}, {law}, Lindemann {:.4}",
+                        c.mu,
+                        box_label(c.series, c.box_side),
+                        c.sites,
+                        c.psi4,
+                        c.lindemann_edmd
                     )
                 })
-                .chain(
-                    refused
-                        .iter()
-                        .map(|r| format!("μ = {}: not a lattice", r.mu)),
-                )
+                .chain(refused.iter().map(|r| {
+                    format!(
+                        "μ = {}{}: not a lattice",
+                        r.mu,
+                        box_label(r.series, r.box_side)
+                    )
+                }))
                 .collect();
             let (model_mu, _) = lattice::model_melting();
+            let edmd_mu = lattice::melting_mu(&cases, &refused);
             let melting = format!(
                 "melting at μ = {} (EDMD), {} (model)",
-                lattice::melting_mu(&cases, &refused).map_or("-".into(), |m| format!("{m:.3}")),
+                edmd_mu.map_or("-".into(), |m| format!("{m:.3}")),
                 model_mu.map_or("never".into(), |m| format!("{m:.3}"))
             );
-            let pass = refused.is_empty() && cases.iter().all(|c| c.pass);
+            let size = lattice::largest_crystal(&cases).map_or(0, |c| c.sites);
+            let pass = cases.iter().all(|c| c.pass)
+                && size >= lattice::CRYSTAL_SITES_MIN
+                && lattice::melting_agrees(model_mu, edmd_mu);
             verdict(
                 &mut r,
                 "lattice",
                 pass,
-                format!("{}; {melting}", line.join("; ")),
+                format!(
+                    "{}; largest crystal {size} sites (≥ {}); {melting}",
+                    line.join("; "),
+                    lattice::CRYSTAL_SITES_MIN
+                ),
             );
             for c in &cases {
-                let name = format!("lattice.mu={}", c.mu);
+                let name = match (c.series, c.box_side) {
+                    (false, Some(l)) => format!("lattice.mu={}.box{l}", c.mu),
+                    _ => format!("lattice.mu={}", c.mu),
+                };
                 r.number(&format!("{name}.psi4"), c.psi4);
                 r.number(&format!("{name}.dispersion"), u8::from(c.dispersion));
                 r.number(&format!("{name}.lindemann"), c.lindemann_edmd);

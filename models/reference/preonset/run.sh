@@ -15,7 +15,8 @@
 # goes to $RUNS/preonset/GAMMA (default RUNS=runs), resuming the state found
 # there; the bundle (scene, provenance, pattern metrics and spectrum from
 # `shaken edmd bundle`, and the rings, shells, autocorrelation and figures of
-# `shaken edmd fluctuations`) is written to models/reference/preonset/GAMMA.
+# `shaken edmd fluctuations`) is written to models/reference/preonset/G.GG
+# (GAMMA to two decimals).
 # SHAKEN names the binary (default target/release/shaken), COMMIT the commit it
 # was built from (default HEAD).
 set -euo pipefail
@@ -60,7 +61,7 @@ elif [ "$initial" != - ]; then
 else
   "$shaken" -q edmd run "$dir.toml" --out "$dir"
 fi
-bundle=models/reference/preonset/$gamma
+bundle=models/reference/preonset/$(printf %.2f "$gamma")
 "$shaken" -q edmd bundle "$dir" --to "$bundle" --tables-only --from-cycle "$from" \
   --commit "${COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}"
 "$shaken" -q edmd fluctuations "$dir" --from-cycle "$from" --out "$bundle"

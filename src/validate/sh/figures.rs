@@ -37,9 +37,15 @@ pub fn spectra_figure(report: &Report) -> Result<Figure, BoxError> {
     Ok(fig)
 }
 
-/// `S_max` against δ on log axes with the fitted exponent.
+/// `S_max` against δ on log axes with the fitted exponent, δ taken from the
+/// extrapolated Γc or, where too few Γ are fitted for one, from the measured
+/// onset (None: neither).
 pub fn s_max_figure(report: &Report) -> Option<Figure> {
-    let gc = report.gamma_c_extrapolated?;
+    let (gc, which) = match (report.gamma_c_extrapolated, report.gamma_c_measured) {
+        (Some(g), _) => (g, "extrapolated"),
+        (None, Some(g)) => (g, "measured onset; too few fits to extrapolate"),
+        (None, None) => return None,
+    };
     let pts: Vec<(f64, f64)> = report
         .levels
         .iter()
@@ -47,20 +53,22 @@ pub fn s_max_figure(report: &Report) -> Option<Figure> {
         .filter_map(|l| Some(((gc - l.gamma) / gc, l.s_max?)))
         .collect();
     let mut fig = Figure::new(
-        format!("peak height against δ = (Γc − Γ)/Γc, Γc = {gc:.3} (extrapolated)"),
+        format!("peak height against δ = (Γc − Γ)/Γc, Γc = {gc:.3} ({which})"),
         "δ",
         "S_max (σ⁴)",
     )
     .log_log();
-    if let (Some(g), Some(&(d0, s0))) = (report.s_max_exponent, pts.first()) {
+    if let Some(&(d0, s0)) = pts.first() {
         let (lo, hi) = pts
             .iter()
             .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-        let line = [lo, hi]
-            .iter()
-            .map(|&d| (d, s0 * (d / d0).powf(g)))
-            .collect();
-        fig.push(Series::line(format!("δ^{g:.2}"), line, 1));
+        if let Some(g) = report.s_max_exponent {
+            let line = [lo, hi]
+                .iter()
+                .map(|&d| (d, s0 * (d / d0).powf(g)))
+                .collect();
+            fig.push(Series::line(format!("δ^{g:.2}"), line, 1));
+        }
         fig.push(Series::line(
             "δ^-1",
             [lo, hi].iter().map(|&d| (d, s0 * d0 / d)).collect(),
