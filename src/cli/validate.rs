@@ -260,7 +260,7 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
                     println!("{line}");
                 }
             }
-            let fig = sh::spectra_figure(&r).map_err(|e| anyhow::anyhow!(e))?;
+            let fig = sh::spectra_figure(&r);
             for path in &figures {
                 fig.save(path)?;
                 eprintln!("wrote {}", path.display());

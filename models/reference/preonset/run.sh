@@ -16,7 +16,10 @@
 # there; the bundle (scene, provenance, pattern metrics and spectrum from
 # `shaken edmd bundle`, and the rings, shells, autocorrelation and figures of
 # `shaken edmd fluctuations`) is written to models/reference/preonset/G.GG
-# (GAMMA to two decimals).
+# (GAMMA to two decimals). SEED (default 2004) sets the run's seed: another
+# seed is an independent run of the same Γ, run in $RUNS/preonset/GAMMA-sSEED
+# and bundled in models/reference/preonset/G.GG/seed-SEED, which `shaken
+# validate sh` combines with the Γ's other runs.
 # SHAKEN names the binary (default target/release/shaken), COMMIT the commit it
 # was built from (default HEAD).
 set -euo pipefail
@@ -26,7 +29,13 @@ cycles=${2:-60}
 initial=${3:--}
 from=${4:-20}
 shaken=${SHAKEN:-target/release/shaken}
+seed=${SEED:-2004}
 dir=${RUNS:-runs}/preonset/$gamma
+bundle=models/reference/preonset/$(printf %.2f "$gamma")
+if [ "$seed" != 2004 ]; then
+  dir=$dir-s$seed
+  bundle=$bundle/seed-$seed
+fi
 mkdir -p "$(dirname "$dir")"
 cat > "$dir.toml" <<SCENE
 # Below onset, for the Swift–Hohenberg reference: Γ = $gamma, f* = 0.4, h = 5.42σ, μ = 0.5.
@@ -49,7 +58,7 @@ contact_time = { tc = 1e-4 }
 
 [run]
 cycles = $cycles
-seed = 2004
+seed = $seed
 
 [observe]
 height_field = { phases = [0.0, 0.25, 0.5, 0.75], cell = 1.0 }
@@ -61,7 +70,6 @@ elif [ "$initial" != - ]; then
 else
   "$shaken" -q edmd run "$dir.toml" --out "$dir"
 fi
-bundle=models/reference/preonset/$(printf %.2f "$gamma")
 "$shaken" -q edmd bundle "$dir" --to "$bundle" --tables-only --from-cycle "$from" \
   --commit "${COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}"
 "$shaken" -q edmd fluctuations "$dir" --from-cycle "$from" --out "$bundle"

@@ -2,12 +2,10 @@
 //! curves, and the peak height against the distance from onset.
 
 use super::{Report, S};
-use crate::output::Table;
 use crate::output::plot::{Figure, Series};
-use crate::scene::BoxError;
 
-/// The EDMD rings at each Γ with the fitted curves, log axes.
-pub fn spectra_figure(report: &Report) -> Result<Figure, BoxError> {
+/// The EDMD rings at each Γ (its runs combined) with the fitted curves, log axes.
+pub fn spectra_figure(report: &Report) -> Figure {
     let mut fig = Figure::new(
         "EDMD S_f/2(k) and the fitted Swift–Hohenberg curves (plus background)".to_string(),
         "k (1/σ)",
@@ -15,7 +13,7 @@ pub fn spectra_figure(report: &Report) -> Result<Figure, BoxError> {
     );
     fig.y_log = true;
     for (c, l) in report.levels.iter().enumerate() {
-        let rings = Table::read(&l.dir.join("fluctuations.csv"))?;
+        let rings = &l.rings;
         let (ck, cs) = (rings.column("k").unwrap_or(0), rings.column(S).unwrap_or(1));
         let pts: Vec<(f64, f64)> = rings
             .rows
@@ -34,7 +32,7 @@ pub fn spectra_figure(report: &Report) -> Result<Figure, BoxError> {
             fig.push(Series::line("", curve, c).unlabelled());
         }
     }
-    Ok(fig)
+    fig
 }
 
 /// `S_max` against δ on log axes with the fitted exponent, δ taken from the

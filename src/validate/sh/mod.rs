@@ -3,7 +3,9 @@
 //! (`models/reference/preonset/GAMMA/`: a 100σ periodic box of 60,000 rough
 //! grains, μ = 0.5, at the onset sweep's f* = 0.4 and h = 5.42σ), each measured
 //! by `shaken edmd fluctuations` (the rings of `S(k)` with errors, the shells'
-//! decay rates).
+//! decay rates). Independent runs of a Γ (other seeds, bundled as
+//! `GAMMA/seed-SEED/`) are combined with its own as one longer record (see
+//! `runs`): records longer than a session are made of several runs.
 //!
 //! **The f/2 waves.** What is fitted is `S_{f/2}` (the power of the waves that
 //! change sign from one cycle to the next, see
@@ -51,6 +53,7 @@
 //! line, no decay resolved) is MISSING, which fails.
 
 mod figures;
+mod runs;
 
 pub use figures::{s_max_figure, spectra_figure};
 
@@ -94,8 +97,13 @@ pub struct Level {
     pub gamma: f64,
     /// The bundle.
     pub dir: PathBuf,
-    /// Cycles averaged.
+    /// Cycles averaged, over every run.
     pub frames: usize,
+    /// Cycles of each run (the Γ's own bundle first, then its `seed-*/` runs).
+    pub run_frames: Vec<usize>,
+    /// The rings, the runs combined.
+    #[serde(skip)]
+    pub rings: Table,
     /// The white background subtracted before fitting, σ⁴, and its error.
     pub background: (f64, f64),
     /// Relative error of `S` at the peak shell.
@@ -206,10 +214,6 @@ pub fn onset_reference(onset_dir: Option<&Path>) -> (Option<f64>, Option<f64>) {
             .map(|p| p.1)
     });
     (Some(gc), k)
-}
-
-fn number(summary: &serde_json::Value, key: &str) -> Option<f64> {
-    summary.get(key)?.as_f64()
 }
 
 /// The white background of grain-scale roughness: the mean `S_{f/2}` of the
@@ -390,6 +394,8 @@ fn sh_against_shells(
 }
 
 /// Reads every `GAMMA/` bundle under `reference` (default [`default_dir`]),
+/// each with the independent runs bundled below it as `GAMMA/seed-SEED/`
+/// (combined, see `runs`),
 /// fits and judges them. `gamma_c` is the measured onset, `k_pattern` the
 /// pattern's wavenumber just above it.
 pub fn validate(
@@ -418,17 +424,16 @@ pub fn validate(
     dirs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut levels = Vec::new();
     for (gamma, dir) in dirs {
-        let read = |f: &str| {
-            Table::read(&dir.join(f)).map_err(|e| format!("{}: {e}", dir.join(f).display()))
-        };
-        let (rings, shells) = (read("fluctuations.csv")?, read("shells.csv")?);
-        let summary = std::fs::read_to_string(dir.join("fluctuations.json"))
-            .map_err(|e| format!("{}: {e}", dir.join("fluctuations.json").display()))?;
-        let summary: serde_json::Value = serde_json::from_str(&summary)
-            .map_err(|e| format!("{}: {e}", dir.join("fluctuations.json").display()))?;
-        let k_peak = number(&summary, "k_peak").ok_or("fluctuations.json: no k_peak")?;
-        let frames = number(&summary, "frames").unwrap_or(0.0) as usize;
-        let peak_error = number(&summary, "s_peak_relative_error").unwrap_or(f64::NAN);
+        let runs::Measured {
+            frames: run_frames,
+            rings,
+            shells,
+            k_peak,
+            peak_error,
+            peak_decay,
+            dk,
+            ..
+        } = runs::read_level(&dir)?;
         let bg = background(&rings);
         let (standard, window, no_fit) = match fit_level(&rings, k_peak, bg) {
             Ok((f, w)) => (Some(f), Some(w), None),
@@ -447,7 +452,7 @@ pub fn validate(
             })?;
             (row[cr].is_finite() && row[ce].is_finite()).then_some((row[cr], row[ce]))
         });
-        let box_side = number(&summary, "dk").map_or(100.0, |dk| TAU / dk);
+        let box_side = dk.map_or(100.0, |dk| TAU / dk);
         let (sh_chi2_dof, sh_note) = match &standard {
             Some(f) => match sh_against_shells(f, &shells, box_side, bg, 1) {
                 Ok(c) => (Some(c), None),
@@ -458,13 +463,13 @@ pub fn validate(
         levels.push(Level {
             gamma,
             dir,
-            frames,
+            frames: run_frames.iter().sum(),
+            run_frames,
+            rings,
             background: bg,
             peak_error,
             k_peak,
-            peak_decay: summary
-                .get("decay")
-                .and_then(|d| Some((d.get("rate")?.as_f64()?, d.get("error")?.as_f64()?))),
+            peak_decay,
             s_max: standard
                 .as_ref()
                 .map(|f| f.noise.value / f.epsilon.value.abs()),
@@ -753,19 +758,30 @@ fn judge(
     })
 }
 
+impl Level {
+    /// The cycles averaged, by run where there are several (`380+400`).
+    pub fn cycles(&self) -> String {
+        self.run_frames
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join("+")
+    }
+}
+
 impl Report {
     /// The table and the verdicts, as printed by `shaken validate sh`.
     pub fn lines(&self) -> Vec<String> {
         let mut out = vec![format!(
-            "{:>6} {:>6} {:>9} {:>11} {:>8} {:>9} {:>10} {:>8} {:>9} {:>8} {:>7}",
+            "{:>6} {:>9} {:>9} {:>11} {:>8} {:>9} {:>10} {:>8} {:>9} {:>8} {:>7}",
             "Γ", "cycles", "S_pk err", "ε'", "k0", "F'", "S_max", "width", "ε", "r/cycle", "SH χ²"
         )];
         for l in &self.levels {
             let Some(f) = &l.standard else {
                 out.push(format!(
-                    "{:>6} {:>6} {:>8.1}%  peak shell k {:.4}/σ{}; no fit: {}",
+                    "{:>6} {:>9} {:>8.1}%  peak shell k {:.4}/σ{}; no fit: {}",
                     l.gamma,
-                    l.frames,
+                    l.cycles(),
                     100.0 * l.peak_error,
                     l.k_peak,
                     l.peak_decay.map_or(String::new(), |d| format!(
@@ -777,9 +793,9 @@ impl Report {
                 continue;
             };
             out.push(format!(
-                "{:>6} {:>6} {:>8.1}% {:>11.3e} {:>8.4} {:>9.3e} {:>10.2} {:>8.4} {:>9} {:>8} {:>7}",
+                "{:>6} {:>9} {:>8.1}% {:>11.3e} {:>8.4} {:>9.3e} {:>10.2} {:>8.4} {:>9} {:>8} {:>7}",
                 l.gamma,
-                l.frames,
+                l.cycles(),
                 100.0 * l.peak_error,
                 f.epsilon.value,
                 f.k0.value,
