@@ -424,7 +424,7 @@ fn validation_figures_keep_their_layout() {
     );
     let (gc, k_pattern) = sh::onset_reference(None);
     let r = sh::validate(None, gc, k_pattern).unwrap();
-    chart("validate sh spectra", &sh::spectra_figure(&r).unwrap());
+    chart("validate sh spectra", &sh::spectra_figure(&r));
     chart(
         "validate sh s_max",
         &sh::s_max_figure(&r).expect("the bundles have fits to draw S_max from"),
