@@ -19,7 +19,10 @@
 # (GAMMA to two decimals). SEED (default 2004) sets the run's seed: another
 # seed is an independent run of the same Γ, run in $RUNS/preonset/GAMMA-sSEED
 # and bundled in models/reference/preonset/G.GG/seed-SEED, which `shaken
-# validate sh` combines with the Γ's other runs.
+# validate sh` combines with the Γ's other runs. BUNDLE, if set, names the
+# bundle's directory instead (an experiment kept apart from those runs, e.g.
+# below preonset/branches/, which `shaken validate sh` does not read), and
+# RUN the run's directory.
 # SHAKEN names the binary (default target/release/shaken), COMMIT the commit it
 # was built from (default HEAD).
 set -euo pipefail
@@ -36,6 +39,8 @@ if [ "$seed" != 2004 ]; then
   dir=$dir-s$seed
   bundle=$bundle/seed-$seed
 fi
+dir=${RUN:-$dir}
+bundle=${BUNDLE:-$bundle}
 mkdir -p "$(dirname "$dir")"
 cat > "$dir.toml" <<SCENE
 # Below onset, for the Swift–Hohenberg reference: Γ = $gamma, f* = 0.4, h = 5.42σ, μ = 0.5.
