@@ -150,3 +150,53 @@ fn bundled_runs_below_onset() {
     );
     assert!(!r.pass);
 }
+
+#[test]
+fn a_short_record_fails_and_says_how_long_it_needs() {
+    let root =
+        std::env::temp_dir().join(format!("shaken-validate-sh-short-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    for g in [2.16, 2.2, 2.24, 2.28] {
+        bundle(&root.join(format!("{g}")), g, -1.0);
+    }
+    // Γ = 2.24 measured to 8%: 100 · (8/5)² = 256 cycles for 5%.
+    let json = root.join("2.24/fluctuations.json");
+    let text = std::fs::read_to_string(&json).unwrap();
+    std::fs::write(
+        &json,
+        text.replace(
+            "\"s_peak_relative_error\": 0.03",
+            "\"s_peak_relative_error\": 0.08",
+        ),
+    )
+    .unwrap();
+    // Γ = 2.16 holds a second seed: combined, 200 cycles at 3%/√2.
+    bundle(&root.join("2.16/seed-9"), 2.16, -1.0);
+    let r = sh::validate(Some(&root), Some(GC), Some(K0)).unwrap();
+    let _ = std::fs::remove_dir_all(&root);
+    let record = r.checks.iter().find(|c| c.name == "record").unwrap();
+    assert_eq!(record.verdict, "FAIL", "{record:?}");
+    assert!(
+        record
+            .measured
+            .contains("Γ 2.24: 8.0% (about 256 cycles for 5%)"),
+        "{}",
+        record.measured
+    );
+    let two = r
+        .levels
+        .iter()
+        .find(|l| (l.gamma - 2.16).abs() < 1e-9)
+        .unwrap();
+    assert_eq!(two.run_frames, vec![100, 100]);
+    assert_eq!(two.cycles(), "100+100");
+    assert!(
+        (two.peak_error - 0.03 / 2f64.sqrt()).abs() < 1e-9,
+        "{}",
+        two.peak_error
+    );
+    // Every other verdict is that of the exact spectrum.
+    for c in r.checks.iter().filter(|c| c.name != "record") {
+        assert_eq!(c.verdict, "PASS", "{c:?}");
+    }
+}

@@ -88,13 +88,14 @@ pub enum Cmd {
     },
     /// The stochastic Swift–Hohenberg model against the noisy waves of the
     /// bundled EDMD layers below onset (100σ box, μ = 0.5, f* = 0.4, h = 5.42σ,
-    /// one run per Γ): fits of S(k), the onset they extrapolate to, the scaling
-    /// of the peak, the decay of its modes and a linear SH run with the fitted
-    /// parameters, PASS, FAIL or MISSING per criterion; exits non-zero unless
-    /// all pass.
+    /// one run per Γ, or several seeds combined): fits of S(k), the onset
+    /// they extrapolate to, the scaling of the peak, the decay of its modes
+    /// and a linear SH run with the fitted parameters, PASS, FAIL or MISSING
+    /// per criterion; exits non-zero unless all pass.
     ///
-    /// Criteria: each fit χ²/dof ≤ 2 over 0.5 k0 < k < 1.5 k0; ε'(Γ) a line
-    /// whose root is within ±0.05 of the onset sweep's Γc; S_max ∝ δ^γ with
+    /// Criteria: S at the peak shell within 5% at every Γ (with the cycles
+    /// that would take); each fit χ²/dof ≤ 2 over 0.5 k0 < k < 1.5 k0; ε'(Γ)
+    /// a line whose root is within ±0.05 of the onset sweep's Γc; S_max ∝ δ^γ with
     /// γ = −1 ± 0.15 and the width ∝ δ^ν with ν = 0.5 ± 0.1; k0 within one
     /// k-shell of the pattern's wavenumber just above onset; the decay rates
     /// r = |ε|/τ0 with one τ0; the SH run matching the EDMD shells (χ²/dof ≤ 2).

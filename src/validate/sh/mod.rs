@@ -32,6 +32,9 @@
 //! both sides in the window is reported and left out.
 //!
 //! **Criteria**, each printed with its number:
+//! - the record: `S` at the peak shell has a statistical error of at most
+//!   [`PEAK_ERROR_MAX`] at every Γ (with the cycles that would take, the error
+//!   falling as `1/√N`);
 //! - each fit `χ²/dof ≤ 2`;
 //! - `ε'(Γ)` is a line (`χ²/dof ≤ 2`) whose root lies within ±0.05 of the
 //!   onset measured by the onset sweep (`shaken validate onset`);
@@ -85,6 +88,8 @@ pub const ONSET_BOX: f64 = 50.0;
 /// A spectrum has a peak when its highest ring stands this many times the
 /// background.
 pub const PEAK_OVER_BACKGROUND: f64 = 2.0;
+/// Largest relative statistical error of `S` at the peak shell.
+pub const PEAK_ERROR_MAX: f64 = 0.05;
 /// The column fitted: the f/2 part of the spectrum.
 const S: &str = "S_half";
 /// Its error.
@@ -508,6 +513,35 @@ fn judge(
         .collect();
     let standard: Vec<Option<SpectrumFit>> = levels.iter().map(|l| l.standard.clone()).collect();
     let fits = |i: usize| standard[i].as_ref().expect("fitted");
+    // The record: S at the peak within PEAK_ERROR_MAX. Errors fall as
+    // 1/√N, which gives the cycles a Γ needs.
+    let worst = levels.iter().map(|l| l.peak_error).fold(f64::NAN, f64::max);
+    checks.push(Check {
+        name: "record",
+        criterion: format!(
+            "S at the peak shell within {:.0}% (statistical error) at every Γ",
+            100.0 * PEAK_ERROR_MAX
+        ),
+        measured: levels
+            .iter()
+            .map(|l| {
+                let need = l.frames as f64 * (l.peak_error / PEAK_ERROR_MAX).powi(2);
+                if l.peak_error <= PEAK_ERROR_MAX {
+                    format!("Γ {}: {:.1}%", l.gamma, 100.0 * l.peak_error)
+                } else {
+                    format!(
+                        "Γ {}: {:.1}% (about {:.0} cycles for {:.0}%)",
+                        l.gamma,
+                        100.0 * l.peak_error,
+                        need.ceil(),
+                        100.0 * PEAK_ERROR_MAX
+                    )
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", "),
+        verdict: verdict(worst <= PEAK_ERROR_MAX),
+    });
     // Each fit.
     let worst = fitted
         .iter()
