@@ -443,3 +443,74 @@ fn impact_speed_options_are_checked() {
     }
     assert!(scene(&with("bins = 10, max = 1.0, per_decade = 3")).is_ok());
 }
+
+#[test]
+fn a_run_started_from_another_records_where_from_and_its_bundle_says_so() {
+    // Run A for 4 cycles; run B from A's end under Γ = 2.9: B's run.json and
+    // its bundle's provenance name A and the cycle (4), A's name no start.
+    let base = std::env::temp_dir().join(format!("shaken-initial-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).expect("dir");
+    let file = base.join("small.toml");
+    let text = SMALL.replace(
+        "flight = { bins = 100 }",
+        "height_field = { phases = [0.0, 0.5], cell = 1.0 }",
+    );
+    std::fs::write(&file, text).expect("scene");
+    let (a, b, bundle) = (base.join("a"), base.join("b"), base.join("bundle"));
+    let bin = env!("CARGO_BIN_EXE_shaken");
+    let shaken = |args: &[&std::ffi::OsStr]| {
+        let out = std::process::Command::new(bin)
+            .arg("-q")
+            .args(args)
+            .output()
+            .expect("shaken");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let os = |s: &str| std::ffi::OsString::from(s);
+    shaken(&[
+        &os("edmd"),
+        &os("run"),
+        file.as_os_str(),
+        &os("--out"),
+        a.as_os_str(),
+    ]);
+    shaken(&[
+        &os("edmd"),
+        &os("run"),
+        file.as_os_str(),
+        &os("--set"),
+        &os("drive.gamma=2.9"),
+        &os("--out"),
+        b.as_os_str(),
+        &os("--initial"),
+        a.as_os_str(),
+    ]);
+    let json = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).expect("read")).expect("json")
+    };
+    assert!(json(&a.join("run.json")).get("initial").is_none());
+    let initial = &json(&b.join("run.json"))["initial"];
+    assert_eq!(initial["run"], a.display().to_string());
+    assert_eq!(initial["cycle"], 4);
+    shaken(&[
+        &os("edmd"),
+        &os("bundle"),
+        b.as_os_str(),
+        &os("--to"),
+        bundle.as_os_str(),
+        &os("--tables-only"),
+    ]);
+    let prov = json(&bundle.join("provenance.json"));
+    assert_eq!(&prov["initial"], initial);
+    let command = prov["command"].as_str().expect("command");
+    assert!(
+        command.contains(&format!("--initial {}", a.display())),
+        "{command}"
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}

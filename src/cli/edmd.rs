@@ -8,7 +8,7 @@ use shaken::edmd::figures::{last_field_maps, spectrum_figure};
 use shaken::edmd::fluctuations::{FluctuationOptions, Fluctuations};
 use shaken::edmd::pattern::{HeightFields, HeightSpectrum};
 use shaken::edmd::peaks::{PeakOptions, PeakTracks};
-use shaken::edmd::run::RunOptions;
+use shaken::edmd::run::{Initial, RunOptions};
 use shaken::edmd::run_dir;
 use shaken::edmd::run_dir::SCENE_FILE;
 use shaken::edmd::scene::EdmdScene;
@@ -362,11 +362,12 @@ pub fn run(cmd: Cmd, g: Global) -> Result<()> {
             let initial = match &initial {
                 Some(dir) => {
                     let from = load(&dir.join(SCENE_FILE))?;
-                    Some(
-                        from.saved_state(dir)
-                            .map_err(|e| anyhow::anyhow!(e))?
-                            .particles(),
-                    )
+                    let state = from.saved_state(dir).map_err(|e| anyhow::anyhow!(e))?;
+                    Some(Initial {
+                        particles: state.particles(),
+                        run: dir.display().to_string(),
+                        cycle: state.next_cycle,
+                    })
                 }
                 None => None,
             };

@@ -5,7 +5,8 @@
 //! - `scene.toml`: the scene as run;
 //! - `provenance.json`: version, commit, the command that makes the run, the
 //!   cycles, wall time, collisions and collisions per second (summed over the
-//!   run's segments as their `run*.json` record them);
+//!   run's segments as their `run*.json` record them), and for a run started
+//!   from another's state (`--initial`) that run and cycle (`initial`);
 //! - `summary.json`: the pattern summary of [`super::metrics`] with the drive,
 //!   the depth, the dispersion law's `λ/h`, and the layer's take-offs per cycle
 //!   over the same window (from the flight records) and the period they give;
@@ -44,6 +45,9 @@ pub struct RunCost {
     pub collisions_per_second: f64,
     /// The scene file the run was started from, as its first segment records it.
     pub scene: String,
+    /// The run and cycle whose state it started from (`--initial`), as its
+    /// first segment records it; `None` for a fresh layer.
+    pub initial: Option<serde_json::Value>,
 }
 
 /// Reads the `run*.json` records of a run directory.
@@ -54,6 +58,7 @@ pub fn run_cost(dir: &Path) -> Result<RunCost, BoxError> {
     }
     let (mut wall, mut coll, mut last) = (0.0, 0u64, 0u64);
     let mut scene = String::new();
+    let mut initial = None;
     for (_, path) in &parts {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let v: serde_json::Value =
@@ -69,6 +74,7 @@ pub fn run_cost(dir: &Path) -> Result<RunCost, BoxError> {
                 .and_then(serde_json::Value::as_str)
                 .unwrap_or_default()
                 .to_string();
+            initial = v.get("initial").cloned();
         }
         wall += num("wall_seconds")?;
         coll += num("collisions")? as u64;
@@ -80,6 +86,7 @@ pub fn run_cost(dir: &Path) -> Result<RunCost, BoxError> {
         collisions: coll,
         collisions_per_second: coll as f64 / wall,
         scene,
+        initial,
     })
 }
 
@@ -209,10 +216,15 @@ pub fn bundle(
     // The scene the run was started from (the copy in the run directory has a
     // path of the machine that ran it).
     let source = cost.scene.clone();
-    let prov = serde_json::json!({
+    let from = cost
+        .initial
+        .as_ref()
+        .and_then(|i| i.get("run")?.as_str())
+        .map_or(String::new(), |r| format!(" --initial {r}"));
+    let mut prov = serde_json::json!({
         "version": env!("CARGO_PKG_VERSION"),
         "commit": commit,
-        "command": format!("shaken edmd run {source} --out RUN_DIR, then shaken edmd bundle RUN_DIR"),
+        "command": format!("shaken edmd run {source}{from} --out RUN_DIR, then shaken edmd bundle RUN_DIR"),
         "seed": sc.seed(),
         "cycles": cost.cycles,
         "state_cycle": state.next_cycle,
@@ -222,6 +234,9 @@ pub fn bundle(
         "collisions_per_particle_per_cycle":
             cost.collisions as f64 / (sc.particles as f64 * cost.cycles as f64),
     });
+    if let Some(i) = &cost.initial {
+        prov["initial"] = i.clone();
+    }
     put("provenance.json", format!("{prov:#}\n").as_bytes())?;
     let p = Provenance::new(
         "EDMD pattern metrics of every recorded field",

@@ -25,9 +25,21 @@ pub struct RunOptions {
     /// first cycle after the interval has passed, and at the end of the run:
     /// `state.bin` and every output recorded so far, each written atomically.
     pub checkpoint_every: Duration,
-    /// Particles to start a fresh run from instead of the scene's initial
+    /// The state to start a fresh run from instead of the scene's initial
     /// layer (the end of another run, for sweeps that continue in Γ).
-    pub initial: Option<Vec<ParticleInit>>,
+    pub initial: Option<Initial>,
+}
+
+/// A fresh run's initial state taken from another run, and where it came
+/// from (recorded in `run.json` as `initial`, and in a bundle's provenance).
+#[derive(Debug, Clone)]
+pub struct Initial {
+    /// The particles.
+    pub particles: Vec<ParticleInit>,
+    /// The run directory they come from.
+    pub run: String,
+    /// The cycle of that run whose start they are.
+    pub cycle: u64,
 }
 
 /// Wall time between checkpoints unless told otherwise.
@@ -169,7 +181,7 @@ impl EdmdScene {
     ) -> Result<RunReport, BoxError> {
         let (mut eng, start, track) = match resume {
             None => {
-                let eng = match &opts.initial {
+                let eng = match opts.initial.as_ref().map(|i| &i.particles) {
                     Some(p) if p.len() != self.particles => {
                         return Err(format!(
                             "the initial state has {} particles, the scene {}",
@@ -221,7 +233,7 @@ impl EdmdScene {
                 provenance: &prov,
             })?);
             let log = out.join(format!("run{suffix}.json"));
-            let record = serde_json::json!({
+            let mut record = serde_json::json!({
                 "version": env!("CARGO_PKG_VERSION"),
                 "scene": self.source,
                 "particles": self.particles,
@@ -232,6 +244,9 @@ impl EdmdScene {
                 "collisions": eng.stats().collisions() - c0,
                 "collisions_total": eng.stats().collisions(),
             });
+            if let Some(i) = opts.initial.as_ref().filter(|_| start == 0) {
+                record["initial"] = serde_json::json!({"run": i.run, "cycle": i.cycle});
+            }
             write_atomic(&log, format!("{record:#}\n").as_bytes())?;
             files.push(log);
             let state = out.join(STATE_FILE);
