@@ -140,14 +140,20 @@ fn bundled_runs_below_onset() {
     // Γ = 2.2: no wave above the grain-scale roughness.
     let low = by_gamma(2.2);
     assert!(low.no_fit.as_deref().unwrap().starts_with("no f/2 peak"));
-    // Γ = 2.3: a peak sharper than the box resolves, at or above onset.
-    let high = by_gamma(2.3);
+    // Γ = 2.3 (380 cycles): fitted; Γ = 2.32: its fit leaves the window.
+    let g230 = by_gamma(2.3);
+    assert_eq!(g230.frames, 380);
+    assert!(g230.standard.is_some(), "{:?}", g230.no_fit);
+    let g232 = by_gamma(2.32);
     assert!(
-        high.no_fit
+        g232.no_fit
             .as_deref()
             .unwrap()
-            .contains("at or above onset")
+            .contains("leaves the window")
     );
+    // The decay rates of the long runs vanish by the measured onset.
+    let (root, _) = r.decay_root.unwrap();
+    assert!((root - gc.unwrap()).abs() < 0.05, "decay root {root}");
     assert!(!r.pass);
 }
 

@@ -36,12 +36,18 @@ pub fn spectra_figure(report: &Report) -> Figure {
 }
 
 /// `S_max` against δ on log axes with the fitted exponent, δ taken from the
-/// extrapolated Γc or, where too few Γ are fitted for one, from the measured
+/// extrapolated Γc where it passes the onset verdict, else from the measured
 /// onset (None: neither).
 pub fn s_max_figure(report: &Report) -> Option<Figure> {
+    let passed = report
+        .checks
+        .iter()
+        .any(|c| c.name == "onset" && c.verdict == "PASS");
     let (gc, which) = match (report.gamma_c_extrapolated, report.gamma_c_measured) {
-        (Some(g), _) => (g, "extrapolated"),
+        (Some(g), _) if passed => (g, "extrapolated"),
+        (Some(_), Some(g)) => (g, "measured onset, extrapolation failed"),
         (None, Some(g)) => (g, "measured onset; too few fits to extrapolate"),
+        (Some(g), None) => (g, "extrapolated, no measured onset to judge it"),
         (None, None) => return None,
     };
     let pts: Vec<(f64, f64)> = report
