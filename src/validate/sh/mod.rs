@@ -104,7 +104,9 @@ pub struct Level {
     pub dir: PathBuf,
     /// Cycles averaged, over every run.
     pub frames: usize,
-    /// Cycles of each run (the Γ's own bundle first, then its `seed-*/` runs).
+    /// The bundles of its runs: the Γ's own first, then its `seed-*/` runs.
+    pub run_dirs: Vec<PathBuf>,
+    /// Cycles of each run, in the same order.
     pub run_frames: Vec<usize>,
     /// The rings, the runs combined.
     #[serde(skip)]
@@ -430,6 +432,7 @@ pub fn validate(
     let mut levels = Vec::new();
     for (gamma, dir) in dirs {
         let runs::Measured {
+            dirs: run_dirs,
             frames: run_frames,
             rings,
             shells,
@@ -437,7 +440,6 @@ pub fn validate(
             peak_error,
             peak_decay,
             dk,
-            ..
         } = runs::read_level(&dir)?;
         let bg = background(&rings);
         let (standard, window, no_fit) = match fit_level(&rings, k_peak, bg) {
@@ -469,6 +471,7 @@ pub fn validate(
             gamma,
             dir,
             frames: run_frames.iter().sum(),
+            run_dirs,
             run_frames,
             rings,
             background: bg,

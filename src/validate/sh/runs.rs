@@ -220,14 +220,15 @@ fn combine(runs: Vec<Measured>) -> Result<Measured, String> {
         }
         _ => None,
     };
+    let (k_peak, peak_error) = (peak[ck], peak[ce] / peak[cs]);
     Ok(Measured {
         dirs: runs.iter().flat_map(|r| r.dirs.clone()).collect(),
         frames: runs.iter().flat_map(|r| r.frames.clone()).collect(),
-        k_peak: peak[ck],
-        peak_error: peak[ce] / peak[cs],
+        k_peak,
+        peak_error,
         peak_decay,
         rings,
-        shells: shells.clone(),
+        shells,
         dk,
     })
 }
